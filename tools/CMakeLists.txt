@@ -1,0 +1,5 @@
+# User-facing command-line programs, one folder each.
+add_subdirectory(digitus-sim)
+add_subdirectory(digitus-ident)
+add_subdirectory(digitus-topic)
+add_subdirectory(digitus-train)
