@@ -3,6 +3,10 @@
 add_library(digitus_controller
   src/poly.cpp
   src/carima.cpp
+  src/qp.cpp
+  src/gpc.cpp
+  src/pid.cpp
+  src/metrics.cpp
 )
 add_library(digitus::controller ALIAS digitus_controller)
 target_include_directories(digitus_controller PUBLIC

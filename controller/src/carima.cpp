@@ -91,6 +91,21 @@ void CarimaModel::validate(bool require_stable) const {
   }
 }
 
+CarimaModel zoh_integrator_lag(double gain, double tau, double ts) {
+  if (!(tau > 0) || !(ts > 0) || !std::isfinite(gain)) {
+    throw ModelError("zoh_integrator_lag: need finite gain, tau > 0 and ts > 0");
+  }
+  const double p = std::exp(-ts / tau);
+  CarimaModel m;
+  m.a = (Poly(2) << 1.0, -p).finished();
+  m.b = (Poly(2) << gain * (ts - tau * (1 - p)), gain * (tau * (1 - p) - p * ts)).finished();
+  m.nk = 1;
+  m.ts = ts;
+  m.integrating = true;
+  m.source = {{"method", "zoh_integrator_lag"}, {"gain", gain}, {"tau", tau}};
+  return m;
+}
+
 nlohmann::json to_json(const CarimaModel& m) {
   nlohmann::json j;
   j["format"] = kFormat;

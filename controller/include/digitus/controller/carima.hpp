@@ -37,6 +37,12 @@ struct CarimaModel {
   void validate(bool require_stable = false) const;
 };
 
+/// Zero-order-hold discretisation of K / (s (tau s + 1)) (an integrator and a lag: a DC motor
+/// driving an inertia, position output) at sample time ts, as an integrating CARIMA model:
+/// A = 1 - p z^-1, B = K [ts - tau (1 - p), tau (1 - p) - p ts], nk = 1, p = exp(-ts / tau)
+/// (e.g. Astrom & Wittenmark, Computer-Controlled Systems, table 2.1).
+CarimaModel zoh_integrator_lag(double gain, double tau, double ts);
+
 /// JSON model file, format "digitus.carima" version 1 (docs/model-file.md).
 nlohmann::json to_json(const CarimaModel& m);
 /// Parses and validates; `where` names the source (a file path) in error messages.

@@ -1,0 +1,76 @@
+#pragma once
+// Discrete PID / PI with a filtered derivative on the measurement, set-point weighting,
+// output limits, back-calculation anti-windup and bumpless transfer (manual <-> auto and
+// parameter changes). Discretisation as in Astrom & Hagglund, "Advanced PID Control" (2006),
+// section 13.4: backward difference for D, forward for I.
+//   P = kp (b w - y)
+//   D = ad D - bd (y - y_old),  ad = Td / (Td + N h),  bd = kp Td N / (Td + N h)
+//   v = P + I + D,  u = sat(v)
+//   I += kp h / Ti (w - y) + h / Tt (u - v)
+#include <limits>
+
+#include "digitus/controller/status.hpp"
+
+namespace digitus::controller {
+
+struct CarimaModel;
+
+struct PidParams {
+  double kp = 1.0;
+  double ti = std::numeric_limits<double>::infinity();  ///< integral time, s (inf: no I)
+  double td = 0.0;          ///< derivative time, s (0: PI)
+  double n = 10.0;          ///< derivative filter: the D term's bandwidth is N / Td
+  double b = 1.0;           ///< set-point weight of the P term
+  double tt = 0.0;          ///< anti-windup tracking time, s (0: sqrt(Ti Td), or Ti for PI)
+  double ts = 0.01;         ///< sample time, s
+  double u_min = -100.0, u_max = 100.0;
+  /// Throws ConfigError naming the field.
+  void validate() const;
+};
+
+class Pid {
+ public:
+  explicit Pid(const PidParams& p = {});
+
+  /// Automatic mode: one step from set point w and measurement y. Never throws, no allocation;
+  /// non-finite input holds the previous output.
+  StepStatus step(double w, double y, double& u);
+
+  /// Manual mode: the output follows u_manual, the state tracks it so that returning to
+  /// automatic (the next step()) is bumpless.
+  void track(double w, double y, double u_manual);
+
+  /// Bumpless (re)start at rest: output u, measurement y, set point w.
+  void reset(double w, double y, double u);
+
+  /// Changes the parameters without a bump in the output (the integral absorbs the P change).
+  void set_params(const PidParams& p, double w, double y);
+
+  [[nodiscard]] const PidParams& params() const { return p_; }
+
+ private:
+  void derive();
+  PidParams p_;
+  double bi_ = 0, ad_ = 0, bd_ = 0, ar_ = 0;
+  double i_ = 0, d_ = 0, y_old_ = 0, u_ = 0;
+};
+
+/// Ultimate gain and period of a loop with proportional control (Ziegler & Nichols 1942).
+struct UltimatePoint {
+  double ku = 0;       ///< gain at which the loop oscillates
+  double tu = 0;       ///< period of that oscillation, s
+  double w180 = 0;     ///< phase crossover, rad/sample
+};
+
+/// From the discrete model's frequency response z^-nk B / A_pos at the first -180 degree
+/// phase crossing: Ku = 1 / |G|, Tu = 2 pi Ts / w180. Throws ModelError when the phase never
+/// reaches -180 degrees below Nyquist.
+UltimatePoint ultimate_point(const CarimaModel& model);
+
+enum class ZnRule { kP, kPI, kPID };
+
+/// The closed-loop Ziegler-Nichols table: P: 0.5 Ku; PI: 0.45 Ku, Ti = Tu / 1.2;
+/// PID: 0.6 Ku, Ti = Tu / 2, Td = Tu / 8.
+PidParams ziegler_nichols(const UltimatePoint& up, ZnRule rule, double ts);
+
+}  // namespace digitus::controller

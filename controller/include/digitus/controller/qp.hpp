@@ -1,0 +1,43 @@
+#pragma once
+// A compact dense convex QP solver for the constrained GPC:
+//   minimise 1/2 x' H x + g' x   subject to   A x <= b,
+// with H symmetric positive definite and fixed at design time (its inverse is cached).
+// Method: primal active set (Nocedal & Wright, Numerical Optimization, 2nd ed., Alg. 16.3),
+// range-space solution of each equality-constrained subproblem. Its iterates stay feasible, so
+// stopping at the iteration bound still returns a feasible (suboptimal) point.
+// Limits: meant for small problems (n <= ~30, m <= ~120); a feasible start must be supplied
+// (for GPC, x = 0 keeps the previous input and is always feasible); no equality constraints.
+#include <Eigen/Dense>
+
+namespace digitus::controller {
+
+struct QpResult {
+  int iterations = 0;
+  int active = 0;          ///< size of the final working set
+  bool converged = false;  ///< KKT conditions met (false: iteration bound hit)
+};
+
+class DenseQp {
+ public:
+  /// Design time: caches H^-1 and sizes every buffer for n variables and m constraints.
+  DenseQp(const Eigen::MatrixXd& h, const Eigen::MatrixXd& a, int max_iterations = 50);
+
+  /// Solves from the feasible start x (in/out). g and b change every call; no allocation.
+  QpResult solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eigen::VectorXd& x);
+
+  [[nodiscard]] int variables() const { return static_cast<int>(h_inv_.rows()); }
+  [[nodiscard]] int constraints() const { return static_cast<int>(a_.rows()); }
+
+ private:
+  Eigen::MatrixXd h_, h_inv_, a_;
+  int max_iterations_;
+  // Working storage, sized at construction.
+  Eigen::VectorXi working_;        // indices of the working set
+  Eigen::VectorXi in_working_;     // 1 if constraint i is in the working set
+  Eigen::MatrixXd hinv_at_;        // H^-1 A_W'
+  Eigen::MatrixXd s_;              // A_W H^-1 A_W'
+  Eigen::VectorXd q_, p_, mu_, rhs_, ax_;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+};
+
+}  // namespace digitus::controller

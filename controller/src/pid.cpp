@@ -1,0 +1,137 @@
+#include "digitus/controller/pid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <string>
+
+#include "digitus/common/error.hpp"
+#include "digitus/controller/carima.hpp"
+
+namespace digitus::controller {
+
+void PidParams::validate() const {
+  auto bad = [](const std::string& m) { throw ConfigError("PID parameter " + m); };
+  if (!std::isfinite(kp)) bad("kp must be finite");
+  if (!(ti > 0)) bad("ti must be > 0 (inf disables the integral), got " + std::to_string(ti));
+  if (!(td >= 0) || !std::isfinite(td)) bad("td must be >= 0, got " + std::to_string(td));
+  if (!(n > 0)) bad("n (derivative filter) must be > 0, got " + std::to_string(n));
+  if (!(tt >= 0)) bad("tt must be >= 0, got " + std::to_string(tt));
+  if (!(ts > 0) || !std::isfinite(ts)) bad("ts must be > 0, got " + std::to_string(ts));
+  if (!(u_min < u_max)) bad("u_min < u_max required");
+}
+
+Pid::Pid(const PidParams& p) : p_(p) {
+  p_.validate();
+  derive();
+}
+
+void Pid::derive() {
+  const double h = p_.ts;
+  bi_ = std::isfinite(p_.ti) ? p_.kp * h / p_.ti : 0.0;
+  ad_ = p_.td > 0 ? p_.td / (p_.td + p_.n * h) : 0.0;
+  bd_ = p_.td > 0 ? p_.kp * p_.td * p_.n / (p_.td + p_.n * h) : 0.0;
+  double tt = p_.tt;
+  if (tt <= 0) tt = p_.td > 0 && std::isfinite(p_.ti) ? std::sqrt(p_.ti * p_.td) : p_.ti;
+  ar_ = std::isfinite(tt) && tt > 0 ? std::min(1.0, h / tt) : 0.0;
+}
+
+StepStatus Pid::step(double w, double y, double& u) {
+  if (!std::isfinite(w) || !std::isfinite(y)) {
+    u = u_;
+    return StepStatus::kInvalidInput;
+  }
+  const double pterm = p_.kp * (p_.b * w - y);
+  d_ = ad_ * d_ - bd_ * (y - y_old_);
+  const double v = pterm + i_ + d_;
+  u_ = std::clamp(v, p_.u_min, p_.u_max);
+  i_ += bi_ * (w - y) + ar_ * (u_ - v);
+  y_old_ = y;
+  u = u_;
+  return u_ != v ? StepStatus::kSaturated : StepStatus::kOk;
+}
+
+void Pid::track(double w, double y, double u_manual) {
+  const double pterm = p_.kp * (p_.b * w - y);
+  d_ = ad_ * d_ - bd_ * (y - y_old_);
+  u_ = std::clamp(u_manual, p_.u_min, p_.u_max);
+  i_ = u_ - pterm - d_;  // so that P + I + D = u when automatic resumes
+  y_old_ = y;
+}
+
+void Pid::reset(double w, double y, double u) {
+  d_ = 0.0;
+  y_old_ = y;
+  u_ = std::clamp(u, p_.u_min, p_.u_max);
+  i_ = u_ - p_.kp * (p_.b * w - y);
+}
+
+void Pid::set_params(const PidParams& p, double w, double y) {
+  p.validate();
+  // Bumpless parameter change: keep P + I unchanged at the current signals.
+  i_ += p_.kp * (p_.b * w - y) - p.kp * (p.b * w - y);
+  p_ = p;
+  derive();
+}
+
+UltimatePoint ultimate_point(const CarimaModel& model) {
+  model.validate(false);
+  const Poly ap = model.position_a();
+  // Unwrapped phase on a fine grid, then bisection on the bracketing interval.
+  constexpr int kGrid = 4000;
+  auto g = [&](double w) { return freq_response(ap, model.b, model.nk, w); };
+  double prev_w = 1e-6, prev_phase = std::arg(g(prev_w));
+  for (int k = 1; k <= kGrid; ++k) {
+    const double w = M_PI * k / kGrid;
+    double ph = std::arg(g(w));
+    while (ph - prev_phase > M_PI) ph -= 2 * M_PI;
+    while (ph - prev_phase < -M_PI) ph += 2 * M_PI;
+    if (ph <= -M_PI) {
+      double lo = prev_w, hi = w, plo = prev_phase;
+      for (int it = 0; it < 80; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        double pm = std::arg(g(mid));
+        while (pm - plo > M_PI) pm -= 2 * M_PI;
+        while (pm - plo < -M_PI) pm += 2 * M_PI;
+        if (pm > -M_PI) {
+          lo = mid;
+          plo = pm;
+        } else {
+          hi = mid;
+        }
+      }
+      const double w180 = 0.5 * (lo + hi);
+      UltimatePoint up;
+      up.w180 = w180;
+      up.ku = 1.0 / std::abs(g(w180));
+      up.tu = 2 * M_PI * model.ts / w180;
+      return up;
+    }
+    prev_w = w;
+    prev_phase = ph;
+  }
+  throw ModelError("ultimate_point: the model's phase never reaches -180 degrees below the "
+                   "Nyquist frequency, so Ziegler-Nichols' closed-loop rule does not apply");
+}
+
+PidParams ziegler_nichols(const UltimatePoint& up, ZnRule rule, double ts) {
+  PidParams p;
+  p.ts = ts;
+  switch (rule) {
+    case ZnRule::kP:
+      p.kp = 0.5 * up.ku;
+      break;
+    case ZnRule::kPI:
+      p.kp = 0.45 * up.ku;
+      p.ti = up.tu / 1.2;
+      break;
+    case ZnRule::kPID:
+      p.kp = 0.6 * up.ku;
+      p.ti = up.tu / 2.0;
+      p.td = up.tu / 8.0;
+      break;
+  }
+  return p;
+}
+
+}  // namespace digitus::controller

@@ -1,0 +1,103 @@
+#include "digitus/controller/qp.hpp"
+
+#include <limits>
+
+#include "digitus/common/error.hpp"
+
+namespace digitus::controller {
+
+DenseQp::DenseQp(const Eigen::MatrixXd& h, const Eigen::MatrixXd& a, int max_iterations)
+    : h_(h), a_(a), max_iterations_(max_iterations) {
+  const Eigen::Index n = h.rows();
+  if (h.cols() != n || a.cols() != n) throw ModelError("DenseQp: H must be n x n and A m x n");
+  Eigen::LLT<Eigen::MatrixXd> llt(h);
+  if (llt.info() != Eigen::Success) throw ModelError("DenseQp: H is not positive definite");
+  h_inv_ = llt.solve(Eigen::MatrixXd::Identity(n, n));
+  const Eigen::Index m = a.rows();
+  working_.resize(n);  // a linearly independent working set has at most n rows
+  in_working_ = Eigen::VectorXi::Zero(m);
+  hinv_at_.resize(n, n);
+  s_.resize(n, n);
+  q_.resize(n);
+  p_.resize(n);
+  mu_.resize(n);
+  rhs_.resize(n);
+  ax_.resize(m);
+  ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(n);
+}
+
+QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+  constexpr double kTol = 1e-10;
+  const Eigen::Index n = h_.rows(), m = a_.rows();
+  QpResult res;
+  int w = 0;  // working-set size
+  in_working_.setZero();
+  // After a full, unblocked step x is the minimiser on the working set: p is zero in exact
+  // arithmetic, and deciding that from a rounded |p| can stall, so it is taken as zero.
+  bool at_minimum = false;
+  for (res.iterations = 0; res.iterations < max_iterations_; ++res.iterations) {
+    q_.noalias() = h_ * x;
+    q_ += g;
+    // Equality-constrained subproblem on the working set (range space):
+    //   S mu = -A_W H^-1 q,  p = -H^-1 (q + A_W' mu),  S = A_W H^-1 A_W'.
+    if (w == 0) {
+      p_.noalias() = -h_inv_ * q_;
+    } else {
+      for (int k = 0; k < w; ++k) hinv_at_.col(k).noalias() = h_inv_ * a_.row(working_[k]).transpose();
+      for (int i = 0; i < w; ++i) {
+        for (int k = 0; k < w; ++k) s_(i, k) = a_.row(working_[i]).dot(hinv_at_.col(k));
+        rhs_[i] = -hinv_at_.col(i).dot(q_);
+      }
+      ldlt_.compute(s_.topLeftCorner(w, w));
+      mu_.head(w) = ldlt_.solve(rhs_.head(w));
+      p_.noalias() = -h_inv_ * q_;
+      p_.noalias() -= hinv_at_.leftCols(w) * mu_.head(w);
+    }
+    if (at_minimum || w == n ||
+        p_.lpNorm<Eigen::Infinity>() <= kTol * (1.0 + x.lpNorm<Eigen::Infinity>())) {
+      at_minimum = false;
+      // Stationary on the working set: optimal if every multiplier is non-negative.
+      int drop = -1;
+      double most_negative = -kTol;
+      for (int k = 0; k < w; ++k) {
+        if (mu_[k] < most_negative) {
+          most_negative = mu_[k];
+          drop = k;
+        }
+      }
+      if (drop < 0) {
+        res.converged = true;
+        break;
+      }
+      in_working_[working_[drop]] = 0;
+      for (int k = drop; k + 1 < w; ++k) working_[k] = working_[k + 1];
+      --w;
+      continue;
+    }
+    // Longest feasible step along p, blocked by the first constraint it would cross.
+    double step = 1.0;
+    int blocking = -1;
+    ax_.noalias() = a_ * x;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (in_working_[i]) continue;
+      const double ap = a_.row(i).dot(p_);
+      if (ap > kTol) {
+        const double t = (b[i] - ax_[i]) / ap;
+        if (t < step) {
+          step = t < 0.0 ? 0.0 : t;
+          blocking = static_cast<int>(i);
+        }
+      }
+    }
+    x += step * p_;
+    at_minimum = blocking < 0;
+    if (blocking >= 0 && w < n) {
+      working_[w++] = blocking;
+      in_working_[blocking] = 1;
+    }
+  }
+  res.active = w;
+  return res;
+}
+
+}  // namespace digitus::controller

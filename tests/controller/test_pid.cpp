@@ -1,0 +1,145 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "digitus/common/error.hpp"
+#include "digitus/controller/carima.hpp"
+#include "digitus/controller/pid.hpp"
+#include "test_support.hpp"
+
+using namespace digitus::controller;
+using digitus::testing::PositionSim;
+
+TEST_CASE("Ziegler-Nichols ultimate point of a delayed integrator matches the analytic one",
+          "[pid][tuning]") {
+  // G(z) = b z^-2 / (1 - z^-1): phase -3w/2 - pi/2 = -pi at w = pi/3, |G| = b / (2 sin(pi/6))
+  // = b, so Ku = 1 / b and Tu = 2 pi Ts / (pi / 3) = 6 Ts.
+  CarimaModel m;
+  m.integrating = true;
+  m.a = Poly::Ones(1);
+  const double b = 0.37, ts = 0.02;
+  m.b = (Poly(1) << b).finished();
+  m.nk = 2;
+  m.ts = ts;
+  const UltimatePoint up = ultimate_point(m);
+  CHECK(up.w180 == Approx(M_PI / 3).epsilon(1e-9));
+  CHECK(up.ku == Approx(1 / b).epsilon(1e-9));
+  CHECK(up.tu == Approx(6 * ts).epsilon(1e-9));
+}
+
+TEST_CASE("a P loop at the ultimate gain oscillates with the ultimate period", "[pid][tuning]") {
+  // Independent check by simulation on a finger-like model (integrator + lag, ZOH).
+  const CarimaModel m = zoh_integrator_lag(5.0, 0.03, 0.01);
+  const UltimatePoint up = ultimate_point(m);
+  PositionSim plant(m);
+  std::vector<double> y;
+  for (int t = 0; t < 3000; ++t) {
+    const double yt = plant.output_now();
+    y.push_back(yt);
+    plant.u.push_back(up.ku * (1.0 - yt));  // unit set point
+  }
+  // Late peaks neither grow nor decay, and are Tu apart.
+  std::vector<int> peaks;
+  for (int t = 2000; t < 2999; ++t) {
+    if (y[t] > y[t - 1] && y[t] >= y[t + 1]) peaks.push_back(t);
+  }
+  REQUIRE(peaks.size() >= 3);
+  const double period = (peaks.back() - peaks.front()) * m.ts / (peaks.size() - 1);
+  CHECK(period == Approx(up.tu).epsilon(0.05));
+  const double e_first = std::abs(y[peaks.front()] - 1.0), e_last = std::abs(y[peaks.back()] - 1.0);
+  CHECK(e_last == Approx(e_first).epsilon(0.02));
+}
+
+TEST_CASE("ZN table", "[pid][tuning]") {
+  UltimatePoint up;
+  up.ku = 2.0;
+  up.tu = 0.6;
+  const PidParams pid = ziegler_nichols(up, ZnRule::kPID, 0.01);
+  CHECK(pid.kp == Approx(1.2));
+  CHECK(pid.ti == Approx(0.3));
+  CHECK(pid.td == Approx(0.075));
+  const PidParams pi = ziegler_nichols(up, ZnRule::kPI, 0.01);
+  CHECK(pi.kp == Approx(0.9));
+  CHECK(pi.ti == Approx(0.5));
+  CHECK(pi.td == 0.0);
+}
+
+TEST_CASE("PID output equals the textbook recursion written out", "[pid]") {
+  PidParams p;
+  p.kp = 2.0;
+  p.ti = 0.5;
+  p.td = 0.1;
+  p.n = 8;
+  p.ts = 0.01;
+  p.u_min = -1e9;
+  p.u_max = 1e9;
+  Pid pid(p);
+  pid.reset(0, 0, 0);
+  double i = 0, d = 0, yold = 0;
+  const double ad = p.td / (p.td + p.n * p.ts), bd = p.kp * p.td * p.n / (p.td + p.n * p.ts);
+  for (int k = 0; k < 50; ++k) {
+    const double w = 1.0, y = 0.02 * k * k / 50.0;
+    double u = 0;
+    (void)pid.step(w, y, u);
+    d = ad * d - bd * (y - yold);
+    const double expect = p.kp * (w - y) + i + d;
+    i += p.kp * p.ts / p.ti * (w - y);
+    yold = y;
+    CHECK(u == Approx(expect).margin(1e-12));
+  }
+}
+
+TEST_CASE("PI with anti-windup recovers from saturation sooner than without", "[pid]") {
+  const CarimaModel m = zoh_integrator_lag(5.0, 0.03, 0.01);
+  auto overshoot = [&](double tt) {
+    PidParams p = ziegler_nichols(ultimate_point(m), ZnRule::kPI, 0.01);
+    p.u_min = -10;
+    p.u_max = 10;
+    p.tt = tt;
+    Pid pi(p);
+    pi.reset(0, 0, 0);
+    PositionSim plant(m);
+    double ymax = 0;
+    for (int t = 0; t < 3000; ++t) {
+      const double y = plant.output_now();
+      ymax = std::max(ymax, y);
+      double u = 0;
+      (void)pi.step(100.0, y, u);
+      plant.u.push_back(u);
+    }
+    return ymax - 100.0;
+  };
+  const double with_aw = overshoot(0.0);    // default tracking time
+  const double without = overshoot(1e12);  // tracking effectively off
+  CHECK(with_aw < 0.5 * without);
+}
+
+TEST_CASE("manual to automatic transfer is bumpless", "[pid]") {
+  PidParams p;
+  p.kp = 3;
+  p.ti = 0.2;
+  p.td = 0.05;
+  Pid pid(p);
+  for (int k = 0; k < 20; ++k) pid.track(10.0, 4.0, 37.5);
+  double u = 0;
+  (void)pid.step(10.0, 4.0, u);
+  CHECK(u == Approx(37.5).margin(1e-9));
+  // A parameter change does not bump the output either: with constant signals the next output
+  // differs only by the integral of the error over one sample (with the old gain).
+  PidParams q = p;
+  q.kp = 6;
+  pid.set_params(q, 10.0, 4.0);
+  double u2 = 0;
+  (void)pid.step(10.0, 4.0, u2);
+  CHECK(u2 == Approx(u + p.kp * p.ts / p.ti * (10.0 - 4.0)).margin(1e-9));
+}
+
+TEST_CASE("PID configuration errors name the field", "[pid]") {
+  PidParams p;
+  p.ti = 0;
+  CHECK_THROWS_WITH(Pid(p), Catch::Matchers::Contains("ti"));
+  p = PidParams{};
+  p.ts = -1;
+  CHECK_THROWS_AS(Pid(p), digitus::ConfigError);
+}
