@@ -7,6 +7,7 @@ add_library(digitus_controller
   src/gpc.cpp
   src/pid.cpp
   src/metrics.cpp
+  src/finger_controller.cpp
 )
 add_library(digitus::controller ALIAS digitus_controller)
 target_include_directories(digitus_controller PUBLIC

@@ -59,6 +59,12 @@ void Pid::track(double w, double y, double u_manual) {
   y_old_ = y;
 }
 
+void Pid::set_applied_output(double u_applied) {
+  if (!std::isfinite(u_applied)) return;
+  i_ += ar_ * (u_applied - u_);
+  u_ = u_applied;
+}
+
 void Pid::reset(double w, double y, double u) {
   d_ = 0.0;
   y_old_ = y;

@@ -40,6 +40,10 @@ class Pid {
   /// automatic (the next step()) is bumpless.
   void track(double w, double y, double u_manual);
 
+  /// The actuator applied u_applied instead of the last output (e.g. a gateway clamp): the
+  /// back-calculation term tracks the applied value, as with a measured actuator output.
+  void set_applied_output(double u_applied);
+
   /// Bumpless (re)start at rest: output u, measurement y, set point w.
   void reset(double w, double y, double u);
 

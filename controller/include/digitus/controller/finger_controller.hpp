@@ -1,0 +1,46 @@
+#pragma once
+// One interface over the finger controllers the stack offers, so the offline simulator and the
+// finger node run the same objects: `pid` and `pi` (Ziegler-Nichols from the model), `gpc`
+// (no future information) and `gpc_preview` (future set points from the trajectory window).
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "digitus/controller/carima.hpp"
+#include "digitus/controller/gpc.hpp"
+#include "digitus/controller/pid.hpp"
+#include "digitus/controller/status.hpp"
+
+namespace digitus::controller {
+
+enum class ControllerKind { kPid, kPi, kGpc, kGpcPreview };
+
+/// "pid" | "pi" | "gpc" | "gpc_preview"; throws ConfigError listing the allowed names.
+ControllerKind parse_controller_kind(std::string_view name);
+std::string_view to_string(ControllerKind k);
+
+struct ControllerConfig {
+  GpcParams gpc;  ///< for gpc: preview is forced to 0; for gpc_preview: used as given (20)
+  double u_min = -100.0, u_max = 100.0;  ///< duty limits, % (override gpc.u_min/u_max)
+};
+
+/// A per-finger control law: set points in, duty out. step() never throws nor allocates.
+class FingerController {
+ public:
+  virtual ~FingerController() = default;
+  /// `window[0..n-1]` = w(t), w(t+1), ...; `y` = measured position y(t); writes duty u(t).
+  virtual StepStatus step(double y, const double* window, int n, double& u) = 0;
+  /// Bumpless (re)start at rest at output y with input u.
+  virtual void reset(double y, double u) = 0;
+  /// The duty actually applied when it differs from the one returned (gateway clamps).
+  virtual void set_applied_input(double u) = 0;
+  [[nodiscard]] virtual ControllerKind kind() const = 0;
+  /// Design summary for logs and reports (gains, horizons).
+  [[nodiscard]] virtual nlohmann::json describe() const = 0;
+};
+
+/// Design time: builds the controller of `kind` for the model (ZN tuning for pid/pi).
+std::unique_ptr<FingerController> make_controller(ControllerKind kind, const CarimaModel& model,
+                                                  const ControllerConfig& config = {});
+
+}  // namespace digitus::controller
