@@ -1,1 +1,4 @@
-# Filled by the work that builds this module.
+digitus_add_catch_test(test_plant_sim
+  SOURCES test_finger_physics.cpp test_encoder.cpp test_hand_params.cpp
+  LIBS digitus::plant_sim
+  LABELS unit)
