@@ -1,4 +1,5 @@
 # User-facing command-line programs, one folder each.
+add_subdirectory(plot)
 add_subdirectory(digitus-sim)
 add_subdirectory(digitus-ident)
 add_subdirectory(digitus-topic)

@@ -1,1 +1,3 @@
-# Filled by the work that builds this tool.
+add_executable(digitus-sim main.cpp)
+target_link_libraries(digitus-sim PRIVATE digitus::sim digitus::plot CLI11::CLI11 digitus::warnings)
+install(TARGETS digitus-sim)

@@ -1,0 +1,191 @@
+// digitus-sim: the paper's closed-loop experiments offline, on the simulated finger.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "digitus/common/error.hpp"
+#include "digitus/plot/plot.hpp"
+#include "digitus/plant_sim/params.hpp"
+#include "digitus/sim/closed_loop.hpp"
+
+namespace {
+
+using namespace digitus;
+
+struct Options {
+  std::string scenario = "seed-ramp";
+  std::vector<std::string> controllers = {"pid", "pi", "gpc", "gpc_preview"};
+  std::string model_path, hand_path, finger = "index";
+  std::string json_path, csv_dir, plot_dir;
+  int window = 20;
+  bool constrained = false;
+  std::vector<double> tfilter;
+  std::uint64_t seed = 1;
+};
+
+std::size_t finger_index(const std::string& name) {
+  const char* names[] = {"thumb", "index", "middle", "ring", "little", "thumb_abduction"};
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (name == names[i]) return i;
+  }
+  throw ConfigError("unknown finger \"" + name +
+                    "\"; allowed: thumb, index, middle, ring, little, thumb_abduction");
+}
+
+void write_csv(const std::string& path, const std::vector<sim::RunResult>& runs) {
+  std::ofstream out(path);
+  if (!out) throw FileError("cannot write " + path);
+  out.precision(12);
+  out << "t,w";
+  for (const auto& r : runs) out << ",y_" << r.controller << ",u_" << r.controller;
+  out << "\n";
+  for (std::size_t k = 0; k < runs.front().t.size(); ++k) {
+    out << runs.front().t[k] << "," << runs.front().w[k];
+    for (const auto& r : runs) out << "," << r.y[k] << "," << r.u[k];
+    out << "\n";
+  }
+  if (!out) throw FileError("error while writing " + path);
+}
+
+void write_plots(const std::string& dir, const std::string& name,
+                 const std::vector<sim::RunResult>& runs) {
+  std::vector<plot::Series> pos, duty;
+  pos.push_back({"set point", runs.front().t, runs.front().w, "lines"});
+  for (const auto& r : runs) {
+    pos.push_back({r.controller, r.t, r.y, "steps"});
+    duty.push_back({r.controller, r.t, r.u, "steps"});
+  }
+  const std::string base = dir + "/" + name;
+  plot::render_png(base + "-position.png",
+                   {{"Finger position (paper fig. 6)", "t [s]", "position [deg]", pos}});
+  plot::render_png(base + "-control.png",
+                   {{"Control action (paper fig. 7)", "t [s]", "duty [%]", duty}});
+  plot::Panel zoom{"Rise, 2-4 s (paper fig. 8)", "t [s]", "position [deg]", pos, 2.0, 4.0};
+  plot::render_png(base + "-rise.png", {zoom});
+}
+
+void print_table(const std::vector<sim::RunResult>& runs, std::ostream& os) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%-12s %9s %9s %8s %8s %9s %10s %9s %7s %9s\n", "controller",
+                "IAE", "ISE", "RMSE", "max|e|", "energy_J", "effort_u2", "TV(du)", "lead_s",
+                "overshoot");
+  os << line;
+  for (const auto& r : runs) {
+    const auto& m = r.metrics;
+    std::snprintf(line, sizeof line, "%-12s %9.3f %9.1f %8.3f %8.3f %9.3f %10.1f %9.1f %7.2f %8.2f%%\n",
+                  r.controller.c_str(), m.iae, m.ise, m.rmse, m.max_abs_error, m.energy_j,
+                  m.effort_u2, m.total_variation_du, m.lead_s, m.overshoot);
+    os << line;
+  }
+}
+
+int run(const Options& o) {
+  const sim::Scenario sc = sim::make_scenario(o.scenario);
+  const plant_sim::HandParams hand =
+      o.hand_path.empty() ? plant_sim::default_hand_params() : plant_sim::load_hand_params(o.hand_path);
+  const plant_sim::FingerParams& fp = hand.fingers.at(finger_index(o.finger));
+  // The model the controllers are designed on: a model file, or the plant's linear model
+  // in the nominal (palm perpendicular) posture; never the scenario's changed plant.
+  const controller::CarimaModel model =
+      o.model_path.empty()
+          ? sim::plant_linear_model(fp, plant_sim::Posture::kPalmPerpendicular, sc.ts)
+          : controller::load_model(o.model_path);
+  if (std::abs(model.ts - sc.ts) > 1e-12) {
+    throw ConfigError("model ts " + std::to_string(model.ts) + " s differs from the scenario's " +
+                      std::to_string(sc.ts) + " s");
+  }
+  controller::CarimaModel design_model = model;
+  if (!o.tfilter.empty()) {
+    design_model.c = Eigen::Map<const Eigen::VectorXd>(o.tfilter.data(),
+                                                        static_cast<Eigen::Index>(o.tfilter.size()));
+    design_model.validate(false);
+  }
+  controller::ControllerConfig cfg;
+  cfg.gpc.constrained = o.constrained;
+  sim::RunOptions ro;
+  ro.window = o.window;
+  ro.seed = o.seed;
+  std::vector<sim::RunResult> runs;
+  for (const auto& c : o.controllers) {
+    runs.push_back(sim::run_closed_loop(sc, controller::parse_controller_kind(c), design_model, cfg, fp, ro));
+  }
+  std::cout << "scenario " << sc.name << " (" << sc.description << "), finger " << o.finger
+            << ", Ts " << sc.ts << " s, model " << model.source.value("method", "file") << "\n";
+  print_table(runs, std::cout);
+
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["description"] = sc.description;
+  j["ts"] = sc.ts;
+  j["finger"] = o.finger;
+  j["model"] = controller::to_json(design_model);
+  for (const auto& r : runs) {
+    nlohmann::json rj = controller::to_json(r.metrics);
+    const nlohmann::json tj = controller::to_json(r.metrics_true);
+    rj["true_position"] = {{"iae", tj["iae"]}, {"rmse", tj["rmse"]},
+                           {"max_abs_error", tj["max_abs_error"]}, {"overshoot", tj["overshoot"]}};
+    rj["design"] = r.design;
+    j["runs"][r.controller] = rj;
+  }
+  if (!o.json_path.empty()) {
+    const auto parent = std::filesystem::path(o.json_path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    std::ofstream out(o.json_path);
+    if (!out) throw FileError("cannot write " + o.json_path);
+    out << j.dump(2) << "\n";
+    std::cout << "wrote " << o.json_path << "\n";
+  }
+  if (!o.csv_dir.empty()) {
+    std::filesystem::create_directories(o.csv_dir);
+    const std::string path = o.csv_dir + "/" + sc.name + ".csv";
+    write_csv(path, runs);
+    std::cout << "wrote " << path << "\n";
+  }
+  if (!o.plot_dir.empty()) {
+    std::filesystem::create_directories(o.plot_dir);
+    write_plots(o.plot_dir, sc.name, runs);
+    std::cout << "wrote " << o.plot_dir << "/" << sc.name << "-{position,control,rise}.png\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"digitus-sim: closed-loop finger experiments offline (the paper's seed ramp and "
+               "variations) with PID, PI, GPC and GPC with preview"};
+  std::string names;
+  for (const auto& n : sim::scenario_names()) names += (names.empty() ? "" : ", ") + n;
+  app.add_option("--scenario", o.scenario, "scenario: " + names)->capture_default_str();
+  app.add_option("--controllers", o.controllers, "controllers to run: pid, pi, gpc, gpc_preview")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--model", o.model_path,
+                 "CARIMA model file (JSON) to design the controllers on; default: the plant's "
+                 "linear model");
+  app.add_option("--hand", o.hand_path, "hand parameter YAML (default: embedded defaults)");
+  app.add_option("--finger", o.finger, "finger of the hand to simulate")->capture_default_str();
+  app.add_option("--window", o.window, "future set points given to the controller")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  app.add_flag("--constrained", o.constrained, "GPC with duty limits solved as a QP");
+  app.add_option("--tfilter", o.tfilter,
+                 "T filter polynomial for the GPC designs, e.g. 1,-0.8 (default: the model's C)")
+      ->delimiter(',');
+  app.add_option("--seed", o.seed, "plant noise seed")->capture_default_str();
+  app.add_option("--json", o.json_path, "write the metrics as JSON");
+  app.add_option("--csv", o.csv_dir, "write <scenario>.csv (t, w, y and u per controller) here");
+  app.add_option("--plot", o.plot_dir, "write PNG figures here (paper figs. 6, 7, 8)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    std::cerr << "digitus-sim: error: " << e.what() << "\n";
+    return 2;
+  }
+}
