@@ -129,6 +129,7 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
     qp_lin_.resize(nu);
     qp_b_.resize(mrows);
     x_ = Eigen::VectorXd::Zero(nu);
+    warm_ = Eigen::VectorXi::Zero(nu);
   }
 }
 
@@ -142,6 +143,7 @@ void Gpc::reset(double y, double u) {
   u_before_ = u;
   last_filter_mem_ = 0.0;
   if (qp_) x_.setZero();
+  n_warm_ = 0;
 }
 
 void Gpc::push_output(double y) {
@@ -215,8 +217,18 @@ StepStatus Gpc::step(double y, const double* window, int n, double& u) {
       cum += x_[j];
       feasible = cum <= umax && -cum <= umin && std::abs(x_[j]) <= params_.du_max;
     }
-    if (!feasible) x_.setZero();
-    const QpResult r = qp_->solve(qp_lin_, qp_b_, x_);
+    if (!feasible) {
+      x_.setZero();
+      n_warm_ = 0;
+    }
+    const QpResult r = qp_->solve(qp_lin_, qp_b_, x_, warm_.data(), n_warm_);
+    // The next step's warm working set: each constraint moves one sample earlier; those on
+    // the sample just applied (index 0 of each group) fall out.
+    n_warm_ = 0;
+    for (int k = 0; k < r.active; ++k) {
+      const int c = qp_->working_set()[k];
+      if (c % nu != 0) warm_[n_warm_++] = c - 1;
+    }
     // The solution meets the limits up to rounding; clamp so the output meets them exactly.
     du = std::clamp(x_[0], -params_.du_max, params_.du_max);
     du = std::clamp(u_prev_ + du, params_.u_min, params_.u_max) - u_prev_;

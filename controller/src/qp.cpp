@@ -1,5 +1,6 @@
 #include "digitus/controller/qp.hpp"
 
+#include <cmath>
 #include <limits>
 
 #include "digitus/common/error.hpp"
@@ -23,10 +24,38 @@ DenseQp::DenseQp(const Eigen::MatrixXd& h, const Eigen::MatrixXd& a, int max_ite
   mu_.resize(n);
   rhs_.resize(n);
   ax_.resize(m);
+  ap_.resize(m);
   ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(n);
 }
 
-QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+void DenseQp::add_to_working_set(int i, int& w) {
+  hinv_at_.col(w).noalias() = h_inv_ * a_.row(i).transpose();
+  for (int k = 0; k <= w; ++k) {
+    const double v = (k == w ? a_.row(i) : a_.row(working_[k])).dot(hinv_at_.col(w));
+    s_(k, w) = v;
+    s_(w, k) = v;
+  }
+  working_[w++] = i;
+  in_working_[i] = 1;
+}
+
+void DenseQp::drop_from_working_set(int k, int& w) {
+  in_working_[working_[k]] = 0;
+  for (int j = k; j + 1 < w; ++j) {
+    working_[j] = working_[j + 1];
+    hinv_at_.col(j) = hinv_at_.col(j + 1);
+  }
+  for (int r = 0; r < w; ++r) {
+    for (int c = k; c + 1 < w; ++c) s_(r, c) = s_(r, c + 1);
+  }
+  for (int r = k; r + 1 < w; ++r) {
+    for (int c = 0; c + 1 < w; ++c) s_(r, c) = s_(r + 1, c);
+  }
+  --w;
+}
+
+QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                        const int* warm, int n_warm) {
   constexpr double kTol = 1e-10;
   const Eigen::Index n = h_.rows(), m = a_.rows();
   QpResult res;
@@ -35,6 +64,18 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eige
   // After a full, unblocked step x is the minimiser on the working set: p is zero in exact
   // arithmetic, and deciding that from a rounded |p| can stall, so it is taken as zero.
   bool at_minimum = false;
+  for (int k = 0; k < n_warm && w < n; ++k) {
+    const int i = warm[k];
+    if (i < 0 || i >= m || in_working_[i]) continue;
+    if (std::abs(a_.row(i).dot(x) - b[i]) > 1e-9 * (1.0 + std::abs(b[i]))) continue;
+    add_to_working_set(i, w);
+    // Keep the working set linearly independent: S must stay positive definite.
+    ldlt_.compute(s_.topLeftCorner(w, w));
+    const double dmax = ldlt_.vectorD().cwiseAbs().maxCoeff();
+    if (ldlt_.info() != Eigen::Success || ldlt_.vectorD().minCoeff() <= 1e-10 * dmax) {
+      drop_from_working_set(w - 1, w);
+    }
+  }
   for (res.iterations = 0; res.iterations < max_iterations_; ++res.iterations) {
     q_.noalias() = h_ * x;
     q_ += g;
@@ -43,11 +84,7 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eige
     if (w == 0) {
       p_.noalias() = -h_inv_ * q_;
     } else {
-      for (int k = 0; k < w; ++k) hinv_at_.col(k).noalias() = h_inv_ * a_.row(working_[k]).transpose();
-      for (int i = 0; i < w; ++i) {
-        for (int k = 0; k < w; ++k) s_(i, k) = a_.row(working_[i]).dot(hinv_at_.col(k));
-        rhs_[i] = -hinv_at_.col(i).dot(q_);
-      }
+      rhs_.head(w).noalias() = -hinv_at_.leftCols(w).transpose() * q_;
       ldlt_.compute(s_.topLeftCorner(w, w));
       mu_.head(w) = ldlt_.solve(rhs_.head(w));
       p_.noalias() = -h_inv_ * q_;
@@ -69,18 +106,17 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eige
         res.converged = true;
         break;
       }
-      in_working_[working_[drop]] = 0;
-      for (int k = drop; k + 1 < w; ++k) working_[k] = working_[k + 1];
-      --w;
+      drop_from_working_set(drop, w);
       continue;
     }
     // Longest feasible step along p, blocked by the first constraint it would cross.
     double step = 1.0;
     int blocking = -1;
     ax_.noalias() = a_ * x;
+    ap_.noalias() = a_ * p_;
     for (Eigen::Index i = 0; i < m; ++i) {
       if (in_working_[i]) continue;
-      const double ap = a_.row(i).dot(p_);
+      const double ap = ap_[i];
       if (ap > kTol) {
         const double t = (b[i] - ax_[i]) / ap;
         if (t < step) {
@@ -91,10 +127,7 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eige
     }
     x += step * p_;
     at_minimum = blocking < 0;
-    if (blocking >= 0 && w < n) {
-      working_[w++] = blocking;
-      in_working_[blocking] = 1;
-    }
+    if (blocking >= 0 && w < n) add_to_working_set(blocking, w);
   }
   res.active = w;
   return res;

@@ -96,6 +96,8 @@ class Gpc {
   std::unique_ptr<DenseQp> qp_;
   Eigen::MatrixXd qp_g_;        // alpha G'
   Eigen::VectorXd f_now_, e_, qp_lin_, qp_b_, x_;
+  Eigen::VectorXi warm_;  // previous working set, shifted one sample
+  int n_warm_ = 0;
 };
 
 }  // namespace digitus::controller

@@ -23,20 +23,31 @@ class DenseQp {
   DenseQp(const Eigen::MatrixXd& h, const Eigen::MatrixXd& a, int max_iterations = 50);
 
   /// Solves from the feasible start x (in/out). g and b change every call; no allocation.
-  QpResult solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eigen::VectorXd& x);
+  /// `warm[0..n_warm-1]` are constraints to start the working set with (e.g. the previous
+  /// solution's, shifted); those not active at x or linearly dependent on the others are
+  /// skipped.
+  QpResult solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                 const int* warm = nullptr, int n_warm = 0);
+  /// Constraint indices of the last solution's working set.
+  [[nodiscard]] const int* working_set() const { return working_.data(); }
 
   [[nodiscard]] int variables() const { return static_cast<int>(h_inv_.rows()); }
   [[nodiscard]] int constraints() const { return static_cast<int>(a_.rows()); }
 
  private:
-  Eigen::MatrixXd h_, h_inv_, a_;
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  void add_to_working_set(int i, int& w);
+  void drop_from_working_set(int k, int& w);
+
+  Eigen::MatrixXd h_, h_inv_;
+  RowMatrix a_;  // row-major: the solver reads constraint rows
   int max_iterations_;
   // Working storage, sized at construction.
   Eigen::VectorXi working_;        // indices of the working set
   Eigen::VectorXi in_working_;     // 1 if constraint i is in the working set
-  Eigen::MatrixXd hinv_at_;        // H^-1 A_W'
-  Eigen::MatrixXd s_;              // A_W H^-1 A_W'
-  Eigen::VectorXd q_, p_, mu_, rhs_, ax_;
+  Eigen::MatrixXd hinv_at_;        // H^-1 A_W', kept in step with the working set
+  Eigen::MatrixXd s_;              // A_W H^-1 A_W', likewise
+  Eigen::VectorXd q_, p_, mu_, rhs_, ax_, ap_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
 };
 
