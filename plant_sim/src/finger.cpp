@@ -8,7 +8,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegPerRad = 180.0 / kPi;
 constexpr double kGravity = 9.81;  // m/s^2
-constexpr double kSign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+constexpr double sign_of(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 }  // namespace
 
 std::string_view to_string(StepStatus s) {
@@ -216,9 +216,9 @@ void Finger::substep(double d, double h) noexcept {
       return;
     }
     stuck_ = false;  // break-away (Karnopp stick-slip)
-    tau_f = -p_.coulomb_nm * kSign(tau_a);
+    tau_f = -p_.coulomb_nm * sign_of(tau_a);
   } else {
-    tau_f = -p_.coulomb_nm * kSign(v_);
+    tau_f = -p_.coulomb_nm * sign_of(v_);
   }
 
   const double acc = (tau_a + tau_f) / m;

@@ -1,4 +1,4 @@
 digitus_add_catch_test(test_plant_sim
-  SOURCES test_finger_physics.cpp test_encoder.cpp test_hand_params.cpp
+  SOURCES test_finger_physics.cpp test_encoder.cpp test_hand_params.cpp test_no_alloc.cpp
   LIBS digitus::plant_sim
   LABELS unit)
