@@ -1,5 +1,6 @@
 // Finger::step and Hand::step run every control tick: they must not allocate. This file
-// replaces the global operator new of the test program with a counting one.
+// replaces the global operator new of its own test program with a counting one (not under
+// AddressSanitizer, whose allocator cannot be mixed with a replacement in shared libraries).
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -12,17 +13,30 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+#define DIGITUS_COUNT_ALLOCATIONS 0
+#else
+#define DIGITUS_COUNT_ALLOCATIONS 1
+
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
+void* operator new[](std::size_t n) { return operator new(n); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 using namespace digitus::plant_sim;
 
 TEST_CASE("step() does not allocate", "[plant][realtime]") {
+  if (!DIGITUS_COUNT_ALLOCATIONS) {
+    WARN("allocation counting is off under AddressSanitizer");
+    return;
+  }
   auto hp = default_hand_params();
   for (auto& f : hp.fingers) f.noise_deg = 0.2;
   hp.posture = Posture::kPalmUp;
