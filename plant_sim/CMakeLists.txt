@@ -23,3 +23,7 @@ if(DIGITUS_BUILD_BENCH)
   target_link_libraries(digitus_bench_plant_step PRIVATE digitus_plant_sim
     digitus_bench_harness digitus::warnings)
 endif()
+
+# Example: the paper's open-loop PRBS experiment on the simulated finger (CSV + gnuplot PNG).
+add_executable(digitus_plant_prbs examples/plant_prbs.cpp)
+target_link_libraries(digitus_plant_prbs PRIVATE digitus_plant_sim CLI11::CLI11 digitus::warnings)
