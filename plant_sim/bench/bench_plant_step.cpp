@@ -1,6 +1,7 @@
 // Times one control tick of the simulated plant: Finger::step and Hand::step over Ts = 10 ms
 // (100 substeps at the default 0.1 ms) under a seeded random duty. Prints JSON; asserts nothing.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <iostream>
 
@@ -14,7 +15,9 @@ int main() {
   constexpr double kTs = 0.01;
   NoiseSource rng(42);
   std::array<double, 64> duties{};
-  for (auto& d : duties) d = 30.0 * rng.gaussian();
+  for (auto& d : duties) {
+    d = 30.0 * rng.gaussian();
+  }
 
   Finger finger(default_hand_params().fingers[1], Posture::kPalmUp, 1);
   finger.reset(40.0);
@@ -23,7 +26,9 @@ int main() {
       [&] {
         auto s = finger.step(duties[k++ % duties.size()], kTs);
         digitus::bench::do_not_optimize(s);
-        if (finger.true_deg() > 100.0 || finger.true_deg() < 10.0) finger.reset(40.0);
+        if (finger.true_deg() > 100.0 || finger.true_deg() < 10.0) {
+          finger.reset(40.0);
+        }
       },
       2000, 10);
 
@@ -32,7 +37,9 @@ int main() {
   std::array<double, kNumFingers> duty{};
   const auto hand_ns = digitus::bench::time_per_call_ns(
       [&] {
-        for (std::size_t i = 0; i < kNumFingers; ++i) duty[i] = duties[(k + i) % duties.size()];
+        for (std::size_t i = 0; i < kNumFingers; ++i) {
+          duty[i] = duties[(k + i) % duties.size()];
+        }
         ++k;
         auto s = hand.step(duty, kTs);
         digitus::bench::do_not_optimize(s);
@@ -44,7 +51,7 @@ int main() {
 
   nlohmann::json out;
   out["ts_s"] = kTs;
-  out["substeps_per_tick"] = static_cast<int>(kTs / finger.params().step_s + 0.5);
+  out["substeps_per_tick"] = std::lround(kTs / finger.params().step_s);
   out["finger_step_ns"] = digitus::bench::to_json(digitus::bench::summarize(finger_ns));
   out["hand_step_ns"] = digitus::bench::to_json(digitus::bench::summarize(hand_ns));
   std::cout << out.dump(2) << "\n";

@@ -1,5 +1,6 @@
 # Digitus simulated hand: the embedded defaults (digitus::plant_sim::default_hand_params()).
-# A test checks that this file and the defaults agree. Units and sources: docs/plant_sim.md.
+# A test checks that this file and the defaults agree (regenerate the body with
+# `digitus_plant_prbs --dump-params`). Units and sources: docs/plant_sim.md.
 # Hand-wide: battery EMF (V), per-channel supply resistance (ohm), integration step (s),
 # posture (palm_up | palm_down | palm_perpendicular).
 # Per DoF (thumb, index, middle, ring, little, thumb_abduction): motor, gearbox, linkage,
@@ -41,7 +42,7 @@ fingers:
     linkage_nonlinearity: 0.3
     mass_kg: 0.02  # kg
     com_distance_m: 0.04  # m
-    finger_inertia_kg_m2: 4e-05  # kg m^2
+    finger_inertia_kg_m2: 4.3e-05  # kg m^2
     viscous_nm_s_per_rad: 0.01  # N m s/rad
     coulomb_nm: 0.06  # N m
     static_nm: 0.08  # N m

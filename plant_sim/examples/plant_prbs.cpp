@@ -32,11 +32,17 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "noise seed");
   app.add_option("--out", out, "CSV output");
   app.add_option("--png", png, "also plot to this PNG with gnuplot");
+  bool dump = false;
+  app.add_flag("--dump-params", dump, "print the parameters (YAML) and exit");
   CLI11_PARSE(app, argc, argv);
 
   try {
     const HandParams hp =
         params_path.empty() ? default_hand_params() : load_hand_params(params_path);
+    if (dump) {
+      std::cout << to_yaml(hp);
+      return 0;
+    }
     const std::size_t id = finger_id(finger_name);
     Hand hand(hp, seed);
     hand.set_posture(parse_posture(posture_name));
@@ -44,7 +50,9 @@ int main(int argc, char** argv) {
     f.reset(start_deg);
 
     std::ofstream csv(out);
-    if (!csv) throw digitus::FileError(out + ": cannot write");
+    if (!csv) {
+      throw digitus::FileError(out + ": cannot write");
+    }
     csv << "t,u,y,deg\n";
     std::uint16_t lfsr = 0x1FF;  // 9-bit maximal-length LFSR, x^9 + x^5 + 1
     const long samples_per_bit = std::max(1L, std::lround(bit_s / ts));
@@ -56,8 +64,12 @@ int main(int argc, char** argv) {
         lfsr = static_cast<std::uint16_t>(((lfsr << 1) | bit) & 0x1FF);
         u = bit ? amplitude : -amplitude;
         // Keep the finger inside its range: the paper's experiment stays off the stops.
-        if (f.true_deg() > f.params().max_deg - 15.0) u = -amplitude;
-        if (f.true_deg() < f.params().min_deg + 15.0) u = amplitude;
+        if (f.true_deg() > f.params().max_deg - 15.0) {
+          u = -amplitude;
+        }
+        if (f.true_deg() < f.params().min_deg + 15.0) {
+          u = amplitude;
+        }
       }
       csv << k * ts << ',' << u << ',' << f.encoder_counts() << ',' << f.measured_deg() << '\n';
       (void)f.step(u, ts);  // y(k) sampled before u(k) acts: the one-sample delay of the ZOH

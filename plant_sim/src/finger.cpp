@@ -57,7 +57,9 @@ Finger::Finger(FingerParams p, Posture posture, std::uint64_t seed)
 }
 
 void Finger::reset(double angle_deg) {
-  if (!std::isfinite(angle_deg)) angle_deg = 0.0;
+  if (!std::isfinite(angle_deg)) {
+    angle_deg = 0.0;
+  }
   theta_ = std::clamp(angle_deg / kDegPerRad, min_rad_, max_rad_);
   v_ = 0.0;
   i_ = 0.0;
@@ -83,8 +85,12 @@ double Finger::phi_of(double theta) const noexcept {
 namespace {
 double gravity_sign(Motion m, Posture p) {
   if (m == Motion::kFlexion) {
-    if (p == Posture::kPalmUp) return 1.0;
-    if (p == Posture::kPalmDown) return -1.0;
+    if (p == Posture::kPalmUp) {
+      return 1.0;
+    }
+    if (p == Posture::kPalmDown) {
+      return -1.0;
+    }
     return 0.0;
   }
   return p == Posture::kPalmPerpendicular ? 1.0 : 0.0;  // thumb on top, abducts upwards
@@ -118,7 +124,9 @@ double Finger::measured_deg() const noexcept {
 
 void Finger::update_encoder() noexcept {
   double deg = theta_ * kDegPerRad;
-  if (p_.noise_deg > 0.0) deg += p_.noise_deg * noise_.gaussian();
+  if (p_.noise_deg > 0.0) {
+    deg += p_.noise_deg * noise_.gaussian();
+  }
   // Edges half a count either side of each multiple of 360/cpr (homed at 0 deg).
   counts_ = static_cast<std::int64_t>(std::floor(deg * p_.counts_per_turn / 360.0 + 0.5));
 }
@@ -137,7 +145,9 @@ LinearApprox Finger::linear_approx() const noexcept {
 }
 
 StepStatus Finger::step(double duty_pct, double dt_s) noexcept {
-  if (!std::isfinite(dt_s) || dt_s <= 0.0) return StepStatus::kInvalidDt;
+  if (!std::isfinite(dt_s) || dt_s <= 0.0) {
+    return StepStatus::kInvalidDt;
+  }
   StepStatus status = StepStatus::kOk;
   if (!std::isfinite(duty_pct)) {
     duty_pct = 0.0;
@@ -152,7 +162,9 @@ StepStatus Finger::step(double duty_pct, double dt_s) noexcept {
   const long n = static_cast<long>(std::clamp(n_real, 1.0, 1e7));
   const double h = dt_s / static_cast<double>(n);
   const double d = duty_pct / 100.0;
-  for (long k = 0; k < n; ++k) substep(d, h);
+  for (long k = 0; k < n; ++k) {
+    substep(d, h);
+  }
   update_encoder();
   return status;
 }
@@ -178,7 +190,9 @@ void Finger::substep(double d, double h) noexcept {
   e_copper_ +=
       r_eff * (i_ss * i_ss * h + 2.0 * i_ss * di0 * g + di0 * di0 * 0.5 * tau_e * (1.0 - a * a));
   i_ = i_ss + di0 * a;
-  if (std::fabs(i_) < 1e-15) i_ = 0.0;  // no denormals while the current decays to 0
+  if (std::fabs(i_) < 1e-15) {
+    i_ = 0.0;  // no denormals while the current decays to 0
+  }
 
   // --- Mechanical, at the output shaft.
   const double tau_m = n * p_.torque_constant_nm_per_a * i_bar;  // before gear losses

@@ -55,7 +55,9 @@ std::string fmt(double x) {
   }
   for (int prec = 1; prec <= 17; ++prec) {
     std::snprintf(buf, sizeof buf, "%.*g", prec, x);
-    if (std::strtod(buf, nullptr) == x) break;
+    if (std::strtod(buf, nullptr) == x) {
+      break;
+    }
   }
   return buf;
 }
@@ -73,7 +75,9 @@ void validate_finger(const FingerParams& p, const std::string& prefix) {
   check_range(prefix + "supply_resistance_ohm", p.supply_resistance_ohm, kSupplyRLo, kSupplyRHi,
               "ohm");
   check_range(prefix + "step_s", p.step_s, kStepLo, kStepHi, "s");
-  for (const auto& f : kFingerFields) check_range(prefix + f.key, p.*f.ptr, f.lo, f.hi, f.unit);
+  for (const auto& f : kFingerFields) {
+    check_range(prefix + f.key, p.*f.ptr, f.lo, f.hi, f.unit);
+  }
   if (p.counts_per_turn < kCprLo || p.counts_per_turn > kCprHi) {
     throw ConfigError(prefix + "counts_per_turn = " + std::to_string(p.counts_per_turn) +
                       " is out of range; allowed [1, 1000000]");
@@ -124,8 +128,10 @@ std::string at(const std::string& where, const YAML::Node& n) {
 }
 
 double read_double(const YAML::Node& n, const std::string& where, const std::string& key) {
-  if (!n.IsScalar()) throw ConfigError(at(where, n) + ": " + key + " must be a number");
-  const std::string s = n.Scalar();
+  if (!n.IsScalar()) {
+    throw ConfigError(at(where, n) + ": " + key + " must be a number");
+  }
+  const std::string& s = n.Scalar();
   char* end = nullptr;
   const double x = std::strtod(s.c_str(), &end);
   if (s.empty() || end == s.c_str() || *end != '\0') {
@@ -145,14 +151,18 @@ void with_context(const std::string& loc, F&& f) {
 
 void parse_finger(const YAML::Node& node, const std::string& where, const std::string& prefix,
                   FingerParams& p) {
-  if (!node.IsMap()) throw ConfigError(at(where, node) + ": " + prefix + " must be a map");
+  if (!node.IsMap()) {
+    throw ConfigError(at(where, node) + ": " + prefix + " must be a map");
+  }
   for (const auto& kv : node) {
     const std::string key = kv.first.Scalar();
     const std::string name = prefix + "." + key;
     const std::string loc = at(where, kv.first);
     if (key == "motion") {
       with_context(loc, [&] {
-        if (!kv.second.IsScalar()) throw ConfigError(name + " must be flexion or abduction");
+        if (!kv.second.IsScalar()) {
+          throw ConfigError(name + " must be flexion or abduction");
+        }
         p.motion = parse_motion(kv.second.Scalar());
       });
       continue;
@@ -168,7 +178,9 @@ void parse_finger(const YAML::Node& node, const std::string& where, const std::s
     }
     bool found = false;
     for (const auto& f : kFingerFields) {
-      if (key != f.key) continue;
+      if (key != f.key) {
+        continue;
+      }
       found = true;
       const double x = read_double(kv.second, where, name);
       with_context(loc, [&] { check_range(name, x, f.lo, f.hi, f.unit); });
@@ -176,7 +188,9 @@ void parse_finger(const YAML::Node& node, const std::string& where, const std::s
     }
     if (!found) {
       std::string allowed = "motion, counts_per_turn";
-      for (const auto& f : kFingerFields) allowed += std::string(", ") + f.key;
+      for (const auto& f : kFingerFields) {
+        allowed += std::string(", ") + f.key;
+      }
       throw ConfigError(loc + ": unknown key " + name + "; allowed: " + allowed);
     }
   }
@@ -184,8 +198,12 @@ void parse_finger(const YAML::Node& node, const std::string& where, const std::s
 
 HandParams parse_root(const YAML::Node& root, const std::string& where) {
   HandParams h = default_hand_params();
-  if (root.IsNull()) return h;  // empty file: all defaults
-  if (!root.IsMap()) throw ConfigError(where + ": the top level must be a map");
+  if (root.IsNull()) {
+    return h;  // empty file: all defaults
+  }
+  if (!root.IsMap()) {
+    throw ConfigError(where + ": the top level must be a map");
+  }
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     const std::string loc = at(where, kv.first);
@@ -201,11 +219,15 @@ HandParams parse_root(const YAML::Node& root, const std::string& where) {
       with_context(loc, [&] { check_range(key, h.step_s, kStepLo, kStepHi, "s"); });
     } else if (key == "posture") {
       with_context(loc, [&] {
-        if (!kv.second.IsScalar()) throw ConfigError("posture must be a name");
+        if (!kv.second.IsScalar()) {
+          throw ConfigError("posture must be a name");
+        }
         h.posture = parse_posture(kv.second.Scalar());
       });
     } else if (key == "fingers") {
-      if (!kv.second.IsMap()) throw ConfigError(loc + ": fingers must be a map of DoF names");
+      if (!kv.second.IsMap()) {
+        throw ConfigError(loc + ": fingers must be a map of DoF names");
+      }
       for (const auto& fk : kv.second) {
         const std::string fname = fk.first.Scalar();
         std::size_t id = 0;
@@ -241,9 +263,15 @@ std::string_view to_string(Posture p) {
 }
 
 Posture parse_posture(std::string_view name) {
-  if (name == "palm_up") return Posture::kPalmUp;
-  if (name == "palm_down") return Posture::kPalmDown;
-  if (name == "palm_perpendicular") return Posture::kPalmPerpendicular;
+  if (name == "palm_up") {
+    return Posture::kPalmUp;
+  }
+  if (name == "palm_down") {
+    return Posture::kPalmDown;
+  }
+  if (name == "palm_perpendicular") {
+    return Posture::kPalmPerpendicular;
+  }
   throw ConfigError("posture '" + std::string(name) +
                     "' is unknown; allowed: palm_up, palm_down, palm_perpendicular");
 }
@@ -251,14 +279,20 @@ Posture parse_posture(std::string_view name) {
 std::string_view to_string(Motion m) { return m == Motion::kFlexion ? "flexion" : "abduction"; }
 
 Motion parse_motion(std::string_view name) {
-  if (name == "flexion") return Motion::kFlexion;
-  if (name == "abduction") return Motion::kAbduction;
+  if (name == "flexion") {
+    return Motion::kFlexion;
+  }
+  if (name == "abduction") {
+    return Motion::kAbduction;
+  }
   throw ConfigError("motion '" + std::string(name) + "' is unknown; allowed: flexion, abduction");
 }
 
 std::size_t finger_id(std::string_view name) {
   for (std::size_t i = 0; i < kNumFingers; ++i) {
-    if (kFingerNames[i] == name) return i;
+    if (kFingerNames[i] == name) {
+      return i;
+    }
   }
   throw ConfigError("finger '" + std::string(name) +
                     "' is unknown; allowed: thumb, index, middle, ring, little, thumb_abduction");
@@ -277,7 +311,9 @@ void HandParams::validate() const {
 
 bool operator==(const FingerParams& a, const FingerParams& b) {
   for (const auto& f : kFingerFields) {
-    if (a.*f.ptr != b.*f.ptr) return false;
+    if (a.*f.ptr != b.*f.ptr) {
+      return false;
+    }
   }
   return a.battery_v == b.battery_v && a.supply_resistance_ohm == b.supply_resistance_ohm &&
          a.step_s == b.step_s && a.motion == b.motion && a.counts_per_turn == b.counts_per_turn;
@@ -313,7 +349,9 @@ HandParams parse_hand_params(const std::string& yaml_text, const std::string& wh
 
 HandParams load_hand_params(const std::string& yaml_path) {
   std::ifstream in(yaml_path);
-  if (!in) throw FileError(yaml_path + ": cannot open the hand parameter file");
+  if (!in) {
+    throw FileError(yaml_path + ": cannot open the hand parameter file");
+  }
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_hand_params(ss.str(), yaml_path);
@@ -332,7 +370,9 @@ std::string to_yaml(const HandParams& p) {
     o << "    motion: " << to_string(f.motion) << "\n";
     for (const auto& fd : kFingerFields) {
       o << "    " << fd.key << ": " << fmt(f.*fd.ptr);
-      if (*fd.unit) o << "  # " << fd.unit;
+      if (*fd.unit) {
+        o << "  # " << fd.unit;
+      }
       o << "\n";
     }
     o << "    counts_per_turn: " << f.counts_per_turn << "\n";

@@ -20,11 +20,14 @@ FingerParams index_params() { return default_hand_params().fingers[1]; }
 
 double run(Finger& f, double duty, double seconds, double ts = 0.01) {
   const int n = static_cast<int>(std::lround(seconds / ts));
-  for (int k = 0; k < n; ++k) REQUIRE(f.step(duty, ts) == StepStatus::kOk);
+  for (int k = 0; k < n; ++k) {
+    REQUIRE(f.step(duty, ts) == StepStatus::kOk);
+  }
   return f.true_deg();
 }
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+// Bitwise equality on purpose (determinism), NaN-free values.
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }  // NOLINT
 }  // namespace
 
 TEST_CASE("zero duty holds every DoF in every posture for seconds", "[plant][stiction]") {
@@ -114,8 +117,12 @@ double energy_residual(Posture posture, double step_s) {
   for (int k = 0; k < 400; ++k) {
     if (k % 5 == 0) {
       duty = rng.gaussian() > 0 ? 40.0 : -40.0;
-      if (f.true_deg() > 85.0) duty = -40.0;
-      if (f.true_deg() < 25.0) duty = 40.0;
+      if (f.true_deg() > 85.0) {
+        duty = -40.0;
+      }
+      if (f.true_deg() < 25.0) {
+        duty = 40.0;
+      }
     }
     REQUIRE(f.step(duty, 0.01) == StepStatus::kOk);
   }
@@ -308,7 +315,9 @@ TEST_CASE("the hand steps six fingers with their own parameters", "[plant][hand]
   hand.reset({10, 10, 10, 10, 10, 10});
   std::array<double, kNumFingers> duty{};
   duty[2] = 50.0;
-  for (int k = 0; k < 50; ++k) REQUIRE(hand.step(duty, 0.01) == StepStatus::kOk);
+  for (int k = 0; k < 50; ++k) {
+    REQUIRE(hand.step(duty, 0.01) == StepStatus::kOk);
+  }
   const auto m = hand.measured_deg();
   for (std::size_t i = 0; i < kNumFingers; ++i) {
     if (i == 2) {

@@ -22,7 +22,9 @@ TEST_CASE("to_yaml reads back to the same parameters", "[plant][params]") {
   auto p = default_hand_params();
   p.posture = Posture::kPalmDown;
   p.battery_v = 6.0;
-  for (auto& f : p.fingers) f.battery_v = 6.0;  // the loader copies the hand-wide supply
+  for (auto& f : p.fingers) {
+    f.battery_v = 6.0;  // the loader copies the hand-wide supply
+  }
   p.fingers[3].mass_kg = 0.0123456789;
   const auto back = parse_hand_params(to_yaml(p));
   CHECK(back == p);

@@ -20,7 +20,9 @@ std::atomic<long> g_allocations{0};
 
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) {
+    return p;
+  }
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) { return operator new(n); }
@@ -38,7 +40,9 @@ TEST_CASE("step() does not allocate", "[plant][realtime]") {
     return;
   }
   auto hp = default_hand_params();
-  for (auto& f : hp.fingers) f.noise_deg = 0.2;
+  for (auto& f : hp.fingers) {
+    f.noise_deg = 0.2;
+  }
   hp.posture = Posture::kPalmUp;
   Hand hand(hp, 11);
   hand.reset({20, 20, 20, 20, 20, 20});
@@ -47,7 +51,9 @@ TEST_CASE("step() does not allocate", "[plant][realtime]") {
   const long before = g_allocations.load();
   int bad = 0;
   for (int k = 0; k < 300; ++k) {
-    for (std::size_t i = 0; i < kNumFingers; ++i) duty[i] = (k / 20) % 2 ? -60.0 : 80.0;
+    for (std::size_t i = 0; i < kNumFingers; ++i) {
+      duty[i] = (k / 20) % 2 ? -60.0 : 80.0;
+    }
     bad += hand.step(duty, 0.01) != StepStatus::kOk;
     bad += finger.step(duty[0], 0.01) != StepStatus::kOk;
   }

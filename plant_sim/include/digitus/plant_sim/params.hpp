@@ -47,14 +47,14 @@ struct FingerParams {
   double linkage_nonlinearity = 0.3;  ///< eps in [0, 0.9]; 0 = phi equals theta
   // Finger (the moving phalanges as one rigid body about the joint).
   Motion motion = Motion::kFlexion;
-  double mass_kg = 0.020;              ///< moving mass
-  double com_distance_m = 0.040;       ///< joint to centre of mass
-  double finger_inertia_kg_m2 = 4e-5;  ///< about the joint
-  double viscous_nm_s_per_rad = 0.01;  ///< at the output shaft
-  double coulomb_nm = 0.06;            ///< sliding friction at the output shaft
-  double static_nm = 0.08;             ///< stiction (break-away) at the output shaft, >= coulomb
-  double min_deg = 0.0;                ///< end stop, shaft angle
-  double max_deg = 110.0;              ///< end stop, shaft angle
+  double mass_kg = 0.020;                ///< moving mass
+  double com_distance_m = 0.040;         ///< joint to centre of mass
+  double finger_inertia_kg_m2 = 4.3e-5;  ///< about the joint
+  double viscous_nm_s_per_rad = 0.01;    ///< at the output shaft
+  double coulomb_nm = 0.06;              ///< sliding friction at the output shaft
+  double static_nm = 0.08;               ///< stiction (break-away) at the output shaft, >= coulomb
+  double min_deg = 0.0;                  ///< end stop, shaft angle
+  double max_deg = 110.0;                ///< end stop, shaft angle
   // Encoder on the output shaft (paper fig. 3: 250 counts = 360 deg).
   int counts_per_turn = 250;
   double noise_deg = 0.0;  ///< std. dev. of angle noise before quantization (seeded)
