@@ -162,24 +162,30 @@ StepStatus Finger::step(double duty_pct, double dt_s) noexcept {
   const long n = static_cast<long>(std::clamp(n_real, 1.0, 1e7));
   const double h = dt_s / static_cast<double>(n);
   const double d = duty_pct / 100.0;
+  // The electrical coefficients depend only on d and h: computed once per step.
+  ElectricalStep e;
+  e.d = d;
+  e.h = h;
+  e.r_eff = p_.resistance_ohm + d * d * p_.supply_resistance_ohm;
+  e.tau_e = p_.inductance_h / e.r_eff;
+  e.a = std::exp(-h / e.tau_e);
+  e.g = e.tau_e * (1.0 - e.a);              // integral of exp(-t/tau_e) over [0, h]
+  e.q = 0.5 * e.tau_e * (1.0 - e.a * e.a);  // integral of exp(-2t/tau_e) over [0, h]
   for (long k = 0; k < n; ++k) {
-    substep(d, h);
+    substep(e);
   }
   update_encoder();
   return status;
 }
 
-void Finger::substep(double d, double h) noexcept {
+void Finger::substep(const ElectricalStep& e) noexcept {
+  const double d = e.d, h = e.h, r_eff = e.r_eff, a = e.a, g = e.g;
   const double n = p_.gear_ratio, eta = p_.gear_efficiency;
 
   // --- Electrical, exact for a speed frozen over the substep (L/R ~ 0.25 ms < step is fine):
   // averaged H-bridge: motor sees d V_b behind d^2 R_s; battery current is d i.
-  const double r_eff = p_.resistance_ohm + d * d * p_.supply_resistance_ohm;
-  const double tau_e = p_.inductance_h / r_eff;
   const double i_ss = (d * p_.battery_v - p_.back_emf_v_s_per_rad * n * v_) / r_eff;
-  const double a = std::exp(-h / tau_e);
   const double di0 = i_ - i_ss;
-  const double g = tau_e * (1.0 - a);  // integral of exp(-t/tau_e) over [0, h]
   const double i_bar = i_ss + di0 * g / h;
   const double e_batt = p_.battery_v * d * i_bar * h;
   if (e_batt >= 0.0) {
@@ -187,8 +193,7 @@ void Finger::substep(double d, double h) noexcept {
   } else {
     e_regen_ -= e_batt;
   }
-  e_copper_ +=
-      r_eff * (i_ss * i_ss * h + 2.0 * i_ss * di0 * g + di0 * di0 * 0.5 * tau_e * (1.0 - a * a));
+  e_copper_ += r_eff * (i_ss * i_ss * h + 2.0 * i_ss * di0 * g + di0 * di0 * e.q);
   i_ = i_ss + di0 * a;
   if (std::fabs(i_) < 1e-15) {
     i_ = 0.0;  // no denormals while the current decays to 0
@@ -196,12 +201,17 @@ void Finger::substep(double d, double h) noexcept {
 
   // --- Mechanical, at the output shaft.
   const double tau_m = n * p_.torque_constant_nm_per_a * i_bar;  // before gear losses
-  const double r = ratio_of(theta_);
-  const double m = inertia(theta_);
-  const double rp = -p_.linkage_nonlinearity * kPi / span_rad_ *
-                    std::sin(kPi * (theta_ - min_rad_) / span_rad_);  // d ratio / d theta
+  // Linkage at theta (same formulas as ratio_of / phi_of, one sin and one cos).
+  const double eps = p_.linkage_nonlinearity;
+  const double arg = kPi * (theta_ - min_rad_) / span_rad_;
+  const double sn = std::sin(arg), cs = std::cos(arg);
+  const double r = 1.0 + eps * cs;
+  const double phi = theta_ + eps * span_rad_ / kPi * sn;
+  const double rp = -eps * kPi / span_rad_ * sn;  // d ratio / d theta
+  const double m =
+      p_.gear_ratio * p_.gear_ratio * p_.rotor_inertia_kg_m2 + p_.finger_inertia_kg_m2 * r * r;
   const double dm = 2.0 * p_.finger_inertia_kg_m2 * r * rp;
-  const double tau_ext = r * (gravity_joint_nm(phi_of(theta_)) + load_nm_);  // joint -> shaft
+  const double tau_ext = r * (gravity_joint_nm(phi) + load_nm_);  // joint -> shaft
 
   // Gear efficiency: output torque eta*tau_m when the motor drives, tau_m/eta when the load
   // back-drives it. At rest the direction of motion decides; if neither is consistent the

@@ -215,42 +215,47 @@ TEST_CASE("full duty closes a finger by 100 deg in 0.3 to 0.7 s", "[plant][speed
 
 TEST_CASE("the linear approximation matches a small step away from friction effects",
           "[plant][linear]") {
-  // Index, palm perpendicular (no gravity on a flexion), mid range, already sliding so the
-  // Coulomb torque is a constant offset: the step 30 % -> 40 % must add K * 10 % to the speed
-  // with a first-order time constant tau. Tolerances: 2 % on K (the supply resistance makes
-  // the motor loop d^2 R_s = 0.01 ohm stiffer), 5 % on tau (L, the 1 ms sampling).
-  const auto p = index_params();
-  Finger f(p, Posture::kPalmPerpendicular);
-  const LinearApprox la = f.linear_approx();
-  REQUIRE(la.gain_deg_per_s_per_pct > 0.0);
-  REQUIRE(la.tau_s > 0.0);
-  f.reset(20.0);
-  run(f, 30.0, 0.25, 0.001);  // ~8 tau: steady
-  const double v0 = f.velocity_deg_s();
-  const double x0 = f.true_deg();
-  std::vector<double> v;
-  for (int k = 0; k < 250; ++k) {
-    REQUIRE(f.step(40.0, 0.001) == StepStatus::kOk);
-    v.push_back(f.velocity_deg_s());
-  }
-  REQUIRE(f.true_deg() < p.max_deg - 5.0);
-  const double dv = v.back() - v0;
-  CHECK(dv == Approx(10.0 * la.gain_deg_per_s_per_pct).epsilon(0.02));
-  // Time to 63.2 % of the speed change, interpolated between 1 ms samples.
-  double t63 = -1.0;
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    if (v[k] - v0 >= (1.0 - std::exp(-1.0)) * dv) {
-      const double prev = k == 0 ? v0 : v[k - 1];
-      t63 = 0.001 * (static_cast<double>(k) + (v0 + 0.632120558828558 * dv - prev) / (v[k] - prev));
-      break;
+  // Every DoF in the posture where gravity is normal to its plane of motion (perpendicular
+  // for flexions, palm up for the abduction), already sliding so the Coulomb torque is a
+  // constant offset: the step 30 % -> 40 % must add K * 10 % to the speed with a first-order
+  // time constant tau. Tolerances: 1 % on K (the supply resistance makes the motor loop
+  // d^2 R_s = 0.01 ohm stiffer), 3 % on tau (L, the linkage's varying inertia, 1 ms sampling).
+  const auto hp = default_hand_params();
+  for (std::size_t id = 0; id < kNumFingers; ++id) {
+    CAPTURE(id);
+    const auto& p = hp.fingers[id];
+    Finger f(p, p.motion == Motion::kFlexion ? Posture::kPalmPerpendicular : Posture::kPalmUp);
+    const LinearApprox la = f.linear_approx();
+    REQUIRE(la.gain_deg_per_s_per_pct > 0.0);
+    REQUIRE(la.tau_s > 0.0);
+    f.reset(20.0);
+    run(f, 30.0, 0.25, 0.001);  // ~8 tau: steady
+    const double v0 = f.velocity_deg_s();
+    const double x0 = f.true_deg();
+    std::vector<double> v;
+    for (int k = 0; k < 250; ++k) {
+      REQUIRE(f.step(40.0, 0.001) == StepStatus::kOk);
+      v.push_back(f.velocity_deg_s());
     }
+    REQUIRE(f.true_deg() < p.max_deg - 5.0);
+    const double dv = v.back() - v0;
+    CHECK(dv == Approx(10.0 * la.gain_deg_per_s_per_pct).epsilon(0.01));
+    // Time to 63.2 % of the speed change, interpolated between 1 ms samples.
+    double t63 = -1.0;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      if (v[k] - v0 >= (1.0 - std::exp(-1.0)) * dv) {
+        const double prev = k == 0 ? v0 : v[k - 1];
+        t63 =
+            0.001 * (static_cast<double>(k) + (v0 + 0.632120558828558 * dv - prev) / (v[k] - prev));
+        break;
+      }
+    }
+    CHECK(t63 == Approx(la.tau_s).epsilon(0.03));
+    // Position: the ramp of the first-order lag, x(t) = x0 + v0 t + dv (t - tau (1 - e^-t/tau)).
+    const double t = 0.25;
+    const double x_lin = x0 + v0 * t + dv * (t - la.tau_s * (1.0 - std::exp(-t / la.tau_s)));
+    CHECK(f.true_deg() == Approx(x_lin).margin(0.02 * (f.true_deg() - x0)));
   }
-  CHECK(t63 == Approx(la.tau_s).epsilon(0.05));
-  // Position: the ramp of the first-order lag, x(t) = x0 + v0 t + dv (t - tau (1 - e^-t/tau)).
-  const double t = 0.25;
-  const double x_lin = x0 + v0 * t + dv * (t - la.tau_s * (1.0 - std::exp(-t / la.tau_s)));
-  CHECK(f.true_deg() == Approx(x_lin).margin(0.02 * (f.true_deg() - x0)));
-  (void)kPi;
 }
 
 TEST_CASE("same inputs and seed give bit-identical output, the seed changes only the noise",

@@ -102,7 +102,10 @@ class Finger {
   [[nodiscard]] double ratio_of(double theta_rad) const noexcept;
 
  private:
-  void substep(double duty, double h) noexcept;
+  struct ElectricalStep {
+    double d, h, r_eff, tau_e, a, g, q;
+  };
+  void substep(const ElectricalStep& e) noexcept;
   void update_encoder() noexcept;
   [[nodiscard]] double inertia(double theta_rad) const noexcept;
 
