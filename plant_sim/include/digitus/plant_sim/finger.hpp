@@ -50,8 +50,9 @@ class Finger {
   /// At rest at angle_deg (clamped to the end stops), zero current, energy counters zeroed,
   /// noise restarted from the seed. The encoder is homed: 0 counts = 0 deg.
   void reset(double angle_deg = 0.0);
-  /// Holds duty (percent, clamped to +-100) for dt_s (zero-order hold), integrating in
-  /// ceil(dt/step_s) equal substeps. Never throws, never allocates.
+  /// Holds duty (percent, clamped to +-100; positive closes, i.e. theta grows) for dt_s
+  /// (zero-order hold), integrating in ceil(dt/step_s) equal substeps. Never throws, never
+  /// allocates.
   StepStatus step(double duty_pct, double dt_s) noexcept;
 
   /// Encoder angle: counts * 360 / counts_per_turn (noise, if any, is added before quantizing).
