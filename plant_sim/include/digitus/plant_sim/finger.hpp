@@ -44,6 +44,7 @@ class NoiseSource {
 /// gear torque + gravity + load + viscous + Coulomb/stiction, with inelastic end stops.
 class Finger {
  public:
+  /// Validates p (ConfigError naming the field) and resets to rest at 0 deg.
   explicit Finger(FingerParams p = {}, Posture posture = Posture::kPalmPerpendicular,
                   std::uint64_t seed = 1);
 

@@ -13,6 +13,7 @@ namespace digitus::plant_sim {
 /// shared battery sag between fingers.
 class Hand {
  public:
+  /// Validates params (ConfigError naming fingers.<name>.<field>); all fingers at rest at 0.
   explicit Hand(const HandParams& params = default_hand_params(), std::uint64_t seed = 1);
 
   /// Every finger at rest at angles_deg[i].
