@@ -44,14 +44,16 @@ class NoiseSource {
 /// gear torque + gravity + load + viscous + Coulomb/stiction, with inelastic end stops.
 class Finger {
  public:
+  /// Validates p (ConfigError naming the field) and resets to rest at 0 deg.
   explicit Finger(FingerParams p = {}, Posture posture = Posture::kPalmPerpendicular,
                   std::uint64_t seed = 1);
 
   /// At rest at angle_deg (clamped to the end stops), zero current, energy counters zeroed,
   /// noise restarted from the seed. The encoder is homed: 0 counts = 0 deg.
   void reset(double angle_deg = 0.0);
-  /// Holds duty (percent, clamped to +-100) for dt_s (zero-order hold), integrating in
-  /// ceil(dt/step_s) equal substeps. Never throws, never allocates.
+  /// Holds duty (percent, clamped to +-100; positive closes, i.e. theta grows) for dt_s
+  /// (zero-order hold), integrating in ceil(dt/step_s) equal substeps. Never throws, never
+  /// allocates.
   StepStatus step(double duty_pct, double dt_s) noexcept;
 
   /// Encoder angle: counts * 360 / counts_per_turn (noise, if any, is added before quantizing).
@@ -102,7 +104,10 @@ class Finger {
   [[nodiscard]] double ratio_of(double theta_rad) const noexcept;
 
  private:
-  void substep(double duty, double h) noexcept;
+  struct ElectricalStep {
+    double d, h, r_eff, tau_e, a, g, q;
+  };
+  void substep(const ElectricalStep& e) noexcept;
   void update_encoder() noexcept;
   [[nodiscard]] double inertia(double theta_rad) const noexcept;
 
