@@ -1,0 +1,161 @@
+// N4SID subspace identification (Van Overschee & De Moor, Automatica 30(1), 1994; "Subspace
+// Identification for Linear Systems", 1996, ch. 2 and 4), SISO, deterministic-stochastic.
+#include <algorithm>
+#include <cmath>
+#include <complex>
+
+#include "digitus/common/error.hpp"
+#include "digitus/ident/methods.hpp"
+
+namespace digitus::ident {
+namespace {
+
+Poly charpoly(const Eigen::MatrixXd& a) {
+  const Eigen::Index n = a.rows();
+  std::vector<std::complex<double>> c{1.0};
+  if (n > 0) {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const std::complex<double> z = es.eigenvalues()[k];
+      std::vector<std::complex<double>> m(c.size() + 1, 0.0);
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        m[i] += c[i];
+        m[i + 1] -= z * c[i];
+      }
+      c = m;
+    }
+  }
+  Poly p(static_cast<Eigen::Index>(c.size()));
+  for (std::size_t i = 0; i < c.size(); ++i) p[static_cast<Eigen::Index>(i)] = c[i].real();
+  return p;
+}
+
+Eigen::MatrixXd pinv(const Eigen::MatrixXd& m, double rel_tol) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const auto& s = svd.singularValues();
+  const double tol = s.size() ? rel_tol * s[0] : 0.0;
+  Eigen::VectorXd sinv(s.size());
+  for (Eigen::Index k = 0; k < s.size(); ++k) sinv[k] = s[k] > tol ? 1.0 / s[k] : 0.0;
+  return svd.matrixV() * sinv.asDiagonal() * svd.matrixU().transpose();
+}
+
+}  // namespace
+
+std::pair<Poly, Poly> ss_to_tf(const Eigen::MatrixXd& A, const Eigen::VectorXd& B,
+                               const Eigen::RowVectorXd& C) {
+  // SISO identity det(zI - A + B C) = det(zI - A) (1 + C (zI - A)^-1 B), so the numerator of
+  // C (zI - A)^-1 B is charpoly(A - B C) - charpoly(A).
+  const Poly den = charpoly(A);
+  const Poly num = charpoly(A - B * C) - den;
+  return {den, num};
+}
+
+Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
+               const N4sidOptions& opt) {
+  if (nk < 1) throw ConfigError("n4sid: nk must be >= 1 (strictly proper model), got " +
+                                std::to_string(nk));
+  if (y.size() != u_in.size()) throw DataError("n4sid: y and u sizes differ");
+  if (opt.order < 0 || opt.max_order < 1 || opt.horizon < 0) {
+    throw ConfigError("n4sid: order >= 0, max_order >= 1 and horizon >= 0 are required");
+  }
+  // Extra delays beyond the one of a strictly proper model: shift the input.
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(u_in.size());
+  const Eigen::Index sh = nk - 1;
+  if (sh < u.size()) u.tail(u.size() - sh) = u_in.head(u.size() - sh);
+
+  const int nmax = opt.order > 0 ? opt.order : opt.max_order;
+  const int i = opt.horizon > 0 ? opt.horizon
+                                : (opt.order > 0 ? std::max(2 * nmax + 2, nmax + 4) : nmax + 2);
+  if (i <= nmax) {
+    throw ConfigError("n4sid: horizon " + std::to_string(i) + " must exceed the order " +
+                      std::to_string(nmax));
+  }
+  const Eigen::Index j = y.size() - 2 * i + 1;
+  if (j < 4 * i + 10) {
+    throw DataError("n4sid: " + std::to_string(y.size()) + " samples are too few for horizon " +
+                    std::to_string(i));
+  }
+  // H^T = [Uf Up Yp Yf]^T (block Hankel, one column per block row); H = L Q^T from the QR of
+  // H^T, so only the small triangular factor is formed (no j x j products).
+  Eigen::MatrixXd ht(j, 4 * i);
+  for (int r = 0; r < i; ++r) {
+    ht.col(r) = u.segment(i + r, j);          // Uf
+    ht.col(i + r) = u.segment(r, j);          // Up
+    ht.col(2 * i + r) = y.segment(r, j);      // Yp
+    ht.col(3 * i + r) = y.segment(i + r, j);  // Yf
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(ht);
+  const Eigen::MatrixXd l =
+      qr.matrixQR().topRows(4 * i).triangularView<Eigen::Upper>().transpose();
+  const Eigen::MatrixXd l21 = l.block(i, 0, 2 * i, i);
+  const Eigen::MatrixXd l22 = l.block(i, i, 2 * i, 2 * i);
+  const Eigen::MatrixXd l32 = l.block(3 * i, i, i, 2 * i);
+  // Oblique projection O_i = Yf /_Uf Wp = L32 L22^+ Wp, with Wp = [L21 L22] [Q1; Q2]; Q has
+  // orthonormal columns, so the SVD of O_i is that of the i x 3i matrix below.
+  Eigen::MatrixXd wp(2 * i, 3 * i);
+  wp << l21, l22;
+  const Eigen::MatrixXd o = l32 * pinv(l22, 1e-12) * wp;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(o, Eigen::ComputeThinU);
+  const Eigen::VectorXd sv = svd.singularValues();
+
+  int n = opt.order;
+  if (n == 0) {  // largest gap of log singular values among orders 1..max_order
+    double best = -1.0;
+    const double floor = std::max(sv[0], 1e-300) * 1e-15;
+    for (int k = 1; k <= std::min<int>(opt.max_order, static_cast<int>(sv.size()) - 1); ++k) {
+      const double gap = std::log(std::max(sv[k - 1], floor)) - std::log(std::max(sv[k], floor));
+      if (gap > best) {
+        best = gap;
+        n = k;
+      }
+    }
+  }
+  if (!(sv[n - 1] > 1e-13 * sv[0])) {
+    throw ModelError("n4sid: order " + std::to_string(n) +
+                     " is not supported by the data (singular value " + std::to_string(sv[n - 1]) +
+                     " relative to " + std::to_string(sv[0]) + "); choose a lower order");
+  }
+  // Extended observability matrix Gamma_i = U1 S1^(1/2); A from its shift invariance, C its
+  // first row (book, section 2.3.2 / algorithm 2).
+  const Eigen::MatrixXd gam =
+      svd.matrixU().leftCols(n) * sv.head(n).cwiseSqrt().asDiagonal();
+  const Eigen::MatrixXd a =
+      gam.topRows(i - 1).completeOrthogonalDecomposition().solve(gam.bottomRows(i - 1));
+  const Eigen::RowVectorXd c = gam.row(0);
+
+  // B and x0 by linear least squares on the data (y = C A^t x0 + sum C A^(t-1-k) B u(k)).
+  const Eigen::Index nn = y.size();
+  Eigen::MatrixXd reg(nn, 2 * n);
+  {
+    Eigen::MatrixXd xs = Eigen::MatrixXd::Zero(n, n);        // state responses to B = e_m
+    Eigen::MatrixXd xf = Eigen::MatrixXd::Identity(n, n);    // free responses from x0 = e_m
+    for (Eigen::Index t = 0; t < nn; ++t) {
+      reg.block(t, 0, 1, n) = c * xs;
+      reg.block(t, n, 1, n) = c * xf;
+      xs = a * xs;
+      xs.diagonal().array() += u[t];
+      xf = a * xf;
+    }
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qb(reg);
+  const Eigen::VectorXd bx = qb.solve(y);
+  const Eigen::VectorXd bvec = bx.head(n);
+
+  const auto [den, num] = ss_to_tf(a, bvec, c);
+  Estimate out;
+  out.a = den;
+  out.b = num.tail(n);  // num = [0, n1 .. nn]: the leading zero is the one-sample delay
+  out.c = Poly::Ones(1);
+  out.nk = nk;
+  out.singular_values.assign(sv.data(), sv.data() + sv.size());
+  const Eigen::VectorXd res = y - reg * bx;
+  out.noise_variance = res.squaredNorm() / static_cast<double>(nn);
+  out.condition = std::abs(qb.matrixQR()(0, 0) / qb.matrixQR()(2 * n - 1, 2 * n - 1));
+  out.iterations = 0;
+  if (!controller::is_stable(out.a)) {
+    out.warnings.push_back("n4sid: the identified A is not stable");
+  }
+  return out;
+}
+
+}  // namespace digitus::ident

@@ -1,0 +1,294 @@
+// Output error and ARMAX prediction-error minimisation by Levenberg–Marquardt
+// (Ljung 1999, sections 10.2-10.3; paper sections 3.2.1-3.2.2).
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <functional>
+#include <sstream>
+
+#include "digitus/common/error.hpp"
+#include "digitus/controller/poly.hpp"
+#include "digitus/ident/methods.hpp"
+
+namespace digitus::ident {
+namespace {
+
+using controller::simulate;
+
+// x delayed by k samples with zero fill.
+Eigen::VectorXd shift(const Eigen::VectorXd& x, Eigen::Index k) {
+  Eigen::VectorXd o = Eigen::VectorXd::Zero(x.size());
+  if (k < x.size()) o.tail(x.size() - k) = x.head(x.size() - k);
+  return o;
+}
+
+// 1/den applied to x (zero initial state).
+Eigen::VectorXd inv_filter(const Poly& den, const Eigen::VectorXd& x) {
+  return simulate(den, Poly::Ones(1), 0, x);
+}
+
+Poly poly_from_roots(const std::vector<std::complex<double>>& r) {
+  std::vector<std::complex<double>> c{1.0};
+  for (const auto& z : r) {
+    std::vector<std::complex<double>> n(c.size() + 1, 0.0);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      n[i] += c[i];
+      n[i + 1] -= z * c[i];
+    }
+    c = n;
+  }
+  Poly p(static_cast<Eigen::Index>(c.size()));
+  for (std::size_t i = 0; i < c.size(); ++i) p[static_cast<Eigen::Index>(i)] = c[i].real();
+  return p;
+}
+
+// Reflects roots outside the circle of radius `rmax` into it (z -> rmax^2 / conj z); same
+// spectrum magnitude shape, a stable starting point for the searches.
+Poly stabilise(const Poly& p, double rmax, bool* changed) {
+  if (p.size() <= 1) return p;
+  auto r = controller::roots(p);
+  bool any = false;
+  for (auto& z : r) {
+    if (std::abs(z) >= rmax) {
+      z = rmax * rmax / std::conj(z) * 0.999;
+      any = true;
+    }
+  }
+  if (changed) *changed = any;
+  if (!any) return p;
+  Poly q = poly_from_roots(r);
+  if (q.size() < p.size()) {  // roots() drops trailing zero coefficients
+    Poly z = Poly::Zero(p.size());
+    z.head(q.size()) = q;
+    q = z;
+  }
+  return q;
+}
+
+struct LmProblem {
+  // Residual and Jacobian at theta; returns false if theta is not admissible (unstable).
+  std::function<bool(const Eigen::VectorXd& theta, Eigen::VectorXd& e, Eigen::MatrixXd* jac)> eval;
+};
+
+struct LmResult {
+  Eigen::VectorXd theta;
+  double cost = 0.0;
+  int iterations = 0;
+  bool converged = false;
+  double condition = 1.0;
+  Eigen::MatrixXd covariance;
+};
+
+// Levenberg–Marquardt with Marquardt's diagonal scaling; each step solved by QR of the
+// augmented system [J; sqrt(mu) D] d = [-e; 0].
+LmResult levenberg_marquardt(const LmProblem& prob, Eigen::VectorXd theta, const SearchOptions& opt) {
+  Eigen::VectorXd e;
+  Eigen::MatrixXd jac;
+  LmResult out;
+  if (!prob.eval(theta, e, &jac)) throw ModelError("prediction-error search: inadmissible start");
+  double cost = e.squaredNorm();
+  double mu = 1e-3;
+  const Eigen::Index p = theta.size();
+  const Eigen::Index n = e.size();
+  Eigen::MatrixXd aug(n + p, p);
+  Eigen::VectorXd rhs(n + p);
+  Eigen::VectorXd e_try;
+  int it = 0;
+  for (; it < opt.max_iterations; ++it) {
+    Eigen::VectorXd d = jac.colwise().norm().transpose();
+    for (Eigen::Index i = 0; i < p; ++i) d[i] = std::max(d[i], 1e-12);
+    bool accepted = false;
+    for (int tries = 0; tries < 30 && !accepted; ++tries) {
+      aug.topRows(n) = jac;
+      aug.bottomRows(p) = (std::sqrt(mu) * d).asDiagonal();
+      rhs.head(n) = -e;
+      rhs.tail(p).setZero();
+      const Eigen::VectorXd step = aug.householderQr().solve(rhs);
+      const Eigen::VectorXd cand = theta + step;
+      if (prob.eval(cand, e_try, nullptr) && e_try.squaredNorm() < cost) {
+        const double new_cost = e_try.squaredNorm();
+        const double rel = (cost - new_cost) / std::max(cost, 1e-300);
+        theta = cand;
+        cost = new_cost;
+        prob.eval(theta, e, &jac);
+        mu = std::max(mu / 10.0, 1e-12);
+        accepted = true;
+        if (rel < opt.tolerance) {
+          out.converged = true;
+        }
+      } else {
+        mu *= 10.0;
+      }
+    }
+    if (!accepted) {  // no decrease possible: at a (local) minimum
+      out.converged = true;
+      break;
+    }
+    if (out.converged) {
+      ++it;
+      break;
+    }
+  }
+  out.theta = theta;
+  out.cost = cost;
+  out.iterations = it;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(jac);
+  const Eigen::MatrixXd r = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(r);
+  const auto& sv = svd.singularValues();
+  out.condition = sv[sv.size() - 1] > 0 ? sv[0] / sv[sv.size() - 1]
+                                        : std::numeric_limits<double>::infinity();
+  if (std::isfinite(out.condition)) {
+    const double s2 = cost / static_cast<double>(std::max<Eigen::Index>(1, n - p));
+    const Eigen::MatrixXd rinv =
+        r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+    out.covariance = s2 * rinv * rinv.transpose();
+  }
+  return out;
+}
+
+void check_sizes(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s, int extra,
+                 const char* who) {
+  s.validate();
+  if (y.size() != u.size()) throw DataError(std::string(who) + ": y and u sizes differ");
+  if (y.size() < 4 * (s.na + s.nb + extra) + s.nk + 10) {
+    throw DataError(std::string(who) + ": " + std::to_string(y.size()) +
+                    " samples are too few for the structure");
+  }
+}
+
+}  // namespace
+
+Estimate oe(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s,
+            const SearchOptions& opt) {
+  check_sizes(y, u, s, 0, "oe");
+  const int nf = s.na, nb = s.nb, nk = s.nk;
+  // Start: IV (consistent under coloured noise) or ARX, with F reflected inside the circle.
+  Estimate start = opt.iv_start ? iv(y, u, s) : arx(y, u, s);
+  std::vector<std::string> warnings = start.warnings;
+  bool changed = false;
+  const Poly f0 = stabilise(start.a, 0.99, &changed);
+  if (changed) warnings.push_back("oe: the initial F was unstable and has been reflected");
+  Eigen::VectorXd theta(nf + nb);
+  theta.head(nf) = f0.tail(nf);
+  theta.tail(nb) = start.b;
+
+  LmProblem prob;
+  prob.eval = [&](const Eigen::VectorXd& th, Eigen::VectorXd& e, Eigen::MatrixXd* jac) {
+    Poly f = Poly::Ones(nf + 1);
+    f.tail(nf) = th.head(nf);
+    if (nf > 0 && !controller::is_stable(f)) return false;  // keep the simulation stable
+    const Poly b = th.tail(nb);
+    const Eigen::VectorXd yhat = simulate(f, b, nk, u);
+    e = y - yhat;
+    if (jac) {
+      // e = y - B/F u: de/db_j = -(1/F) u(t-nk-j), de/df_i = (1/F) yhat(t-i).
+      jac->resize(y.size(), nf + nb);
+      const Eigen::VectorXd uf = simulate(f, Poly::Ones(1), nk, u);
+      const Eigen::VectorXd yf = inv_filter(f, yhat);
+      for (int i = 1; i <= nf; ++i) jac->col(i - 1) = shift(yf, i);
+      for (int j = 0; j < nb; ++j) jac->col(nf + j) = -shift(uf, j);
+    }
+    return e.allFinite();
+  };
+  const LmResult r = levenberg_marquardt(prob, theta, opt);
+  Estimate out;
+  out.a = Poly::Ones(nf + 1);
+  out.a.tail(nf) = r.theta.head(nf);
+  out.b = r.theta.tail(nb);
+  out.c = out.a;  // OE noise model H = 1, written as C = A in A y = B u + C e
+  out.nk = nk;
+  out.iterations = r.iterations;
+  out.condition = r.condition;
+  out.covariance = r.covariance;
+  out.noise_variance = r.cost / static_cast<double>(y.size());
+  out.warnings = warnings;
+  if (!r.converged) {
+    out.warnings.push_back("oe: no convergence in " + std::to_string(opt.max_iterations) +
+                           " iterations");
+  }
+  return out;
+}
+
+Estimate pem_armax(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s, int nc,
+                   const SearchOptions& opt) {
+  if (nc < 0 || nc > 20) throw ConfigError("pem: nc must be in 0..20, got " + std::to_string(nc));
+  check_sizes(y, u, s, nc, "pem");
+  if (nc == 0) return arx(y, u, s);
+  const int na = s.na, nb = s.nb, nk = s.nk;
+  // Hannan–Rissanen start: innovations from a long ARX, then a linear regression on them.
+  const int lo = std::max(10, 2 * (na + nb + nc));
+  const Structure slong{lo, lo, nk};
+  std::vector<std::string> warnings;
+  Eigen::VectorXd ehat = Eigen::VectorXd::Zero(y.size());
+  {
+    const Estimate l = arx(y, u, slong);
+    const Eigen::VectorXd w = simulate(Poly::Ones(1), l.b, nk, u);  // B u(t-nk)
+    // e = A y - B u (equation error of the long model).
+    for (Eigen::Index t = 0; t < y.size(); ++t) {
+      double acc = 0.0;
+      for (Eigen::Index i = 0; i < l.a.size() && i <= t; ++i) acc += l.a[i] * y[t - i];
+      ehat[t] = acc - w[t];
+    }
+  }
+  // The long model's equation error is valid from t = lo + nk - 1 on.
+  const Eigen::Index t0 = std::max<Eigen::Index>(na, nk + nb - 1) + nc + lo + nk;
+  const Eigen::Index n = y.size() - t0;
+  Eigen::MatrixXd phi(n, na + nb + nc);
+  for (int i = 1; i <= na; ++i) phi.col(i - 1) = -y.segment(t0 - i, n);
+  for (int j = 0; j < nb; ++j) phi.col(na + j) = u.segment(t0 - nk - j, n);
+  for (int k = 1; k <= nc; ++k) phi.col(na + nb + k - 1) = ehat.segment(t0 - k, n);
+  Eigen::VectorXd theta = phi.householderQr().solve(y.tail(n));
+  {
+    Poly c = Poly::Ones(nc + 1);
+    c.tail(nc) = theta.tail(nc);
+    bool changed = false;
+    c = stabilise(c, 0.98, &changed);
+    if (changed) warnings.push_back("pem: the initial C was not minimum phase and was reflected");
+    theta.tail(nc) = c.tail(nc);
+  }
+
+  LmProblem prob;
+  prob.eval = [&](const Eigen::VectorXd& th, Eigen::VectorXd& e, Eigen::MatrixXd* jac) {
+    Poly a = Poly::Ones(na + 1), c = Poly::Ones(nc + 1);
+    a.tail(na) = th.head(na);
+    const Poly b = th.segment(na, nb);
+    c.tail(nc) = th.tail(nc);
+    if (!controller::is_stable(c)) return false;  // the predictor filters by 1/C
+    // Equation error w = A y - z^-nk B u, then e = w / C (Ljung eq. 4.18 for ARMAX).
+    Eigen::VectorXd w = y;
+    for (int i = 1; i <= na; ++i) w += a[i] * shift(y, i);
+    w -= simulate(Poly::Ones(1), b, nk, u);
+    e = inv_filter(c, w);
+    if (jac) {
+      jac->resize(y.size(), na + nb + nc);
+      const Eigen::VectorXd yc = inv_filter(c, y);
+      const Eigen::VectorXd uc = simulate(c, Poly::Ones(1), nk, u);
+      const Eigen::VectorXd ec = inv_filter(c, e);
+      for (int i = 1; i <= na; ++i) jac->col(i - 1) = shift(yc, i);
+      for (int j = 0; j < nb; ++j) jac->col(na + j) = -shift(uc, j);
+      for (int k = 1; k <= nc; ++k) jac->col(na + nb + k - 1) = -shift(ec, k);
+    }
+    return e.allFinite();
+  };
+  const LmResult r = levenberg_marquardt(prob, theta, opt);
+  Estimate out;
+  out.a = Poly::Ones(na + 1);
+  out.a.tail(na) = r.theta.head(na);
+  out.b = r.theta.segment(na, nb);
+  out.c = Poly::Ones(nc + 1);
+  out.c.tail(nc) = r.theta.tail(nc);
+  out.nk = nk;
+  out.iterations = r.iterations;
+  out.condition = r.condition;
+  out.covariance = r.covariance;
+  out.noise_variance = r.cost / static_cast<double>(y.size());
+  out.warnings = warnings;
+  if (!r.converged) {
+    out.warnings.push_back("pem: no convergence in " + std::to_string(opt.max_iterations) +
+                           " iterations");
+  }
+  return out;
+}
+
+}  // namespace digitus::ident
