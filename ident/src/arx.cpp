@@ -138,11 +138,18 @@ Estimate iv(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
                              std::to_string(it));
       break;
     }
-    // Instruments: regressor of the noise-free simulated output x = B/A u (Ljung eq. 7.118).
+    // Simplified refined IV (Young's SRIV; Ljung eq. 7.118 with prefilter L = 1/A): data and
+    // instruments prefiltered by the current 1/A, instruments from the noise-free simulated
+    // output x = B/A u. The prefilter lowers the variance of plain IV considerably.
     const Eigen::VectorXd x = controller::simulate(cur.a, cur.b, s.nk, u);
-    const Eigen::MatrixXd z = regressor(x, u, s, t0);
-    const Eigen::MatrixXd m = z.transpose() * phi / static_cast<double>(n);
-    const Eigen::VectorXd rhs = z.transpose() * y.tail(n) / static_cast<double>(n);
+    const Poly one = Poly::Ones(1);
+    const Eigen::VectorXd yf = controller::simulate(cur.a, one, 0, y);
+    const Eigen::VectorXd uf = controller::simulate(cur.a, one, 0, u);
+    const Eigen::VectorXd xf = controller::simulate(cur.a, one, 0, x);
+    const Eigen::MatrixXd phif = regressor(yf, uf, s, t0);
+    const Eigen::MatrixXd z = regressor(xf, uf, s, t0);
+    const Eigen::MatrixXd m = z.transpose() * phif / static_cast<double>(n);
+    const Eigen::VectorXd rhs = z.transpose() * yf.tail(n) / static_cast<double>(n);
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(m);
     const Eigen::VectorXd theta = qr.solve(rhs);
     Estimate next = unpack(theta, s);

@@ -42,8 +42,9 @@ struct Estimate {
 /// Warns when the condition number of R exceeds 1e8. Covariance: sigma^2 (R^T R)^-1.
 Estimate arx(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s);
 
-/// Instrumental-variable ARX (Ljung 1999, section 7.6): instruments are the lagged outputs of
-/// the noise-free simulation of the previous estimate (start: ARX), repeated `iterations` times.
+/// Instrumental-variable ARX (Ljung 1999, section 7.6; Young's simplified refined IV): the
+/// instruments are the lagged outputs of the noise-free simulation of the previous estimate
+/// (start: ARX), data and instruments prefiltered by 1/A, repeated `iterations` times.
 /// Consistent when the equation error is coloured (e.g. differenced quantized position).
 Estimate iv(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s,
             int iterations = 3);
