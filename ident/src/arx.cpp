@@ -7,6 +7,7 @@
 #include "digitus/controller/poly.hpp"
 #include "digitus/ident/evaluate.hpp"
 #include "digitus/ident/methods.hpp"
+#include "tsqr.hpp"
 
 namespace digitus::ident {
 namespace {
@@ -91,24 +92,33 @@ Estimate arx(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure
   const Eigen::Index t0 = std::max<Eigen::Index>(s.na, s.nk + s.nb - 1);
   const Eigen::Index n = y.size() - t0;
   const Eigen::Index p = s.na + s.nb;
-  const Eigen::MatrixXd phi = regressor(y, u, s, t0);
-  // Least squares on the Householder QR of the regressor (never the normal equations).
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(phi);
-  const Eigen::MatrixXd r = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
-  Estimate e;
+  // Least squares on the Householder QR of [Phi | Y] (never the normal equations), computed
+  // block-wise so the regressor is never stored: R = [R11 q; 0 rho], theta = R11^-1 q,
+  // residual sum of squares rho^2 (Golub & Van Loan, section 5.3.3).
+  const Eigen::MatrixXd rr = detail::tsqr_r(
+      n, p + 1, [&](Eigen::Index first, Eigen::Index rows, auto& blk) {
+        const Eigen::Index t = t0 + first;
+        for (int i = 1; i <= s.na; ++i) blk.col(i - 1) = -y.segment(t - i, rows);
+        for (int j = 0; j < s.nb; ++j) blk.col(s.na + j) = u.segment(t - s.nk - j, rows);
+        blk.col(p) = y.segment(t, rows);
+      });
+  const Eigen::MatrixXd r = rr.topLeftCorner(p, p);
   const double cond = condition_of_r(r);
   Eigen::VectorXd theta;
+  double rss = 0.0;
   if (!std::isfinite(cond) || cond > 1e15) {
     // Rank deficient (e.g. an input that does not excite the structure): minimum-norm answer.
+    const Eigen::MatrixXd phi = regressor(y, u, s, t0);
     theta = phi.completeOrthogonalDecomposition().solve(y.tail(n));
+    rss = (y.tail(n) - phi * theta).squaredNorm();
   } else {
-    theta = qr.solve(y.tail(n));
+    theta = r.triangularView<Eigen::Upper>().solve(rr.col(p).head(p));
+    rss = rr(p, p) * rr(p, p);
   }
   Estimate out = unpack(theta, s);
   out.condition = cond;
-  const Eigen::VectorXd res = y.tail(n) - phi * theta;
   const double dof = static_cast<double>(std::max<Eigen::Index>(1, n - p));
-  out.noise_variance = res.squaredNorm() / dof;
+  out.noise_variance = rss / dof;
   if (std::isfinite(cond) && cond <= 1e15) {
     const Eigen::MatrixXd rinv =
         r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));

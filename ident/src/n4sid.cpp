@@ -6,6 +6,7 @@
 
 #include "digitus/common/error.hpp"
 #include "digitus/ident/methods.hpp"
+#include "tsqr.hpp"
 
 namespace digitus::ident {
 namespace {
@@ -76,17 +77,18 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
                     std::to_string(i));
   }
   // H^T = [Uf Up Yp Yf]^T (block Hankel, one column per block row); H = L Q^T from the QR of
-  // H^T, so only the small triangular factor is formed (no j x j products).
-  Eigen::MatrixXd ht(j, 4 * i);
-  for (int r = 0; r < i; ++r) {
-    ht.col(r) = u.segment(i + r, j);          // Uf
-    ht.col(i + r) = u.segment(r, j);          // Up
-    ht.col(2 * i + r) = y.segment(r, j);      // Yp
-    ht.col(3 * i + r) = y.segment(i + r, j);  // Yf
-  }
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(ht);
-  const Eigen::MatrixXd l =
-      qr.matrixQR().topRows(4 * i).triangularView<Eigen::Upper>().transpose();
+  // H^T, computed block-wise (only the small triangular factor is formed; no j x j products
+  // and the Hankel matrix is never stored whole).
+  const Eigen::MatrixXd rt = detail::tsqr_r(
+      j, 4 * i, [&](Eigen::Index first, Eigen::Index rows, auto& blk) {
+        for (int r = 0; r < i; ++r) {
+          blk.col(r) = u.segment(first + i + r, rows);          // Uf
+          blk.col(i + r) = u.segment(first + r, rows);          // Up
+          blk.col(2 * i + r) = y.segment(first + r, rows);      // Yp
+          blk.col(3 * i + r) = y.segment(first + i + r, rows);  // Yf
+        }
+      });
+  const Eigen::MatrixXd l = rt.transpose();
   const Eigen::MatrixXd l21 = l.block(i, 0, 2 * i, i);
   const Eigen::MatrixXd l22 = l.block(i, i, 2 * i, 2 * i);
   const Eigen::MatrixXd l32 = l.block(3 * i, i, i, 2 * i);
@@ -123,22 +125,29 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
       gam.topRows(i - 1).completeOrthogonalDecomposition().solve(gam.bottomRows(i - 1));
   const Eigen::RowVectorXd c = gam.row(0);
 
-  // B and x0 by linear least squares on the data (y = C A^t x0 + sum C A^(t-1-k) B u(k)).
+  // B and x0 by linear least squares on the data (y = C A^t x0 + sum C A^(t-1-k) B u(k)):
+  // regressor columns are the output responses to B = e_m and to x0 = e_m, factored with y.
   const Eigen::Index nn = y.size();
-  Eigen::MatrixXd reg(nn, 2 * n);
-  {
-    Eigen::MatrixXd xs = Eigen::MatrixXd::Zero(n, n);        // state responses to B = e_m
-    Eigen::MatrixXd xf = Eigen::MatrixXd::Identity(n, n);    // free responses from x0 = e_m
-    for (Eigen::Index t = 0; t < nn; ++t) {
-      reg.block(t, 0, 1, n) = c * xs;
-      reg.block(t, n, 1, n) = c * xf;
-      xs = a * xs;
-      xs.diagonal().array() += u[t];
-      xf = a * xf;
-    }
-  }
-  Eigen::HouseholderQR<Eigen::MatrixXd> qb(reg);
-  const Eigen::VectorXd bx = qb.solve(y);
+  Eigen::MatrixXd xs = Eigen::MatrixXd::Zero(n, n);      // state responses to B = e_m
+  Eigen::MatrixXd xf = Eigen::MatrixXd::Identity(n, n);  // free responses from x0 = e_m
+  Eigen::MatrixXd tmp(n, n);
+  const Eigen::MatrixXd rb = detail::tsqr_r(
+      nn, 2 * n + 1, [&](Eigen::Index first, Eigen::Index rows, auto& blk) {
+        for (Eigen::Index k = 0; k < rows; ++k) {
+          const Eigen::Index t = first + k;
+          blk.block(k, 0, 1, n).noalias() = c * xs;
+          blk.block(k, n, 1, n).noalias() = c * xf;
+          blk(k, 2 * n) = y[t];
+          tmp.noalias() = a * xs;
+          xs = tmp;
+          xs.diagonal().array() += u[t];
+          tmp.noalias() = a * xf;
+          xf = tmp;
+        }
+      });
+  const Eigen::MatrixXd r11 = rb.topLeftCorner(2 * n, 2 * n);
+  const Eigen::VectorXd bx =
+      r11.triangularView<Eigen::Upper>().solve(rb.col(2 * n).head(2 * n));
   const Eigen::VectorXd bvec = bx.head(n);
 
   const auto [den, num] = ss_to_tf(a, bvec, c);
@@ -148,9 +157,8 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
   out.c = Poly::Ones(1);
   out.nk = nk;
   out.singular_values.assign(sv.data(), sv.data() + sv.size());
-  const Eigen::VectorXd res = y - reg * bx;
-  out.noise_variance = res.squaredNorm() / static_cast<double>(nn);
-  out.condition = std::abs(qb.matrixQR()(0, 0) / qb.matrixQR()(2 * n - 1, 2 * n - 1));
+  out.noise_variance = rb(2 * n, 2 * n) * rb(2 * n, 2 * n) / static_cast<double>(nn);
+  out.condition = std::abs(r11(0, 0) / r11(2 * n - 1, 2 * n - 1));
   out.iterations = 0;
   if (!controller::is_stable(out.a)) {
     out.warnings.push_back("n4sid: the identified A is not stable");

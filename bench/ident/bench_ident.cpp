@@ -1,0 +1,118 @@
+// Benchmark of the identification methods (issue 3 targets: ARX(2,2,1) on 100,000 samples
+// under 10 ms, OE and PEM on 10,000 under 200 ms, N4SID order 2 on 10,000 under 10 ms).
+// Prints figures; never asserts on them.
+#include <iostream>
+#include <random>
+
+#include <CLI/CLI.hpp>
+
+#include "digitus/bench/harness.hpp"
+#include "digitus/controller/poly.hpp"
+#include "digitus/ident/methods.hpp"
+
+namespace {
+
+using digitus::ident::Estimate;
+using digitus::ident::Structure;
+
+struct Data {
+  Eigen::VectorXd u, y;
+};
+
+// Known ARMAX plant A y = B u + C e, poles 0.8 and 0.5 (a finger's increments), seeded PRBS-like
+// input and noise.
+Data make_data(Eigen::Index n, unsigned seed) {
+  std::mt19937 g(seed);
+  std::bernoulli_distribution bit(0.5);
+  std::normal_distribution<double> nd(0.0, 0.05);
+  Data d;
+  d.u.resize(n);
+  double level = 20.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (k % 5 == 0) level = bit(g) ? 20.0 : -20.0;
+    d.u[k] = level;
+  }
+  digitus::controller::Poly a(3), b(2);
+  a << 1.0, -1.3, 0.4;
+  b << 0.006, 0.004;
+  d.y = digitus::controller::simulate(a, b, 1, d.u);
+  double e_prev = 0.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double e = nd(g);
+    d.y[k] += e + 0.3 * e_prev;
+    e_prev = e;
+  }
+  return d;
+}
+
+template <class F>
+digitus::bench::Summary time_ms(F&& fn, int reps) {
+  fn();  // warm-up (allocations, caches)
+  auto ns = digitus::bench::time_per_call_ns(fn, reps, 1);
+  for (double& v : ns) v *= 1e-6;
+  return digitus::bench::summarize(ns);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"digitus-bench-ident: median run times of the identification methods"};
+  bool json = false;
+  int reps = 21;
+  double scale = 1.0;
+  app.add_flag("--json", json, "print the figures as JSON");
+  app.add_option("--reps", reps, "repetitions per method (median over them)")
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--scale", scale, "scale the data sizes (e.g. 0.01 for a smoke run)")
+      ->check(CLI::Range(0.001, 10.0));
+  CLI11_PARSE(app, argc, argv);
+
+  const auto n_arx = static_cast<Eigen::Index>(100000 * scale);
+  const auto n_10k = static_cast<Eigen::Index>(10000 * scale);
+  const Data big = make_data(std::max<Eigen::Index>(n_arx, 200), 1);
+  const Data small = make_data(std::max<Eigen::Index>(n_10k, 200), 2);
+  const Structure s{2, 2, 1};
+  digitus::ident::N4sidOptions no;
+  no.order = 2;
+
+  Estimate sink;
+  const auto arx = time_ms([&] { sink = digitus::ident::arx(big.y, big.u, s); }, reps);
+  digitus::bench::do_not_optimize(sink.a[1]);
+  const auto oe = time_ms([&] { sink = digitus::ident::oe(small.y, small.u, s); }, reps);
+  const int oe_iter = sink.iterations;
+  const auto pem =
+      time_ms([&] { sink = digitus::ident::pem_armax(small.y, small.u, s, 1); }, reps);
+  const int pem_iter = sink.iterations;
+  const auto n4 = time_ms([&] { sink = digitus::ident::n4sid(small.y, small.u, 1, no); }, reps);
+  const auto iv = time_ms([&] { sink = digitus::ident::iv(small.y, small.u, s); }, reps);
+  digitus::bench::do_not_optimize(sink.a[1]);
+
+  nlohmann::json out;
+  out["arx_100k_ms"] = arx.median;
+  out["oe_10k_ms"] = oe.median;
+  out["pem_10k_ms"] = pem.median;
+  out["n4sid_10k_ms"] = n4.median;
+  out["iv_10k_ms"] = iv.median;
+  out["samples"] = {{"arx", big.y.size()}, {"oe_pem_n4sid_iv", small.y.size()}};
+  out["repetitions"] = reps;
+  out["iterations"] = {{"oe", oe_iter}, {"pem", pem_iter}};
+  out["details_ms"] = {{"arx", digitus::bench::to_json(arx)},
+                       {"oe", digitus::bench::to_json(oe)},
+                       {"pem", digitus::bench::to_json(pem)},
+                       {"n4sid", digitus::bench::to_json(n4)},
+                       {"iv", digitus::bench::to_json(iv)}};
+  out["targets_ms"] = {{"arx_100k_ms", 10}, {"oe_10k_ms", 200}, {"pem_10k_ms", 200},
+                       {"n4sid_10k_ms", 10}};
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::cout << "ARX(2,2,1) " << big.y.size() << " samples: median " << arx.median << " ms\n"
+              << "OE(2,2,1)  " << small.y.size() << " samples: median " << oe.median << " ms ("
+              << oe_iter << " iterations)\n"
+              << "PEM ARMAX(2,2,1,1): median " << pem.median << " ms (" << pem_iter
+              << " iterations)\n"
+              << "N4SID order 2: median " << n4.median << " ms\n"
+              << "IV (SRIV, 3 iterations): median " << iv.median << " ms\n";
+  }
+  return 0;
+}
