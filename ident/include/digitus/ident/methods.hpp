@@ -52,7 +52,7 @@ Estimate iv(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
 /// Options of the iterative (Levenberg–Marquardt) prediction-error searches.
 struct SearchOptions {
   int max_iterations = 60;
-  double tolerance = 1e-9;  ///< stop when the relative cost decrease is below this
+  double tolerance = 1e-6;  ///< stop when the relative cost decrease is below this
   bool iv_start = true;     ///< OE: start from IV (else ARX)
 };
 
