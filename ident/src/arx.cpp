@@ -163,6 +163,12 @@ Estimate iv(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(m);
     const Eigen::VectorXd theta = qr.solve(rhs);
     Estimate next = unpack(theta, s);
+    next.warnings = cur.warnings;
+    if (s.na > 0 && !controller::is_stable(next.a)) {
+      cur.warnings.push_back("iv: iteration " + std::to_string(it + 1) +
+                             " gave an unstable model; the previous estimate is kept");
+      break;
+    }
     next.condition = std::abs(qr.maxPivot() / qr.matrixR()(p - 1, p - 1));
     next.iterations = it + 1;
     const Eigen::VectorXd res = y.tail(n) - phi * theta;

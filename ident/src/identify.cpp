@@ -42,6 +42,15 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& v) {
 
 std::vector<double> vec(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
+// Fit of a model whose simulation diverges (unstable A) is -inf, never NaN.
+double safe_fit(const Eigen::VectorXd& y, const Eigen::VectorXd& yhat) {
+  if (!yhat.allFinite()) return -std::numeric_limits<double>::infinity();
+  const double f = fit_percent(y, yhat);
+  return std::isfinite(f) ? f : -std::numeric_limits<double>::infinity();
+}
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 std::string complex_text(const std::vector<std::complex<double>>& v) {
   std::ostringstream os;
   os << std::setprecision(4);
@@ -123,19 +132,19 @@ Report identify_all(const Dataset& id, const Dataset& val, const Options& opt) {
     const Estimate& e = mr.estimate;
     const Eigen::VectorXd sim_id = simulate(e, pi.d.u);
     mr.sim_val = simulate(e, pv.d.u);
-    mr.fit_id = fit_percent(pi.d.y, sim_id);
-    mr.fit_val = fit_percent(pv.d.y, mr.sim_val);
+    mr.fit_id = safe_fit(pi.d.y, sim_id);
+    mr.fit_val = safe_fit(pv.d.y, mr.sim_val);
     const Eigen::VectorXd pred = predict_one_step(e, pv.d.y, pv.d.u);
-    mr.fit_val_one_step = fit_percent(pv.d.y, pred);
+    mr.fit_val_one_step = safe_fit(pv.d.y, pred);
     mr.residuals = analyse_residuals(pv.d.y - pred, pv.d.u, opt.max_lag);
     if (opt.integrating) {
       // Restore the integrator (paper 4.1.2): position = y0 + sum of simulated increments
       // (plus the mean increment removed by detrending).
       const Eigen::VectorXd inc_id = sim_id.array() + pi.y_mean;
       const Eigen::VectorXd inc_val = mr.sim_val.array() + pv.y_mean;
-      mr.fit_id_position = fit_percent(pi.position, integrate(inc_id, pi.position[0]));
+      mr.fit_id_position = safe_fit(pi.position, integrate(inc_id, pi.position[0]));
       mr.sim_val_position = integrate(inc_val, pv.position[0]);
-      mr.fit_val_position = fit_percent(pv.position, mr.sim_val_position);
+      mr.fit_val_position = safe_fit(pv.position, mr.sim_val_position);
     }
     mr.poles = poles(e);
     mr.zeros = zeros(e);
@@ -171,12 +180,12 @@ controller::CarimaModel Report::model(std::size_t i) const {
   m.output_unit = options.output_unit;
   m.source = {{"tool", "digitus-ident"},
               {"method", r.method},
-              {"fit_id", r.fit_id},
-              {"fit_val", r.fit_val},
+              {"fit_id", num(r.fit_id)},
+              {"fit_val", num(r.fit_val)},
               {"identification_data", id_name},
               {"validation_data", val_name},
               {"noise_C", vec(r.estimate.c)}};
-  if (options.integrating) m.source["fit_val_position"] = r.fit_val_position;
+  if (options.integrating) m.source["fit_val_position"] = num(r.fit_val_position);
   m.validate(false);
   return m;
 }
@@ -191,22 +200,22 @@ nlohmann::json to_json(const Report& r) {
     j["B"] = vec(e.b);
     j["C"] = vec(e.c);
     j["nk"] = e.nk;
-    j["fit_id"] = m.fit_id;
-    j["fit_val"] = m.fit_val;
-    j["fit_val_one_step"] = m.fit_val_one_step;
+    j["fit_id"] = num(m.fit_id);
+    j["fit_val"] = num(m.fit_val);
+    j["fit_val_one_step"] = num(m.fit_val_one_step);
     if (r.options.integrating) {
-      j["fit_id_position"] = m.fit_id_position;
-      j["fit_val_position"] = m.fit_val_position;
+      j["fit_id_position"] = num(m.fit_id_position);
+      j["fit_val_position"] = num(m.fit_val_position);
     }
     j["poles"] = complex_list(m.poles);
     j["zeros"] = complex_list(m.zeros);
-    j["dc_gain"] = std::isfinite(m.dc_gain) ? nlohmann::json(m.dc_gain) : nlohmann::json(nullptr);
+    j["dc_gain"] = num(m.dc_gain);
     j["residual_whiteness_ok"] = m.residuals.whiteness_ok;
     j["residual_independence_ok"] = m.residuals.independence_ok;
     j["residual_bound"] = m.residuals.bound;
     j["residual_autocorr"] = vec(m.residuals.autocorr);
     j["noise_variance"] = e.noise_variance;
-    j["condition"] = std::isfinite(e.condition) ? nlohmann::json(e.condition) : nlohmann::json(nullptr);
+    j["condition"] = num(e.condition);
     j["iterations"] = e.iterations;
     if (e.covariance.size() > 0) j["std_errors"] = vec(e.covariance.diagonal().cwiseSqrt());
     if (!e.singular_values.empty()) j["singular_values"] = e.singular_values;
