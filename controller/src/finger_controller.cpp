@@ -19,7 +19,9 @@ class GpcController final : public FingerController {
     const auto& p = gpc_.params();
     return {{"controller", to_string(kind_)}, {"n1", p.n1}, {"n2", p.n2}, {"nu", p.nu},
             {"alpha", p.alpha}, {"lambda", p.lambda}, {"preview", p.preview},
-            {"constrained", p.constrained}, {"u_min", p.u_min}, {"u_max", p.u_max}};
+            {"constrained", p.constrained}, {"u_min", p.u_min}, {"u_max", p.u_max},
+            {"t_filter", std::vector<double>(gpc_.model().c.data(),
+                                             gpc_.model().c.data() + gpc_.model().c.size())}};
   }
 
  private:
@@ -92,7 +94,12 @@ std::unique_ptr<FingerController> make_controller(ControllerKind kind, const Car
       p.u_min = config.u_min;
       p.u_max = config.u_max;
       if (kind == ControllerKind::kGpc) p.preview = 0;
-      return std::make_unique<GpcController>(kind, model, p);
+      CarimaModel m = model;
+      if (!config.t_filter.empty()) {
+        m.c = Eigen::Map<const Eigen::VectorXd>(config.t_filter.data(),
+                                                static_cast<Eigen::Index>(config.t_filter.size()));
+      }
+      return std::make_unique<GpcController>(kind, m, p);
     }
     case ControllerKind::kPid:
     case ControllerKind::kPi: {

@@ -11,6 +11,7 @@
 #include "digitus/plot/plot.hpp"
 #include "digitus/plant_sim/params.hpp"
 #include "digitus/sim/closed_loop.hpp"
+#include "digitus/sim/identify.hpp"
 
 namespace {
 
@@ -19,7 +20,8 @@ using namespace digitus;
 struct Options {
   std::string scenario = "seed-ramp";
   std::vector<std::string> controllers = {"pid", "pi", "gpc", "gpc_preview"};
-  std::string model_path, hand_path, finger = "index";
+  std::string model_path = "identified", hand_path, finger = "index";
+  std::string model_out;
   std::string json_path, csv_dir, plot_dir;
   int window = 20;
   bool constrained = false;
@@ -83,28 +85,68 @@ void print_table(const std::vector<sim::RunResult>& runs, std::ostream& os) {
   }
 }
 
+void write_json(const std::string& path, const nlohmann::json& j) {
+  const auto parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  std::ofstream out(path);
+  if (!out) throw FileError("cannot write " + path);
+  out << j.dump(2) << "\n";
+  std::cout << "wrote " << path << "\n";
+}
+
+// The paper's identification protocol on the simulated finger (sections 3.2, 4.1).
+sim::IdentifyResult identify(const plant_sim::FingerParams& fp, double ts, bool verbose) {
+  sim::IdentifyExperiment ex;
+  ex.ts = ts;
+  sim::IdentifyResult r = sim::identify_finger(fp, ex);
+  if (verbose) {
+    std::cout << "identification: PRBS +-20 % duty, " << ex.samples << " samples per posture; "
+              << "identified on palm_perpendicular, validated on palm_up\n"
+              << ident::table(r.report);
+  }
+  return r;
+}
+
+int run_identify(const Options& o, const plant_sim::FingerParams& fp) {
+  const sim::IdentifyResult r = identify(fp, 0.01, true);
+  if (!o.csv_dir.empty()) {
+    std::filesystem::create_directories(o.csv_dir);
+    for (const auto& [posture, log] : r.logs) {
+      const std::string path = o.csv_dir + "/identify-" + posture + ".csv";
+      ident::write_csv(log, path);
+      std::cout << "wrote " << path << "\n";
+    }
+  }
+  if (!o.json_path.empty()) write_json(o.json_path, ident::to_json(r.report));
+  if (!o.model_out.empty()) {
+    controller::save_model(r.model, o.model_out);
+    std::cout << "wrote " << o.model_out << "\n";
+  }
+  return 0;
+}
+
 int run(const Options& o) {
-  const sim::Scenario sc = sim::make_scenario(o.scenario);
   const plant_sim::HandParams hand =
       o.hand_path.empty() ? plant_sim::default_hand_params() : plant_sim::load_hand_params(o.hand_path);
   const plant_sim::FingerParams& fp = hand.fingers.at(finger_index(o.finger));
-  // The model the controllers are designed on: a model file, or the plant's linear model
-  // in the nominal (palm perpendicular) posture; never the scenario's changed plant.
+  if (o.scenario == "identify") return run_identify(o, fp);
+  const sim::Scenario sc = sim::make_scenario(o.scenario);
+  // The model the controllers are designed on, never the scenario's changed plant:
+  // "identified" runs the PRBS experiment on the nominal finger first (the whole pipeline),
+  // "linear" takes the plant's physics linearised, anything else is a model file.
   const controller::CarimaModel model =
-      o.model_path.empty()
+      o.model_path == "identified" ? identify(fp, sc.ts, true).model
+      : o.model_path == "linear"
           ? sim::plant_linear_model(fp, plant_sim::Posture::kPalmPerpendicular, sc.ts)
           : controller::load_model(o.model_path);
+  if (!o.model_out.empty()) controller::save_model(model, o.model_out);
   if (std::abs(model.ts - sc.ts) > 1e-12) {
     throw ConfigError("model ts " + std::to_string(model.ts) + " s differs from the scenario's " +
                       std::to_string(sc.ts) + " s");
   }
-  controller::CarimaModel design_model = model;
-  if (!o.tfilter.empty()) {
-    design_model.c = Eigen::Map<const Eigen::VectorXd>(o.tfilter.data(),
-                                                        static_cast<Eigen::Index>(o.tfilter.size()));
-    design_model.validate(false);
-  }
+  const controller::CarimaModel& design_model = model;
   controller::ControllerConfig cfg;
+  if (!o.tfilter.empty()) cfg.t_filter = o.tfilter;
   cfg.gpc.constrained = o.constrained;
   sim::RunOptions ro;
   ro.window = o.window;
@@ -131,14 +173,7 @@ int run(const Options& o) {
     rj["design"] = r.design;
     j["runs"][r.controller] = rj;
   }
-  if (!o.json_path.empty()) {
-    const auto parent = std::filesystem::path(o.json_path).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    std::ofstream out(o.json_path);
-    if (!out) throw FileError("cannot write " + o.json_path);
-    out << j.dump(2) << "\n";
-    std::cout << "wrote " << o.json_path << "\n";
-  }
+  if (!o.json_path.empty()) write_json(o.json_path, j);
   if (!o.csv_dir.empty()) {
     std::filesystem::create_directories(o.csv_dir);
     const std::string path = o.csv_dir + "/" + sc.name + ".csv";
@@ -161,13 +196,18 @@ int main(int argc, char** argv) {
                "variations) with PID, PI, GPC and GPC with preview"};
   std::string names;
   for (const auto& n : sim::scenario_names()) names += (names.empty() ? "" : ", ") + n;
+  names += ", identify (the PRBS experiment and Table 1 only)";
   app.add_option("--scenario", o.scenario, "scenario: " + names)->capture_default_str();
   app.add_option("--controllers", o.controllers, "controllers to run: pid, pi, gpc, gpc_preview")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--model", o.model_path,
-                 "CARIMA model file (JSON) to design the controllers on; default: the plant's "
-                 "linear model");
+                 "model the controllers are designed on: identified (PRBS experiment on the "
+                 "simulated finger, then identification), linear (the plant's linearised "
+                 "physics) or a CARIMA model file (JSON)")
+      ->capture_default_str();
+  app.add_option("--model-out", o.model_out, "write the design model (or, with --scenario "
+                 "identify, the identified model) as a model file");
   app.add_option("--hand", o.hand_path, "hand parameter YAML (default: embedded defaults)");
   app.add_option("--finger", o.finger, "finger of the hand to simulate")->capture_default_str();
   app.add_option("--window", o.window, "future set points given to the controller")
@@ -175,7 +215,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 64));
   app.add_flag("--constrained", o.constrained, "GPC with duty limits solved as a QP");
   app.add_option("--tfilter", o.tfilter,
-                 "T filter polynomial for the GPC designs, e.g. 1,-0.8 (default: the model's C)")
+                 "T filter polynomial of the GPC designs (default 1,-1.6,0.64 = (1-0.8z^-1)^2; "
+                 "1 = the paper's C = 1)")
       ->delimiter(',');
   app.add_option("--seed", o.seed, "plant noise seed")->capture_default_str();
   app.add_option("--json", o.json_path, "write the metrics as JSON");

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "digitus/controller/carima.hpp"
 #include "digitus/controller/gpc.hpp"
@@ -22,6 +23,11 @@ std::string_view to_string(ControllerKind k);
 struct ControllerConfig {
   GpcParams gpc;  ///< for gpc: preview is forced to 0; for gpc_preview: used as given (20)
   double u_min = -100.0, u_max = 100.0;  ///< duty limits, % (override gpc.u_min/u_max)
+  /// T filter of the GPC designs, replacing the model's C; empty: use the model's C.
+  /// Default T = (1 - 0.8 z^-1)^2 (Clarke & Mohtadi 1989; Yoon & Clarke 1995): a 250-count
+  /// encoder quantizes the finger to 1.44 deg, and with T = 1 that quantization drives the
+  /// GPC into +-40..100 % duty chatter at hold (docs/architecture.md, "GPC").
+  std::vector<double> t_filter = {1.0, -1.6, 0.64};
 };
 
 /// A per-finger control law: set points in, duty out. step() never throws nor allocates.
