@@ -1,1 +1,2 @@
-# Filled by the work that builds this module (see docs/architecture.md).
+# Processes and the bus they talk over. nodes/bus is the only code that includes a DDS header.
+add_subdirectory(bus)

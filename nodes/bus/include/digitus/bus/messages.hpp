@@ -1,0 +1,185 @@
+#pragma once
+// The project's own plain message structs, one per topic type of idl/digitus.idl. Nodes use
+// only these; the vendor adapters convert them to and from the generated types. Every struct
+// is trivially copyable and fixed-size (bounded sequences are an array plus a length), so the
+// bus hands them between threads without allocating.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+
+namespace digitus::bus {
+
+/// Finger ids, the key of the per-finger topics (ARCHITECTURE.md section 2).
+enum class Finger : std::uint8_t {
+  kThumb = 0,
+  kIndex = 1,
+  kMiddle = 2,
+  kRing = 3,
+  kLittle = 4,
+  kThumbAbduction = 5
+};
+inline constexpr std::size_t kFingerCount = 6;
+inline constexpr std::size_t kMaxWindow = 64;
+inline constexpr std::size_t kMaxEmgChannels = 8;
+inline constexpr std::size_t kMaxEmgSamples = 64;
+inline constexpr std::size_t kMaxEmgValues = kMaxEmgChannels * kMaxEmgSamples;
+
+/// Name of a finger ("thumb", ..., "thumb_abduction"); "?" when out of range.
+std::string_view finger_name(std::uint8_t finger);
+
+/// A bounded sequence: capacity N fixed at compile time, length `size`. A length above N is
+/// representable on purpose, so that writing it is a reported error, never a truncation.
+template <class T, std::size_t N>
+struct Bounded {
+  static constexpr std::size_t kCapacity = N;
+  std::array<T, N> data{};
+  std::uint32_t size = 0;
+
+  /// Appends a value; false (and unchanged) when full.
+  [[nodiscard]] bool push_back(const T& v) {
+    if (size >= N) return false;
+    data[size++] = v;
+    return true;
+  }
+  [[nodiscard]] bool valid() const { return size <= N; }
+  const T* begin() const { return data.data(); }
+  const T* end() const { return data.data() + (size <= N ? size : N); }
+  T& operator[](std::size_t i) { return data[i]; }
+  const T& operator[](std::size_t i) const { return data[i]; }
+};
+
+/// A bounded string of at most N characters (IDL string<N>), always NUL-terminated.
+template <std::size_t N>
+struct FixedString {
+  static constexpr std::size_t kCapacity = N;
+  std::array<char, N + 1> chars{};
+
+  /// Sets the text; false (and unchanged) when longer than N.
+  [[nodiscard]] bool assign(std::string_view s) {
+    if (s.size() > N) return false;
+    std::memcpy(chars.data(), s.data(), s.size());
+    chars[s.size()] = '\0';
+    return true;
+  }
+  std::string_view view() const { return std::string_view(chars.data()); }
+  const char* c_str() const { return chars.data(); }
+};
+
+/// emg/frames: a block of EMG samples, channel-major: data[c * samples + s].
+struct EmgFrame {
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint16_t channels = 0;
+  std::uint16_t samples = 0;
+  float sample_rate_hz = 0.0F;
+  Bounded<float, kMaxEmgValues> data;
+};
+
+/// intent/grasp: the classified grasp (written with exclusive ownership).
+struct GraspIntent {
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint16_t grasp_id = 0;
+  FixedString<31> grasp_name;
+  float confidence = 0.0F;
+  float strength = 0.0F;
+  FixedString<31> source;
+};
+
+/// trajectory/window (key finger): set points in degrees for ticks tick, tick+1, ...
+struct TrajectoryWindow {
+  std::uint8_t finger = 0;
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint64_t tick = 0;
+  double dt = 0.0;
+  Bounded<double, kMaxWindow> setpoints_deg;
+};
+
+/// finger/command (key finger): the duty a finger controller computed for `tick`.
+struct MotorCommand {
+  std::uint8_t finger = 0;
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint64_t tick = 0;
+  double duty_pct = 0.0;
+  std::uint32_t controller_id = 0;
+};
+
+/// finger/state (key finger): measured state at `tick`.
+struct FingerState {
+  std::uint8_t finger = 0;
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint64_t tick = 0;
+  double position_deg = 0.0;
+  double velocity_deg_s = 0.0;
+  double current_a = 0.0;
+};
+
+/// plant/actuation: the gateway's validated duty per finger.
+struct Actuation {
+  static constexpr std::uint32_t kFlagSafeState = 1U << 0;
+  static constexpr std::uint32_t kFlagLockstep = 1U << 1;
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint64_t tick = 0;
+  std::array<double, kFingerCount> duty_pct{};
+  std::uint32_t flags = 0;
+};
+
+/// plant/encoder: raw encoder counts and motor current per finger.
+struct EncoderSample {
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint64_t tick = 0;
+  std::array<std::int32_t, kFingerCount> counts{};
+  std::array<double, kFingerCount> current_a{};
+};
+
+/// sim/clock: the lockstep plant's clock.
+struct SimClock {
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint64_t tick = 0;
+  double sim_time_s = 0.0;
+};
+
+/// system/status (key node): a node's health.
+struct NodeStatus {
+  enum Mode : std::uint8_t { kInit = 0, kRunning = 1, kDegraded = 2, kFault = 3, kStopped = 4 };
+  FixedString<31> node;
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint8_t mode = kInit;
+  double step_median_us = 0.0;
+  double step_p99_us = 0.0;
+  double step_max_us = 0.0;
+  std::uint64_t deadline_misses = 0;
+  FixedString<127> text;
+};
+
+/// system/gateway: per-finger mode (0 off, 1 active, 2 safe) and fault counters.
+struct GatewayStatus {
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::array<std::uint8_t, kFingerCount> mode{};
+  std::uint64_t stale_commands = 0;
+  std::uint64_t invalid_commands = 0;
+  std::uint64_t deadline_misses = 0;
+  std::uint64_t liveliness_losses = 0;
+  std::uint64_t clamped_commands = 0;
+};
+
+/// system/estop: latches every node into its safe state while engaged.
+struct EmergencyStop {
+  std::uint64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  bool engaged = false;
+  FixedString<31> source;
+  FixedString<127> reason;
+};
+
+}  // namespace digitus::bus

@@ -1,0 +1,214 @@
+#pragma once
+// The typed bus API: Participant, Writer<T>, Reader<T>. Three backends sit behind it (Fast DDS,
+// Cyclone DDS, an in-process fake for unit tests), chosen at run time by Participant's vendor;
+// node code never branches on the vendor and never sees a vendor header.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "digitus/bus/handoff.hpp"
+#include "digitus/bus/messages.hpp"
+#include "digitus/bus/qos.hpp"
+#include "digitus/bus/status.hpp"
+#include "digitus/bus/topics.hpp"
+
+namespace digitus::bus {
+
+enum class Vendor : std::uint8_t { kFastDds, kCycloneDds, kFake };
+
+/// "fastdds" | "cyclonedds" | "fake"; throws ConfigError listing the allowed names.
+Vendor parse_vendor(std::string_view name);
+const char* to_string(Vendor v);
+/// True when the vendor's adapter is compiled in (DIGITUS_WITH_FASTDDS/_CYCLONEDDS).
+bool vendor_available(Vendor v);
+/// The first compiled-in vendor: cyclonedds, else fastdds.
+Vendor default_vendor();
+
+inline constexpr int kMaxDomainId = 232;
+
+/// How to join the bus. Defaults are loopback-only: nothing leaves the host unless a profile
+/// file says so.
+struct ParticipantConfig {
+  Vendor vendor = default_vendor();
+  int domain_id = 0;           ///< 0..232
+  /// Vendor profile file (Fast DDS XML with a participant profile "digitus_participant", or a
+  /// Cyclone XML config). "" = built-in loopback-only settings. "{vendor}" in the path is
+  /// replaced by the vendor name, so one flag serves both vendors.
+  std::string profile;
+  std::string name = "digitus";  ///< participant name (shows in discovery)
+  int max_local_participants = 32;  ///< loopback discovery range (DDS-NOTES.md)
+
+  /// Applies DIGITUS_DDS, DIGITUS_DDS_DOMAIN, DIGITUS_DDS_PROFILE when set.
+  void apply_environment();
+  /// Throws ConfigError / FileError naming the bad field.
+  void validate() const;
+  /// `profile` with "{vendor}" substituted.
+  std::string resolved_profile() const;
+};
+
+/// Result of a write. Never thrown: writes are on the per-cycle path.
+enum class WriteStatus : std::uint8_t {
+  kOk,
+  kTooLong,   ///< a bounded sequence or string holds more than its bound: nothing was sent
+  kTimeout,   ///< reliable writer blocked past max_blocking
+  kError      ///< vendor error
+};
+const char* to_string(WriteStatus s);
+
+namespace detail {
+/// Receives converted samples on a DDS thread.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual void deliver(const void* msg) noexcept = 0;
+};
+/// What a backend needs to create an endpoint.
+struct EndpointSpec {
+  TypeId type;
+  std::string topic;
+  Qos qos;
+  StatusCounters* status;
+};
+class WriterBackend {
+ public:
+  virtual ~WriterBackend() = default;
+  /// msg points to the plain struct of spec.type.
+  virtual WriteStatus write(const void* msg) noexcept = 0;
+};
+class ReaderBackend {
+ public:
+  virtual ~ReaderBackend() = default;
+};
+class ParticipantBackend {
+ public:
+  virtual ~ParticipantBackend() = default;
+  virtual std::unique_ptr<WriterBackend> create_writer(const EndpointSpec& spec) = 0;
+  virtual std::unique_ptr<ReaderBackend> create_reader(const EndpointSpec& spec,
+                                                       SampleSink* sink) = 0;
+};
+/// True when every bounded field of msg (struct of type t) is within its bound.
+bool within_bounds(TypeId t, const void* msg);
+}  // namespace detail
+
+/// A member of one DDS domain. Throws ConfigError / FileError on bad configuration.
+class Participant {
+ public:
+  explicit Participant(ParticipantConfig config);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  Vendor vendor() const { return config_.vendor; }
+  int domain_id() const { return config_.domain_id; }
+  const ParticipantConfig& config() const { return config_; }
+  detail::ParticipantBackend& backend() { return *impl_; }
+
+ private:
+  ParticipantConfig config_;
+  std::unique_ptr<detail::ParticipantBackend> impl_;
+};
+
+/// Options of a writer. Empty fields take the topic table's defaults.
+struct WriterOptions {
+  std::optional<Qos> qos;
+  std::string topic;        ///< override the topic name (tests, benchmarks)
+  StatusCallback on_status; ///< runs on a DDS thread
+};
+
+/// Typed writer. One thread writes; write() does not allocate after the first sample.
+template <class T>
+class Writer {
+ public:
+  explicit Writer(Participant& p, WriterOptions options = {}) : status_(new StatusCounters) {
+    const TopicInfo& info = topic_info(TypeOf<T>::kId);
+    Qos qos = options.qos.value_or(info.qos);
+    std::string topic = options.topic.empty() ? std::string(info.name) : options.topic;
+    qos.validate("writer of '" + topic + "'");
+    status_->set_callback(std::move(options.on_status));
+    impl_ = p.backend().create_writer({TypeOf<T>::kId, topic, qos, status_.get()});
+  }
+  /// Sends msg. kTooLong (nothing sent) when a bounded field exceeds its bound.
+  [[nodiscard]] WriteStatus write(const T& msg) noexcept {
+    if (!detail::within_bounds(TypeOf<T>::kId, &msg)) return WriteStatus::kTooLong;
+    return impl_->write(&msg);
+  }
+  const StatusCounters& status() const { return *status_; }
+
+ private:
+  std::unique_ptr<StatusCounters> status_;
+  std::unique_ptr<detail::WriterBackend> impl_;
+};
+
+/// Options of a reader.
+template <class T>
+struct ReaderOptions {
+  std::optional<Qos> qos;
+  std::string topic;
+  /// 0: latest-value only. N > 0: also keep the last N samples for take().
+  std::size_t queue_depth = 0;
+  /// Called on the DDS thread for every sample, before the hand-off (lowest latency path:
+  /// e.g. a reply written from here). Must not block.
+  std::function<void(const T&)> on_sample;
+  Trigger* trigger = nullptr;  ///< notified after every sample
+  StatusCallback on_status;    ///< runs on a DDS thread
+};
+
+/// Typed reader. The DDS thread converts each sample and hands it over (latest value, and a
+/// bounded queue when asked); the consumer side (latest/take_new/take) never blocks.
+template <class T>
+class Reader {
+ public:
+  explicit Reader(Participant& p, ReaderOptions<T> options = {})
+      : state_(new State(options.queue_depth)) {
+    const TopicInfo& info = topic_info(TypeOf<T>::kId);
+    Qos qos = options.qos.value_or(info.qos);
+    std::string topic = options.topic.empty() ? std::string(info.name) : options.topic;
+    qos.validate("reader of '" + topic + "'");
+    state_->on_sample = std::move(options.on_sample);
+    state_->trigger = options.trigger;
+    state_->status.set_callback(std::move(options.on_status));
+    impl_ = p.backend().create_reader({TypeOf<T>::kId, topic, qos, &state_->status},
+                                      state_.get());
+  }
+  ~Reader() { impl_.reset(); }  // stop deliveries before the state goes
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+  Reader(Reader&&) noexcept = default;
+
+  /// Newest sample if one arrived since the last take_new/latest.
+  [[nodiscard]] bool take_new(T& out) noexcept { return state_->latest.take_new(out); }
+  /// Newest sample ever received.
+  [[nodiscard]] bool latest(T& out) noexcept { return state_->latest.latest(out); }
+  /// Oldest queued sample (queue_depth > 0).
+  [[nodiscard]] bool take(T& out) noexcept { return state_->queue && state_->queue->pop(out); }
+  std::uint64_t received() const { return state_->received.load(std::memory_order_relaxed); }
+  std::uint64_t dropped() const { return state_->queue ? state_->queue->dropped() : 0; }
+  const StatusCounters& status() const { return state_->status; }
+
+ private:
+  struct State final : detail::SampleSink {
+    explicit State(std::size_t depth)
+        : queue(depth > 0 ? std::make_unique<SampleQueue<T>>(depth) : nullptr) {}
+    void deliver(const void* msg) noexcept override {
+      const T& m = *static_cast<const T*>(msg);
+      received.fetch_add(1, std::memory_order_relaxed);
+      if (on_sample) on_sample(m);
+      latest.publish(m);
+      if (queue) (void)queue->push(m);
+      if (trigger) trigger->notify();
+    }
+    LatestValue<T> latest;
+    std::unique_ptr<SampleQueue<T>> queue;
+    std::function<void(const T&)> on_sample;
+    Trigger* trigger = nullptr;
+    StatusCounters status;
+    std::atomic<std::uint64_t> received{0};
+  };
+  std::unique_ptr<State> state_;
+  std::unique_ptr<detail::ReaderBackend> impl_;
+};
+
+}  // namespace digitus::bus

@@ -1,0 +1,85 @@
+#pragma once
+// The topic table, defined once: name, type, key and default QoS of every Digitus topic
+// (ARCHITECTURE.md section 7, DDS-NOTES.md "control streams best effort, keep last 1").
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "digitus/bus/messages.hpp"
+#include "digitus/bus/qos.hpp"
+
+namespace digitus::bus {
+
+enum class TypeId : std::uint8_t {
+  kEmgFrame,
+  kGraspIntent,
+  kTrajectoryWindow,
+  kMotorCommand,
+  kFingerState,
+  kActuation,
+  kEncoderSample,
+  kSimClock,
+  kNodeStatus,
+  kGatewayStatus,
+  kEmergencyStop,
+  kCount
+};
+inline constexpr std::size_t kTypeCount = static_cast<std::size_t>(TypeId::kCount);
+
+/// One row of the topic table.
+struct TopicInfo {
+  TypeId type;
+  std::string_view name;       ///< DDS topic name
+  std::string_view type_name;  ///< IDL type name, identical in both vendors
+  bool keyed;
+  Qos qos;                     ///< default QoS for a control period of 10 ms
+};
+
+/// The table, indexed by TypeId.
+const std::array<TopicInfo, kTypeCount>& topic_table();
+const TopicInfo& topic_info(TypeId t);
+/// Row of a topic by DDS name; nullopt when unknown.
+std::optional<TypeId> find_topic(std::string_view name);
+
+/// Maps a message struct to its TypeId.
+template <class T>
+struct TypeOf;
+#define DIGITUS_BUS_TYPE(T) \
+  template <>               \
+  struct TypeOf<T> {        \
+    static constexpr TypeId kId = TypeId::k##T; \
+  };
+DIGITUS_BUS_TYPE(EmgFrame)
+DIGITUS_BUS_TYPE(GraspIntent)
+DIGITUS_BUS_TYPE(TrajectoryWindow)
+DIGITUS_BUS_TYPE(MotorCommand)
+DIGITUS_BUS_TYPE(FingerState)
+DIGITUS_BUS_TYPE(Actuation)
+DIGITUS_BUS_TYPE(EncoderSample)
+DIGITUS_BUS_TYPE(SimClock)
+DIGITUS_BUS_TYPE(NodeStatus)
+DIGITUS_BUS_TYPE(GatewayStatus)
+DIGITUS_BUS_TYPE(EmergencyStop)
+#undef DIGITUS_BUS_TYPE
+
+/// Calls f(T{}) style: f.template operator()<T>() for the message struct of a TypeId.
+template <class F>
+decltype(auto) visit_type(TypeId id, F&& f) {
+  switch (id) {
+    case TypeId::kEmgFrame: return f(EmgFrame{});
+    case TypeId::kGraspIntent: return f(GraspIntent{});
+    case TypeId::kTrajectoryWindow: return f(TrajectoryWindow{});
+    case TypeId::kMotorCommand: return f(MotorCommand{});
+    case TypeId::kFingerState: return f(FingerState{});
+    case TypeId::kActuation: return f(Actuation{});
+    case TypeId::kEncoderSample: return f(EncoderSample{});
+    case TypeId::kSimClock: return f(SimClock{});
+    case TypeId::kNodeStatus: return f(NodeStatus{});
+    case TypeId::kGatewayStatus: return f(GatewayStatus{});
+    case TypeId::kEmergencyStop: default: return f(EmergencyStop{});
+  }
+}
+
+}  // namespace digitus::bus
