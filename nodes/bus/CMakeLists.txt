@@ -11,7 +11,7 @@ target_include_directories(digitus_bus PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(digitus_bus
-  PUBLIC digitus::common nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC digitus::common nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
   PRIVATE digitus::warnings)
 if(DIGITUS_WITH_FASTDDS)
   target_sources(digitus_bus PRIVATE src/fastdds_backend.cpp)

@@ -1,1 +1,50 @@
-# Filled by the work that builds this module.
+# Bus tests. Unit tests use the in-process fake; DDS tests launch real processes (the probe),
+# each on its own domain id (table below, 1..99 reserved for the bus), loopback-only, and in a
+# private network namespace when run as root (run_isolated.sh).
+add_executable(digitus-bus-probe probe/digitus_bus_probe.cpp)
+target_link_libraries(digitus-bus-probe PRIVATE digitus::bus digitus::warnings)
+
+digitus_add_catch_test(test_bus
+  SOURCES test_bus_fake.cpp test_bus_json.cpp test_bus_config.cpp
+  LIBS digitus::bus
+  LABELS unit)
+target_include_directories(test_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/probe)
+
+set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_isolated.sh)
+set(_env "PROBE=$<TARGET_FILE:digitus-bus-probe>;TOPIC_TOOL=$<TARGET_FILE:digitus-topic>;DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+if(TARGET digitus-bench-bus)
+  list(APPEND _env "BENCH=$<TARGET_FILE:digitus-bench-bus>")
+endif()
+
+# digitus_bus_shell_test(<name> <domain id> <labels> <scenario args...>)
+function(digitus_bus_shell_test name domain labels)
+  add_test(NAME ${name} COMMAND bash ${_run} ${domain} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 60
+                       ENVIRONMENT "${_env}")
+endfunction()
+
+# Every type, keyed instances included, in separate processes, all four vendor pairs.
+digitus_bus_shell_test(bus_interop_fastdds_to_cyclonedds 11 "integration;interop" interop fastdds cyclonedds)
+digitus_bus_shell_test(bus_interop_cyclonedds_to_fastdds 12 "integration;interop" interop cyclonedds fastdds)
+digitus_bus_shell_test(bus_interop_fastdds_to_fastdds 13 "integration" interop fastdds fastdds)
+digitus_bus_shell_test(bus_interop_cyclonedds_to_cyclonedds 14 "integration" interop cyclonedds cyclonedds)
+# kill -9 of a writer: deadline missed and liveliness lost within deadline/lease + slack.
+digitus_bus_shell_test(bus_fault_fastdds 21 "integration" fault fastdds fastdds)
+digitus_bus_shell_test(bus_fault_cyclonedds 22 "integration" fault cyclonedds cyclonedds)
+digitus_bus_shell_test(bus_fault_fastdds_to_cyclonedds 23 "integration;interop" fault fastdds cyclonedds)
+digitus_bus_shell_test(bus_fault_cyclonedds_to_fastdds 24 "integration;interop" fault cyclonedds fastdds)
+# Exclusive ownership: the next-strongest live writer takes the keyed instance over.
+digitus_bus_shell_test(bus_owner_fastdds 31 "integration" owner fastdds fastdds)
+digitus_bus_shell_test(bus_owner_cyclonedds 32 "integration" owner cyclonedds cyclonedds)
+# Bad configuration fails loudly.
+digitus_bus_shell_test(bus_incompat_fastdds 41 "integration" incompat fastdds fastdds)
+digitus_bus_shell_test(bus_incompat_cyclonedds 42 "integration" incompat cyclonedds cyclonedds)
+digitus_bus_shell_test(bus_incompat_fastdds_to_cyclonedds 43 "integration;interop" incompat fastdds cyclonedds)
+digitus_bus_shell_test(bus_bad_config 44 "integration" badconfig fastdds cyclonedds)
+# Vendor profiles of deploy/dds (loopback variants) really connect.
+digitus_bus_shell_test(bus_profiles 51 "integration;interop" profiles fastdds cyclonedds)
+# Tools.
+digitus_bus_shell_test(bus_topic_tool 61 "integration" topic cyclonedds fastdds)
+if(TARGET digitus-bench-bus)
+  digitus_bus_shell_test(bus_bench_smoke 71 "integration" bench fastdds cyclonedds)  # 71..74
+endif()

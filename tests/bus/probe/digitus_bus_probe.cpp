@@ -1,0 +1,388 @@
+// digitus-bus-probe: the multi-process test helper. Acts as a writer, or as one of several
+// checking readers, for any topic on any vendor; the CTest scripts in tests/bus drive it.
+//   writer    write deterministic samples (samples.hpp) of the selected topics until killed
+//   check     receive every (topic, key) and compare it field by field with what must be sent
+//   fault     measure deadline-missed and liveliness-lost after the writer is killed -9
+//   owner     exclusive ownership: the weak writer takes over when the strong one dies
+//   incompat  expect a requested-incompatible-QoS event naming a policy
+//   bad-write expect kTooLong for a sequence over its bound
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "digitus/bus/cli.hpp"
+#include "digitus/bus/json.hpp"
+#include "digitus/bus/participant.hpp"
+#include "digitus/common/error.hpp"
+#include "samples.hpp"
+
+namespace bus = digitus::bus;
+using Clock = std::chrono::steady_clock;
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
+}
+std::uint64_t wall_ns() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+
+struct Args {
+  std::string role = "check";
+  std::string topic = "all";
+  std::string topic_name;  // DDS name override (single topic only)
+  double period_ms = 20;
+  double timeout_s = 20;
+  double deadline_ms = -1, lease_ms = -1, slack_ms = 150;
+  bool reliable = false, best_effort = false, exclusive = false;
+  int strength = -1, only_key = -1, strong = 20, weak = 10;
+  std::string expect_policy = "RELIABILITY";
+};
+
+std::vector<bus::TypeId> selected(const Args& a) {
+  std::vector<bus::TypeId> out;
+  if (a.topic == "all") {
+    for (const auto& row : bus::topic_table()) out.push_back(row.type);
+    return out;
+  }
+  auto t = bus::find_topic(a.topic);
+  if (!t) throw digitus::ConfigError("unknown topic '" + a.topic + "'");
+  out.push_back(*t);
+  return out;
+}
+
+bus::Qos qos_for(bus::TypeId t, const Args& a) {
+  bus::Qos q = bus::topic_info(t).qos;
+  if (a.reliable) q.reliability = bus::Reliability::kReliable;
+  if (a.best_effort) q.reliability = bus::Reliability::kBestEffort;
+  if (a.deadline_ms >= 0) q.deadline_ns = static_cast<std::int64_t>(a.deadline_ms * 1e6);
+  if (a.lease_ms >= 0) q.lease_ns = static_cast<std::int64_t>(a.lease_ms * 1e6);
+  if (a.exclusive) q.ownership = bus::Ownership::kExclusive;
+  if (a.strength >= 0) q.ownership_strength = a.strength;
+  return q;
+}
+
+std::string name_for(bus::TypeId t, const Args& a) {
+  return a.topic_name.empty() ? std::string(bus::topic_info(t).name) : a.topic_name;
+}
+
+int run_writer(bus::Participant& p, const Args& a) {
+  std::vector<std::function<void(std::uint64_t)>> writers;
+  for (bus::TypeId t : selected(a)) {
+    writers.push_back(bus::visit_type(t, [&](auto tag) -> std::function<void(std::uint64_t)> {
+      using T = decltype(tag);
+      bus::WriterOptions o;
+      o.qos = qos_for(t, a);
+      o.topic = name_for(t, a);
+      auto w = std::make_shared<bus::Writer<T>>(p, o);
+      const int keys = digitus::bus::testing::key_count(t);
+      const int only = a.only_key, strength = a.strength;
+      return [w, keys, only, strength](std::uint64_t seq) {
+        for (int k = 0; k < keys; ++k) {
+          if (only >= 0 && k != only) continue;
+          T m = digitus::bus::testing::make_sample<T>(k, seq);
+          if constexpr (std::is_same_v<T, bus::MotorCommand>) {
+            if (strength >= 0) m.controller_id = static_cast<std::uint32_t>(strength);
+          }
+          m.stamp_ns = wall_ns();
+          const bus::WriteStatus s = w->write(m);
+          if (s != bus::WriteStatus::kOk)
+            std::fprintf(stderr, "write failed: %s\n", bus::to_string(s));
+        }
+      };
+    }));
+  }
+  std::printf("WRITING %zu topics\n", writers.size());
+  std::fflush(stdout);
+  const auto end = Clock::now() + std::chrono::duration<double>(a.timeout_s);
+  for (std::uint64_t seq = 1; !g_stop && Clock::now() < end; ++seq) {
+    for (auto& w : writers) w(seq);
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(a.period_ms));
+  }
+  return 0;
+}
+
+// ---- check: every (topic, key) received and equal to the rebuilt sample ------------------------
+int run_check(bus::Participant& p, const Args& a) {
+  struct Slot {
+    std::string topic;
+    int keys = 1;
+    std::vector<int> ok;
+    std::atomic<int> mismatches{0};
+    std::string first_mismatch;
+  };
+  std::mutex mutex;
+  std::vector<std::unique_ptr<Slot>> slots;
+  std::vector<std::shared_ptr<void>> readers;
+  bus::Trigger trigger;
+  for (bus::TypeId t : selected(a)) {
+    auto slot = std::make_unique<Slot>();
+    slot->topic = name_for(t, a);
+    slot->keys = digitus::bus::testing::key_count(t);
+    slot->ok.assign(static_cast<std::size_t>(slot->keys), 0);
+    Slot* s = slot.get();
+    slots.push_back(std::move(slot));
+    readers.push_back(bus::visit_type(t, [&](auto tag) -> std::shared_ptr<void> {
+      using T = decltype(tag);
+      bus::ReaderOptions<T> o;
+      o.qos = qos_for(t, a);
+      o.topic = s->topic;
+      o.trigger = &trigger;
+      o.on_sample = [s, &mutex](const T& got) {
+        const int k = digitus::bus::testing::key_of(got);
+        T want = digitus::bus::testing::make_sample<T>(k, got.seq);
+        want.stamp_ns = got.stamp_ns;
+        const auto jg = bus::to_json(got), jw = bus::to_json(want);
+        std::lock_guard<std::mutex> lock(mutex);
+        if (k < 0 || k >= s->keys || jg != jw || got.stamp_ns == 0) {
+          if (s->mismatches++ == 0) s->first_mismatch = "got " + jg.dump() + " want " + jw.dump();
+          return;
+        }
+        s->ok[static_cast<std::size_t>(k)]++;
+      };
+      return std::make_shared<bus::Reader<T>>(p, o);
+    }));
+  }
+  auto done = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (auto& s : slots) {
+      if (s->mismatches > 0) return true;
+      for (int n : s->ok)
+        if (n == 0) return false;
+    }
+    return true;
+  };
+  (void)trigger.wait_for(std::chrono::duration_cast<Clock::duration>(
+                             std::chrono::duration<double>(a.timeout_s)),
+                         [&] { return g_stop || done(); });
+  readers.clear();
+  int failures = 0;
+  for (auto& s : slots) {
+    int missing = 0;
+    for (int n : s->ok) missing += n == 0;
+    const bool good = missing == 0 && s->mismatches == 0;
+    failures += !good;
+    std::printf("%-18s keys %d  missing %d  mismatches %d  %s\n", s->topic.c_str(), s->keys,
+                missing, s->mismatches.load(), good ? "OK" : "FAIL");
+    if (s->mismatches > 0) std::printf("  first mismatch: %s\n", s->first_mismatch.c_str());
+  }
+  std::printf(failures == 0 ? "CHECK PASSED\n" : "CHECK FAILED\n");
+  return failures == 0 ? 0 : 1;
+}
+
+// ---- fault: deadline missed and liveliness lost after kill -9 -----------------------------------
+int run_fault(bus::Participant& p, const Args& a) {
+  std::mutex mutex;
+  double last_sample = 0;
+  std::vector<double> deadline_events, lost_events;
+  std::int32_t alive = 0;
+  bus::ReaderOptions<bus::MotorCommand> o;
+  o.qos = qos_for(bus::TypeId::kMotorCommand, a);
+  o.topic = name_for(bus::TypeId::kMotorCommand, a);
+  o.on_sample = [&](const bus::MotorCommand&) {
+    std::lock_guard<std::mutex> lock(mutex);
+    last_sample = now_ms();
+  };
+  o.on_status = [&](const bus::StatusEvent& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (e.kind == bus::StatusKind::kRequestedDeadlineMissed) deadline_events.push_back(now_ms());
+    if (e.kind == bus::StatusKind::kLivelinessChanged) {
+      if (e.current < alive) lost_events.push_back(now_ms());
+      alive = e.current;
+    }
+  };
+  bus::Reader<bus::MotorCommand> reader(p, o);
+  const double t0 = now_ms();
+  bool ready = false;
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::lock_guard<std::mutex> lock(mutex);
+    const double t = now_ms();
+    if (!ready && last_sample > 0) {
+      ready = true;
+      std::printf("READY\n");
+      std::fflush(stdout);
+    }
+    const bool silent = ready && t - last_sample > 1000;  // the writer is gone
+    if (silent || g_stop || t - t0 > a.timeout_s * 1000) break;
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  auto first_after = [&](const std::vector<double>& v) {
+    for (double x : v)
+      if (x > last_sample) return x - last_sample;
+    return -1.0;
+  };
+  const double d = first_after(deadline_events), l = first_after(lost_events);
+  const double dmax = a.deadline_ms + a.slack_ms, lmax = a.lease_ms + a.slack_ms;
+  std::printf("deadline_missed_after_ms %.1f (limit %.0f)  liveliness_lost_after_ms %.1f "
+              "(limit %.0f)  deadline_events %zu\n",
+              d, dmax, l, lmax, deadline_events.size());
+  const bool ok = ready && d >= 0 && d <= dmax && l >= 0 && l <= lmax;
+  std::printf(ok ? "FAULT PASSED\n" : "FAULT FAILED\n");
+  return ok ? 0 : 1;
+}
+
+// ---- owner: exclusive ownership hand-over --------------------------------------------------------
+int run_owner(bus::Participant& p, const Args& a) {
+  std::mutex mutex;
+  std::vector<std::pair<double, std::uint32_t>> seen;
+  seen.reserve(100000);
+  bus::ReaderOptions<bus::MotorCommand> o;
+  o.qos = qos_for(bus::TypeId::kMotorCommand, a);
+  o.topic = name_for(bus::TypeId::kMotorCommand, a);
+  o.on_sample = [&](const bus::MotorCommand& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (m.finger == 1 && seen.size() < seen.capacity()) seen.emplace_back(now_ms(), m.controller_id);
+  };
+  bus::Reader<bus::MotorCommand> reader(p, o);
+  const auto strong = static_cast<std::uint32_t>(a.strong), weak = static_cast<std::uint32_t>(a.weak);
+  const double t0 = now_ms();
+  double ready_at = -1;
+  int result = -1;
+  while (result < 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::lock_guard<std::mutex> lock(mutex);
+    const double t = now_ms();
+    if (g_stop || t - t0 > a.timeout_s * 1000) {
+      std::printf("OWNER FAILED: timeout (ready %s, %zu samples)\n", ready_at > 0 ? "yes" : "no",
+                  seen.size());
+      result = 1;
+      break;
+    }
+    if (ready_at < 0) {
+      // Ready once the strong writer alone has been received for 500 ms.
+      double first_strong = -1;
+      bool weak_since = false;
+      for (auto& [ts, id] : seen) {
+        if (id == strong && first_strong < 0) first_strong = ts;
+        if (id == weak && first_strong >= 0) weak_since = true;
+        if (id == weak) first_strong = -1;
+      }
+      (void)weak_since;
+      if (first_strong > 0 && t - first_strong > 500) {
+        ready_at = t;
+        std::printf("READY owner %u\n", strong);
+        std::fflush(stdout);
+      }
+      continue;
+    }
+    double last_strong = -1;
+    for (auto& [ts, id] : seen) {
+      if (ts < ready_at - 500) continue;
+      if (id == strong) last_strong = ts;
+      if (id == weak && ts > ready_at) {
+        const double gap = ts - last_strong;
+        const bool ok = last_strong > 0 && gap <= a.lease_ms + a.slack_ms;
+        std::printf("owner %u -> %u after %.1f ms without the strong writer (limit %.0f)\n",
+                    strong, weak, gap, a.lease_ms + a.slack_ms);
+        std::printf(ok ? "OWNER PASSED\n" : "OWNER FAILED\n");
+        result = ok ? 0 : 1;
+        break;
+      }
+      if (id == weak) {
+        std::printf("OWNER FAILED: weak writer's sample delivered while the strong one lived\n");
+        result = 1;
+        break;
+      }
+    }
+  }
+  return result;
+}
+
+int run_incompat(bus::Participant& p, const Args& a) {
+  std::atomic<int> hits{0};
+  std::string policy;
+  std::mutex mutex;
+  bus::Trigger trigger;
+  const bus::TypeId t = selected(a).front();
+  return bus::visit_type(t, [&](auto tag) {
+    using T = decltype(tag);
+    bus::ReaderOptions<T> o;
+    o.qos = qos_for(t, a);
+    o.topic = name_for(t, a);
+    o.on_status = [&](const bus::StatusEvent& e) {
+      if (e.kind != bus::StatusKind::kRequestedIncompatibleQos) return;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        policy = e.policy;
+      }
+      hits++;
+      trigger.notify();
+    };
+    bus::Reader<T> reader(p, o);
+    (void)trigger.wait_for(std::chrono::duration_cast<Clock::duration>(
+                               std::chrono::duration<double>(a.timeout_s)),
+                           [&] { return hits > 0 || g_stop; });
+    std::lock_guard<std::mutex> lock(mutex);
+    const bool ok = hits > 0 && policy == a.expect_policy;
+    std::printf("incompatible events %d, policy '%s' (expected %s): %s\n", hits.load(),
+                policy.c_str(), a.expect_policy.c_str(), ok ? "INCOMPAT PASSED" : "INCOMPAT FAILED");
+    return ok ? 0 : 1;
+  });
+}
+
+int run_bad_write(bus::Participant& p, const Args&) {
+  bus::Writer<bus::TrajectoryWindow> w(p);
+  bus::TrajectoryWindow m = digitus::bus::testing::make_sample<bus::TrajectoryWindow>(0, 1);
+  m.setpoints_deg.size = bus::kMaxWindow + 1;
+  const bus::WriteStatus s = w.write(m);
+  std::printf("write of %u set points (bound %zu): %s\n", m.setpoints_deg.size, bus::kMaxWindow,
+              bus::to_string(s));
+  return s == bus::WriteStatus::kTooLong ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"digitus-bus-probe: multi-process test helper of the bus"};
+  bus::BusCli bus_cli;
+  Args a;
+  bus::add_bus_options(app, bus_cli);
+  app.add_option("--role", a.role, "writer|check|fault|owner|incompat|bad-write");
+  app.add_option("--topic", a.topic, "topic name from the table, or 'all'");
+  app.add_option("--topic-name", a.topic_name, "DDS topic name override");
+  app.add_option("--period-ms", a.period_ms);
+  app.add_option("--timeout-s", a.timeout_s, "run time of a writer / patience of a reader");
+  app.add_option("--deadline-ms", a.deadline_ms);
+  app.add_option("--lease-ms", a.lease_ms);
+  app.add_option("--slack-ms", a.slack_ms);
+  app.add_flag("--reliable", a.reliable);
+  app.add_flag("--best-effort", a.best_effort);
+  app.add_flag("--exclusive", a.exclusive);
+  app.add_option("--strength", a.strength, "ownership strength (also the controller_id written)");
+  app.add_option("--only-key", a.only_key);
+  app.add_option("--strong", a.strong);
+  app.add_option("--weak", a.weak);
+  app.add_option("--expect-policy", a.expect_policy);
+  CLI11_PARSE(app, argc, argv);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    bus::Participant p(bus_cli.finish("digitus-bus-probe"));
+    if (a.role == "writer") return run_writer(p, a);
+    if (a.role == "check") return run_check(p, a);
+    if (a.role == "fault") return run_fault(p, a);
+    if (a.role == "owner") return run_owner(p, a);
+    if (a.role == "incompat") return run_incompat(p, a);
+    if (a.role == "bad-write") return run_bad_write(p, a);
+    throw digitus::ConfigError("unknown --role '" + a.role + "'");
+  } catch (const digitus::Error& e) {
+    std::fprintf(stderr, "digitus-bus-probe: error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,152 @@
+#!/usr/bin/env bash
+# run_isolated.sh DOMAIN SCENARIO VENDOR_A VENDOR_B — one bus scenario, hermetic:
+# its own domain id, loopback-only settings, a private network namespace when root
+# (unshare -n, only lo), a scratch working directory, every child reaped, and the Fast DDS
+# shared-memory files it created removed. Needs PROBE (and TOPIC_TOOL, BENCH) in the env.
+set -uo pipefail
+if [[ "${1:-}" != "--inside" ]]; then
+  if [[ $(id -u) -eq 0 ]] && unshare -n true 2>/dev/null; then
+    exec unshare -n -- bash "$0" --inside "$@"
+  fi
+  echo "note: not root or no unshare: running without a private network namespace"
+  exec bash "$0" --inside "$@"
+fi
+shift
+DOMAIN=$1 SCENARIO=$2 VA=$3 VB=$4
+[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
+unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
+export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
+WORK=$(mktemp -d /tmp/digitus-bus-test.XXXXXX)
+cd "$WORK" || exit 1
+SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
+PIDS=()
+cleanup() {
+  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
+    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
+  rm -rf "$WORK"
+}
+trap cleanup EXIT
+
+start() {  # start LOGNAME cmd... : background, remembered, output to LOGNAME
+  local log=$1; shift
+  "$@" >"$log" 2>&1 &
+  PIDS+=($!)
+  LAST=$!
+}
+wait_for_line() {  # wait_for_line FILE PATTERN SECONDS
+  local deadline=$((SECONDS + $3))
+  while ((SECONDS < deadline)); do
+    grep -q "$2" "$1" 2>/dev/null && return 0
+    sleep 0.05
+  done
+  echo "timeout waiting for '$2' in $1:"; cat "$1"; return 1
+}
+finish() {  # finish PID LOG : wait for a reader, show its output, return its status
+  wait "$1"; local rc=$?
+  cat "$2"
+  return $rc
+}
+expect_fail() {  # expect_fail PATTERN cmd... : must exit non-zero with PATTERN on stderr/stdout
+  local pat=$1; shift
+  local out rc
+  out=$("$@" 2>&1); rc=$?
+  if [[ $rc -eq 0 ]] || ! grep -q -- "$pat" <<<"$out"; then
+    echo "FAIL: '$*' exited $rc, wanted non-zero with '$pat'; output:"; echo "$out"; return 1
+  fi
+  echo "ok (exit $rc): $(grep -m1 -- "$pat" <<<"$out")"
+}
+
+case $SCENARIO in
+interop)  # every type, every key, VA writes, VB reads
+  start reader.log "$PROBE" --dds "$VB" --role check --topic all --timeout-s 25
+  R=$LAST
+  start writer.log "$PROBE" --dds "$VA" --role writer --topic all --timeout-s 40
+  finish $R reader.log ;;
+fault)  # kill -9 the writer; deadline 50 ms, lease 100 ms, slack 150 ms
+  Q=(--topic finger/command --topic-name test/fault --deadline-ms 50 --lease-ms 100)
+  start reader.log "$PROBE" --dds "$VB" --role fault "${Q[@]}" --slack-ms 150 --timeout-s 25
+  R=$LAST
+  start writer.log "$PROBE" --dds "$VA" --role writer "${Q[@]}" --period-ms 10 --timeout-s 40
+  W=$LAST
+  wait_for_line reader.log READY 20 || exit 1
+  sleep 0.5
+  kill -9 "$W"
+  finish $R reader.log ;;
+owner)  # exclusive ownership: strong (20) dies, weak (10) takes the instance
+  Q=(--topic finger/command --topic-name test/owner --exclusive --lease-ms 100 --only-key 1)
+  start reader.log "$PROBE" --dds "$VB" --role owner "${Q[@]}" --slack-ms 200 --timeout-s 25
+  R=$LAST
+  start weak.log "$PROBE" --dds "$VA" --role writer "${Q[@]}" --strength 10 --period-ms 10 --timeout-s 40
+  start strong.log "$PROBE" --dds "$VA" --role writer "${Q[@]}" --strength 20 --period-ms 10 --timeout-s 40
+  S=$LAST
+  wait_for_line reader.log READY 20 || exit 1
+  kill -9 "$S"
+  finish $R reader.log ;;
+incompat)  # best-effort writer, reliable reader: an event and a log line naming RELIABILITY
+  start reader.log "$PROBE" --dds "$VB" --role incompat --topic finger/state --reliable \
+    --expect-policy RELIABILITY --timeout-s 20
+  R=$LAST
+  start writer.log "$PROBE" --dds "$VA" --role writer --topic finger/state --timeout-s 40
+  finish $R reader.log || exit 1
+  grep -q "incompatible QoS, policy RELIABILITY" reader.log || { echo "no log line"; exit 1; } ;;
+badconfig)
+  printf '<?xml version="1.0"?>\n<not-a-profile><oops>\n' > broken.xml
+  printf 'this is not xml at all\n' > garbage.xml
+  set -e
+  expect_fail "unknown DDS vendor 'opendds'" "$PROBE" --dds opendds --role bad-write
+  expect_fail "allowed: 0..232" "$PROBE" --dds "$VA" --domain 233 --role bad-write
+  expect_fail "allowed: 0..232" "$PROBE" --dds "$VB" --domain -1 --role bad-write
+  for v in "$VA" "$VB"; do
+    expect_fail "cannot be opened" "$PROBE" --dds "$v" --dds-profile /nonexistent/{vendor}.xml --role bad-write
+    expect_fail "profile" "$PROBE" --dds "$v" --dds-profile broken.xml --role bad-write
+    expect_fail "profile" "$PROBE" --dds "$v" --dds-profile garbage.xml --role bad-write
+    "$PROBE" --dds "$v" --role bad-write  # a sequence over its bound: kTooLong, nothing sent
+  done ;;
+profiles)  # the loopback profiles of deploy/dds connect across vendors
+  P="$DIGITUS_SOURCE_DIR/deploy/dds/{vendor}-loopback.xml"
+  start reader.log "$PROBE" --dds "$VB" --dds-profile "$P" --role check --topic finger/state --timeout-s 20
+  R=$LAST
+  start writer.log "$PROBE" --dds "$VA" --dds-profile "$P" --role writer --topic finger/state --timeout-s 40
+  finish $R reader.log || exit 1
+  start reader2.log "$PROBE" --dds "$VA" --dds-profile "$P" --role check --topic trajectory/window --timeout-s 20
+  R=$LAST
+  start writer2.log "$PROBE" --dds "$VB" --dds-profile "$P" --role writer --topic trajectory/window --timeout-s 40
+  finish $R reader2.log ;;
+topic)  # digitus-topic: list, pub -> echo across vendors, hz, bad JSON
+  set -e
+  "$TOPIC_TOOL" list | tee list.log
+  grep -q "finger/state" list.log
+  start echo.log "$TOPIC_TOOL" --dds "$VB" echo finger/command --count 1 --timeout-s 20
+  E=$LAST
+  start pub.log "$TOPIC_TOOL" --dds "$VA" pub finger/command \
+    '{"finger": 3, "tick": 42, "duty_pct": -12.5, "controller_id": 7}' --rate 50 --count 400
+  finish $E echo.log
+  grep -q '"duty_pct": *-12.5' echo.log && grep -q '"finger": *3' echo.log
+  start hz.log "$TOPIC_TOOL" --dds "$VA" hz finger/command --window-s 1 --count 1 --timeout-s 20
+  H=$LAST
+  start pub2.log "$TOPIC_TOOL" --dds "$VB" pub finger/command '{"finger": 1}' --rate 100 --count 800
+  finish $H hz.log
+  grep -q "Hz" hz.log
+  set +e
+  expect_fail "exceeds its bound 64" "$TOPIC_TOOL" --dds "$VA" pub trajectory/window \
+    "{\"setpoints_deg\": [$(seq -s, 1 65)]}" --count 1
+  expect_fail "unknown field 'dutyy'" "$TOPIC_TOOL" --dds "$VA" pub finger/command '{"dutyy": 1}' --count 1
+  expect_fail "unknown topic" "$TOPIC_TOOL" --dds "$VA" echo no/such/topic ;;
+bench)  # digitus-bench-bus smoke: tiny run, JSON has every path and key
+  set -e
+  "$BENCH" --round-trips 100 --warmup 20 --base-domain "$DOMAIN" --json > bench.json
+  cat bench.json
+  python3 - bench.json <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for msg in ("finger_state", "trajectory_window"):
+    for path in ("udp", "fastdds", "cyclonedds", "fastdds_to_cyclonedds", "cyclonedds_to_fastdds"):
+        s = d[msg][path]
+        assert s["median_us"] > 0 and s["p99_us"] >= s["median_us"] and s["p999_us"] >= s["p99_us"], (msg, path, s)
+print("bench json ok")
+PY
+  ;;
+*) echo "unknown scenario $SCENARIO"; exit 2 ;;
+esac

@@ -1,0 +1,83 @@
+// Bad configuration fails loudly, before any DDS entity exists.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+
+#include "digitus/bus/participant.hpp"
+#include "digitus/common/error.hpp"
+
+using namespace digitus::bus;
+using Catch::Matchers::Contains;
+
+TEST_CASE("vendor names are checked", "[bus][config]") {
+  CHECK(parse_vendor("fastdds") == Vendor::kFastDds);
+  CHECK(parse_vendor("cyclonedds") == Vendor::kCycloneDds);
+  CHECK(parse_vendor("fake") == Vendor::kFake);
+  CHECK_THROWS_WITH(parse_vendor("opendds"),
+                    Contains("opendds") && Contains("fastdds, cyclonedds, fake"));
+}
+
+TEST_CASE("domain ids outside 0..232 are refused", "[bus][config]") {
+  ParticipantConfig c;
+  c.vendor = Vendor::kFake;
+  c.domain_id = 232;
+  CHECK_NOTHROW(c.validate());
+  c.domain_id = 233;
+  CHECK_THROWS_WITH(c.validate(), Contains("233") && Contains("0..232"));
+  c.domain_id = -1;
+  CHECK_THROWS_AS(c.validate(), digitus::ConfigError);
+}
+
+TEST_CASE("a missing profile file is a FileError naming the file", "[bus][config]") {
+  ParticipantConfig c;
+  c.vendor = default_vendor();
+  c.profile = "/nonexistent/{vendor}-loopback.xml";
+  CHECK(c.resolved_profile() == std::string("/nonexistent/") + to_string(c.vendor) +
+                                    "-loopback.xml");
+  CHECK_THROWS_AS(c.validate(), digitus::FileError);
+  CHECK_THROWS_WITH(Participant(c), Contains("cannot be opened"));
+}
+
+TEST_CASE("QoS values out of range name the field", "[bus][config]") {
+  Qos q;
+  q.depth = 0;
+  CHECK_THROWS_WITH(q.validate("writer of 'x'"), Contains("depth") && Contains("writer of 'x'"));
+  q = Qos{};
+  q.lease_ns = 1;
+  CHECK_THROWS_WITH(q.validate("w"), Contains("lease_ns"));
+  ParticipantConfig c;
+  c.vendor = Vendor::kFake;
+  Participant p(c);
+  WriterOptions o;
+  o.qos = Qos{};
+  o.qos->deadline_ns = -5;
+  CHECK_THROWS_AS(Writer<FingerState>(p, o), digitus::ConfigError);
+}
+
+TEST_CASE("environment selects vendor, domain and profile", "[bus][config]") {
+  ParticipantConfig c;
+  setenv("DIGITUS_DDS", "fake", 1);
+  setenv("DIGITUS_DDS_DOMAIN", "17", 1);
+  setenv("DIGITUS_DDS_PROFILE", "/x/{vendor}.xml", 1);
+  c.apply_environment();
+  CHECK(c.vendor == Vendor::kFake);
+  CHECK(c.domain_id == 17);
+  CHECK(c.resolved_profile() == "/x/fake.xml");
+  setenv("DIGITUS_DDS_DOMAIN", "seven", 1);
+  CHECK_THROWS_AS(c.apply_environment(), digitus::ConfigError);
+  unsetenv("DIGITUS_DDS");
+  unsetenv("DIGITUS_DDS_DOMAIN");
+  unsetenv("DIGITUS_DDS_PROFILE");
+}
+
+TEST_CASE("the topic table has one row per type with its key", "[bus][config]") {
+  for (std::size_t i = 0; i < kTypeCount; ++i) {
+    const auto& row = topic_table()[i];
+    CHECK(static_cast<std::size_t>(row.type) == i);
+    CHECK(find_topic(row.name) == row.type);
+    CHECK_NOTHROW(row.qos.validate(std::string(row.name)));
+  }
+  CHECK(topic_info(TypeId::kFingerState).keyed);
+  CHECK_FALSE(topic_info(TypeId::kActuation).keyed);
+  CHECK_FALSE(find_topic("no/such").has_value());
+}
