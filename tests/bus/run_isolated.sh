@@ -51,7 +51,7 @@ finish() {  # finish PID LOG : wait for a reader, show its output, return its st
 expect_fail() {  # expect_fail PATTERN cmd... : must exit non-zero with PATTERN on stderr/stdout
   local pat=$1; shift
   local out rc
-  out=$("$@" 2>&1); rc=$?
+  out=$("$@" 2>&1) && rc=0 || rc=$?
   if [[ $rc -eq 0 ]] || ! grep -q -- "$pat" <<<"$out"; then
     echo "FAIL: '$*' exited $rc, wanted non-zero with '$pat'; output:"; echo "$out"; return 1
   fi
@@ -94,16 +94,24 @@ incompat)  # best-effort writer, reliable reader: an event and a log line naming
 badconfig)
   printf '<?xml version="1.0"?>\n<not-a-profile><oops>\n' > broken.xml
   printf 'this is not xml at all\n' > garbage.xml
+  printf '<CycloneDDS><Domain id="any"><Bogus>1</Bogus></Domain></CycloneDDS>\n' > cyclone-bad.xml
   set -e
   expect_fail "unknown DDS vendor 'opendds'" "$PROBE" --dds opendds --role bad-write
   expect_fail "allowed: 0..232" "$PROBE" --dds "$VA" --domain 233 --role bad-write
   expect_fail "allowed: 0..232" "$PROBE" --dds "$VB" --domain -1 --role bad-write
   for v in "$VA" "$VB"; do
     expect_fail "cannot be opened" "$PROBE" --dds "$v" --dds-profile /nonexistent/{vendor}.xml --role bad-write
-    expect_fail "profile" "$PROBE" --dds "$v" --dds-profile broken.xml --role bad-write
-    expect_fail "profile" "$PROBE" --dds "$v" --dds-profile garbage.xml --role bad-write
+    expect_fail "profile 'broken.xml' is not" "$PROBE" --dds "$v" --dds-profile broken.xml --role bad-write
+    expect_fail "profile 'garbage.xml' is not" "$PROBE" --dds "$v" --dds-profile garbage.xml --role bad-write
     "$PROBE" --dds "$v" --role bad-write  # a sequence over its bound: kTooLong, nothing sent
-  done ;;
+  done
+  expect_fail "rejected the configuration in 'cyclone-bad.xml'" "$PROBE" --dds cyclonedds \
+    --dds-profile cyclone-bad.xml --role bad-write
+  # The Cyclone file handed to Fast DDS (and the reverse) is refused, not half-used.
+  expect_fail "is not" "$PROBE" --dds fastdds \
+    --dds-profile "$DIGITUS_SOURCE_DIR/deploy/dds/cyclonedds-loopback.xml" --role bad-write
+  expect_fail "is not a Cyclone configuration" "$PROBE" --dds cyclonedds \
+    --dds-profile "$DIGITUS_SOURCE_DIR/deploy/dds/fastdds-loopback.xml" --role bad-write ;;
 profiles)  # the loopback profiles of deploy/dds connect across vendors
   P="$DIGITUS_SOURCE_DIR/deploy/dds/{vendor}-loopback.xml"
   start reader.log "$PROBE" --dds "$VB" --dds-profile "$P" --role check --topic finger/state --timeout-s 20
