@@ -21,11 +21,14 @@ cd "$WORK" || exit 1
 SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
 PIDS=()
 cleanup() {
+  local rc=$?
+  set +e
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
   comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
     grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
   rm -rf "$WORK"
+  exit $rc
 }
 trap cleanup EXIT
 
@@ -130,7 +133,9 @@ topic)  # digitus-topic: list, pub -> echo across vendors, hz, bad JSON
   E=$LAST
   start pub.log "$TOPIC_TOOL" --dds "$VA" pub finger/command \
     '{"finger": 3, "tick": 42, "duty_pct": -12.5, "controller_id": 7}' --rate 50 --count 400
+  P1=$LAST
   finish $E echo.log
+  kill "$P1"
   grep -q '"duty_pct": *-12.5' echo.log && grep -q '"finger": *3' echo.log
   start hz.log "$TOPIC_TOOL" --dds "$VA" hz finger/command --window-s 1 --count 1 --timeout-s 20
   H=$LAST
