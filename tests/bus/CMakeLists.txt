@@ -10,6 +10,10 @@ digitus_add_catch_test(test_bus
   LABELS unit)
 target_include_directories(test_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/probe)
 
+if(NOT (DIGITUS_WITH_FASTDDS AND DIGITUS_WITH_CYCLONEDDS))
+  message(STATUS "bus: multi-process DDS tests need both vendors; only unit tests added")
+  return()
+endif()
 set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_isolated.sh)
 set(_env "PROBE=$<TARGET_FILE:digitus-bus-probe>;TOPIC_TOOL=$<TARGET_FILE:digitus-topic>;DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 if(TARGET digitus-bench-bus)
@@ -36,6 +40,8 @@ digitus_bus_shell_test(bus_fault_cyclonedds_to_fastdds 24 "integration;interop" 
 # Exclusive ownership: the next-strongest live writer takes the keyed instance over.
 digitus_bus_shell_test(bus_owner_fastdds 31 "integration" owner fastdds fastdds)
 digitus_bus_shell_test(bus_owner_cyclonedds 32 "integration" owner cyclonedds cyclonedds)
+digitus_bus_shell_test(bus_owner_fastdds_to_cyclonedds 33 "integration;interop" owner fastdds cyclonedds)
+digitus_bus_shell_test(bus_owner_cyclonedds_to_fastdds 34 "integration;interop" owner cyclonedds fastdds)
 # Bad configuration fails loudly.
 digitus_bus_shell_test(bus_incompat_fastdds 41 "integration" incompat fastdds fastdds)
 digitus_bus_shell_test(bus_incompat_cyclonedds 42 "integration" incompat cyclonedds cyclonedds)
@@ -43,6 +49,12 @@ digitus_bus_shell_test(bus_incompat_fastdds_to_cyclonedds 43 "integration;intero
 digitus_bus_shell_test(bus_bad_config 44 "integration" badconfig fastdds cyclonedds)
 # Vendor profiles of deploy/dds (loopback variants) really connect.
 digitus_bus_shell_test(bus_profiles 51 "integration;interop" profiles fastdds cyclonedds)
+# The multi-board profiles across a veth pair into a child network namespace (root only:
+# skipped otherwise).
+digitus_bus_shell_test(bus_multiboard_fastdds_to_cyclonedds 52 "integration;interop" multiboard fastdds cyclonedds)
+digitus_bus_shell_test(bus_multiboard_cyclonedds_to_fastdds 53 "integration;interop" multiboard cyclonedds fastdds)
+set_tests_properties(bus_multiboard_fastdds_to_cyclonedds bus_multiboard_cyclonedds_to_fastdds
+                     PROPERTIES SKIP_RETURN_CODE 77)
 # Tools.
 digitus_bus_shell_test(bus_topic_tool 61 "integration" topic cyclonedds fastdds)
 if(TARGET digitus-bench-bus)

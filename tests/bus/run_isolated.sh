@@ -125,6 +125,28 @@ profiles)  # the loopback profiles of deploy/dds connect across vendors
   R=$LAST
   start writer2.log "$PROBE" --dds "$VB" --dds-profile "$P" --role writer --topic trajectory/window --timeout-s 40
   finish $R reader2.log ;;
+multiboard)  # two "boards": this namespace (10.200.0.1) and a child one (10.200.0.2) on a veth
+  [[ $(id -u) -eq 0 ]] || { echo "SKIP: needs root for network namespaces"; exit 77; }
+  ip link add dgt_a type veth peer name dgt_b || exit 1
+  ip addr add 10.200.0.1/24 dev dgt_a && ip link set dgt_a up
+  for v in fastdds cyclonedds; do  # board B's files: the same with the two addresses swapped
+    sed -e 's/10\.200\.0\.1/@A@/g; s/10\.200\.0\.2/10.200.0.1/g; s/@A@/10.200.0.2/g' \
+      "$DIGITUS_SOURCE_DIR/deploy/dds/$v-multiboard.xml" > "board-b-$v.xml"
+  done
+  unshare -n -- bash -c 'while ! ip link show dgt_b >/dev/null 2>&1; do sleep 0.02; done
+    ip link set lo up; ip addr add 10.200.0.2/24 dev dgt_b; ip link set dgt_b up
+    exec "$0" --dds "$1" --dds-profile "board-b-{vendor}.xml" --role check \
+      --topic trajectory/window --timeout-s 20' "$PROBE" "$VB" > reader.log 2>&1 &
+  R=$!
+  PIDS+=($R)
+  for _ in $(seq 100); do  # wait until the child has its own namespace, then hand it dgt_b
+    [[ "$(readlink /proc/$R/ns/net)" != "$(readlink /proc/$$/ns/net)" ]] && break
+    sleep 0.02
+  done
+  ip link set dgt_b netns "$R" || exit 1
+  start writer.log "$PROBE" --dds "$VA" --dds-profile "$DIGITUS_SOURCE_DIR/deploy/dds/{vendor}-multiboard.xml" \
+    --role writer --topic trajectory/window --timeout-s 40
+  finish $R reader.log ;;
 topic)  # digitus-topic: list, pub -> echo across vendors, hz, bad JSON
   set -e
   "$TOPIC_TOOL" list | tee list.log
