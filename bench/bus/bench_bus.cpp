@@ -85,7 +85,9 @@ int udp_pong(int port) {
     sockaddr_in from{};
     socklen_t len = sizeof from;
     const ssize_t n = recvfrom(fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
-    if (n > 0) (void)sendto(fd, buf, static_cast<std::size_t>(n), 0, reinterpret_cast<sockaddr*>(&from), len);
+    if (n > 0)
+      (void)sendto(fd, buf, static_cast<std::size_t>(n), 0, reinterpret_cast<sockaddr*>(&from),
+                   len);
   }
 }
 
@@ -136,7 +138,8 @@ T make_msg() {
   T m{};
   if constexpr (std::is_same_v<T, bus::TrajectoryWindow>) {
     m.setpoints_deg.size = bus::kMaxWindow;
-    for (std::size_t i = 0; i < bus::kMaxWindow; ++i) m.setpoints_deg[i] = 0.5 * static_cast<double>(i);
+    for (std::size_t i = 0; i < bus::kMaxWindow; ++i)
+      m.setpoints_deg[i] = 0.5 * static_cast<double>(i);
     m.dt = 0.01;
   } else {
     m.position_deg = 12.5;
@@ -177,8 +180,8 @@ int dds_pong(const Options& o) {
 template <class T>
 std::vector<double> dds_ping(const Options& o, bus::Vendor ping, bus::Vendor pong, int domain,
                              const std::string& msg, std::string& note) {
-  const pid_t child = spawn_self({"--pong", bus::to_string(pong), "--msg", msg, "--domain",
-                                  std::to_string(domain)});
+  const pid_t child = spawn_self(
+      {"--pong", bus::to_string(pong), "--msg", msg, "--domain", std::to_string(domain)});
   std::vector<double> rtt;
   rtt.reserve(static_cast<std::size_t>(o.round_trips));
   {
@@ -204,7 +207,10 @@ std::vector<double> dds_ping(const Options& o, bus::Vendor ping, bus::Vendor pon
       if (m.seq != out.seq || done >= total) return;  // a late duplicate after a resend
       const double us = std::chrono::duration<double, std::micro>(Clock::now() - sent).count();
       if (done++ >= o.warmup) rtt.push_back(us);
-      if (done < total) send_next(); else trigger.notify();
+      if (done < total)
+        send_next();
+      else
+        trigger.notify();
     };
     bus::Reader<T> r(p, ro);
     const auto match_end = Clock::now() + std::chrono::seconds(15);
@@ -252,7 +258,8 @@ nlohmann::json summary_json(const std::vector<double>& rtt, const std::string& n
 int main(int argc, char** argv) {
   CLI::App app{"digitus-bench-bus: DDS round-trip latency vs raw UDP, per vendor path"};
   Options o;
-  app.add_option("--round-trips", o.round_trips, "measured round trips per path")->check(CLI::PositiveNumber);
+  app.add_option("--round-trips", o.round_trips, "measured round trips per path")
+      ->check(CLI::PositiveNumber);
   app.add_option("--warmup", o.warmup, "round trips discarded first");
   app.add_option("--base-domain", o.base_domain, "first of 4 DDS domain ids used (0..229)");
   app.add_flag("--json", o.json, "print JSON (keys finger_state, trajectory_window)");
@@ -275,10 +282,11 @@ int main(int argc, char** argv) {
       const char* name;
       bus::Vendor ping, pong;
     };
-    const Path paths[] = {{"fastdds", bus::Vendor::kFastDds, bus::Vendor::kFastDds},
-                          {"cyclonedds", bus::Vendor::kCycloneDds, bus::Vendor::kCycloneDds},
-                          {"fastdds_to_cyclonedds", bus::Vendor::kFastDds, bus::Vendor::kCycloneDds},
-                          {"cyclonedds_to_fastdds", bus::Vendor::kCycloneDds, bus::Vendor::kFastDds}};
+    const Path paths[] = {
+        {"fastdds", bus::Vendor::kFastDds, bus::Vendor::kFastDds},
+        {"cyclonedds", bus::Vendor::kCycloneDds, bus::Vendor::kCycloneDds},
+        {"fastdds_to_cyclonedds", bus::Vendor::kFastDds, bus::Vendor::kCycloneDds},
+        {"cyclonedds_to_fastdds", bus::Vendor::kCycloneDds, bus::Vendor::kFastDds}};
     nlohmann::json out;
     out["round_trips"] = o.round_trips;
     out["reply"] = "from the reader callback on both ends; best effort, keep last 1";
@@ -294,9 +302,10 @@ int main(int argc, char** argv) {
           continue;
         }
         std::string note;
-        const auto rtt = msg == "finger_state"
-                             ? dds_ping<bus::FingerState>(o, path.ping, path.pong, domain, msg, note)
-                             : dds_ping<bus::TrajectoryWindow>(o, path.ping, path.pong, domain, msg, note);
+        const auto rtt =
+            msg == "finger_state"
+                ? dds_ping<bus::FingerState>(o, path.ping, path.pong, domain, msg, note)
+                : dds_ping<bus::TrajectoryWindow>(o, path.ping, path.pong, domain, msg, note);
         m[path.name] = summary_json(rtt, note);
         if (!o.json) std::fprintf(stderr, "%s %s done\n", msg.c_str(), path.name);
       }
@@ -304,7 +313,8 @@ int main(int argc, char** argv) {
     if (o.json) {
       std::cout << out.dump(2) << std::endl;
     } else {
-      std::printf("%-18s %-24s %10s %10s %10s\n", "message", "path", "median_us", "p99_us", "p999_us");
+      std::printf("%-18s %-24s %10s %10s %10s\n", "message", "path", "median_us", "p99_us",
+                  "p999_us");
       for (const std::string msg : {"finger_state", "trajectory_window"})
         for (auto it = out[msg].begin(); it != out[msg].end(); ++it)
           if (it->contains("median_us"))

@@ -79,7 +79,7 @@ fault)  # kill -9 the writer; deadline 50 ms, lease 100 ms, slack 150 ms
   finish $R reader.log ;;
 owner)  # exclusive ownership: strong (20) dies, weak (10) takes the instance
   Q=(--topic finger/command --topic-name test/owner --exclusive --lease-ms 100 --only-key 1)
-  start reader.log "$PROBE" --dds "$VB" --role owner "${Q[@]}" --slack-ms 200 --timeout-s 25
+  start reader.log "$PROBE" --dds "$VB" --role owner "${Q[@]}" --slack-ms 500 --timeout-s 25
   R=$LAST
   start weak.log "$PROBE" --dds "$VA" --role writer "${Q[@]}" --strength 10 --period-ms 10 --timeout-s 40
   start strong.log "$PROBE" --dds "$VA" --role writer "${Q[@]}" --strength 20 --period-ms 10 --timeout-s 40

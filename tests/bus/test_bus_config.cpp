@@ -32,8 +32,8 @@ TEST_CASE("a missing profile file is a FileError naming the file", "[bus][config
   ParticipantConfig c;
   c.vendor = default_vendor();
   c.profile = "/nonexistent/{vendor}-loopback.xml";
-  CHECK(c.resolved_profile() == std::string("/nonexistent/") + to_string(c.vendor) +
-                                    "-loopback.xml");
+  CHECK(c.resolved_profile() ==
+        std::string("/nonexistent/") + to_string(c.vendor) + "-loopback.xml");
   CHECK_THROWS_AS(c.validate(), digitus::FileError);
   CHECK_THROWS_WITH(Participant(c), Contains("cannot be opened"));
 }

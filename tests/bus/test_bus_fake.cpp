@@ -41,7 +41,8 @@ TEST_CASE("fake: the bounded queue keeps order and counts what it drops", "[bus]
   ReaderOptions<MotorCommand> o;
   o.queue_depth = 3;
   Reader<MotorCommand> r(p, o);
-  for (std::uint64_t s = 1; s <= 5; ++s) REQUIRE(w.write(testing::make_sample<MotorCommand>(0, s)) == WriteStatus::kOk);
+  for (std::uint64_t s = 1; s <= 5; ++s)
+    REQUIRE(w.write(testing::make_sample<MotorCommand>(0, s)) == WriteStatus::kOk);
   MotorCommand m;
   std::vector<std::uint64_t> ticks;
   while (r.take(m)) ticks.push_back(m.tick);

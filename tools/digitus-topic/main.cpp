@@ -66,8 +66,9 @@ int cmd_echo(bus::Participant& p, bus::TypeId t, int count, double timeout_s) {
     const auto end = timeout_s > 0 ? Clock::now() + seconds(timeout_s) : Clock::time_point::max();
     T m;
     while (!g_stop && (count <= 0 || printed < count)) {
-      const bool any = trigger.wait_until(std::min(end, Clock::now() + std::chrono::milliseconds(200)),
-                                          [&] { return g_stop.load() || reader.take(m); });
+      const bool any =
+          trigger.wait_until(std::min(end, Clock::now() + std::chrono::milliseconds(200)),
+                             [&] { return g_stop.load() || reader.take(m); });
       if (any && !g_stop) {
         std::cout << bus::to_json(m).dump() << std::endl;
         ++printed;
@@ -144,9 +145,10 @@ int cmd_pub(bus::Participant& p, bus::TypeId t, const std::string& text, double 
     for (int i = 0; !g_stop && (count <= 0 || i < count); ++i) {
       if (seq) m.seq = static_cast<std::uint64_t>(i + 1);
       if (stamp)
-        m.stamp_ns = static_cast<std::uint64_t>(
-            std::chrono::duration_cast<std::chrono::nanoseconds>(
-                std::chrono::system_clock::now().time_since_epoch()).count());
+        m.stamp_ns =
+            static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                           std::chrono::system_clock::now().time_since_epoch())
+                                           .count());
       const bus::WriteStatus s = w.write(m);
       if (s != bus::WriteStatus::kOk) {
         std::fprintf(stderr, "digitus-topic: write failed: %s\n", bus::to_string(s));
@@ -180,8 +182,10 @@ int main(int argc, char** argv) {
   hz->add_option("--timeout-s", timeout_s, "give up after S seconds (0: never)");
   auto* pub = app.add_subcommand("pub", "publish a JSON message on TOPIC");
   pub->add_option("topic", topic)->required();
-  pub->add_option("json", message, "the message, e.g. '{\"finger\": 1, \"duty_pct\": 5}'; "
-                  "missing fields are 0, seq and stamp_ns are filled in")->required();
+  pub->add_option("json", message,
+                  "the message, e.g. '{\"finger\": 1, \"duty_pct\": 5}'; "
+                  "missing fields are 0, seq and stamp_ns are filled in")
+      ->required();
   pub->add_option("--rate", rate, "messages per second")->check(CLI::PositiveNumber);
   pub->add_option("--count", count, "number of messages (0: until Ctrl-C)");
   count = 1;

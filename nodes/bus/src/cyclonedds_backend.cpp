@@ -45,7 +45,7 @@ void copy_array(const A& from, B& to) {
   for (std::size_t i = 0; i < kFingerCount; ++i) to[i] = from[i];
 }
 
-#define STAMP_SEQ(P, G) \
+#define STAMP_SEQ(P, G)    \
   G.stamp_ns = P.stamp_ns; \
   G.seq = P.seq;
 
@@ -192,10 +192,10 @@ bool from_c(const digitus_msg_EmergencyStop& g, EmergencyStop& p) {
 
 template <class P>
 struct CType;
-#define DIGITUS_CTYPE(T)                                                  \
-  template <>                                                             \
-  struct CType<T> {                                                       \
-    using type = digitus_msg_##T;                                         \
+#define DIGITUS_CTYPE(T)                                                            \
+  template <>                                                                       \
+  struct CType<T> {                                                                 \
+    using type = digitus_msg_##T;                                                   \
     static const dds_topic_descriptor_t* desc() { return &digitus_msg_##T##_desc; } \
   };
 DIGITUS_CTYPE(EmgFrame)
@@ -228,18 +228,17 @@ dds_qos_t* make_qos(const Qos& q, bool writer) {
   dds_qset_durability(qos, q.durability == Durability::kTransientLocal
                                ? DDS_DURABILITY_TRANSIENT_LOCAL
                                : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(qos, q.history == History::kKeepAll ? DDS_HISTORY_KEEP_ALL
-                                                       : DDS_HISTORY_KEEP_LAST,
-                   q.depth);
+  dds_qset_history(
+      qos, q.history == History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
   dds_qset_deadline(qos, duration(q.deadline_ns));
-  const dds_liveliness_kind_t lk = q.liveliness == Liveliness::kAutomatic
-                                       ? DDS_LIVELINESS_AUTOMATIC
-                                       : (q.liveliness == Liveliness::kManualByParticipant
-                                              ? DDS_LIVELINESS_MANUAL_BY_PARTICIPANT
-                                              : DDS_LIVELINESS_MANUAL_BY_TOPIC);
+  const dds_liveliness_kind_t lk =
+      q.liveliness == Liveliness::kAutomatic
+          ? DDS_LIVELINESS_AUTOMATIC
+          : (q.liveliness == Liveliness::kManualByParticipant ? DDS_LIVELINESS_MANUAL_BY_PARTICIPANT
+                                                              : DDS_LIVELINESS_MANUAL_BY_TOPIC);
   dds_qset_liveliness(qos, lk, duration(q.lease_ns));
-  dds_qset_ownership(qos, q.ownership == Ownership::kExclusive ? DDS_OWNERSHIP_EXCLUSIVE
-                                                               : DDS_OWNERSHIP_SHARED);
+  dds_qset_ownership(
+      qos, q.ownership == Ownership::kExclusive ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);
   if (writer) {
     dds_qset_ownership_strength(qos, q.ownership_strength);
     dds_qset_lifespan(qos, duration(q.lifespan_ns));
@@ -250,18 +249,30 @@ dds_qos_t* make_qos(const Qos& q, bool writer) {
 
 const char* policy_name(dds_qos_policy_id_t id) {
   switch (id) {
-    case DDS_DURABILITY_QOS_POLICY_ID: return "DURABILITY";
-    case DDS_PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
-    case DDS_DEADLINE_QOS_POLICY_ID: return "DEADLINE";
-    case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
-    case DDS_OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
-    case DDS_LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
-    case DDS_PARTITION_QOS_POLICY_ID: return "PARTITION";
-    case DDS_RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
-    case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
-    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
-    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID: return "TYPE_CONSISTENCY";
-    default: return "OTHER";
+    case DDS_DURABILITY_QOS_POLICY_ID:
+      return "DURABILITY";
+    case DDS_PRESENTATION_QOS_POLICY_ID:
+      return "PRESENTATION";
+    case DDS_DEADLINE_QOS_POLICY_ID:
+      return "DEADLINE";
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID:
+      return "LATENCY_BUDGET";
+    case DDS_OWNERSHIP_QOS_POLICY_ID:
+      return "OWNERSHIP";
+    case DDS_LIVELINESS_QOS_POLICY_ID:
+      return "LIVELINESS";
+    case DDS_PARTITION_QOS_POLICY_ID:
+      return "PARTITION";
+    case DDS_RELIABILITY_QOS_POLICY_ID:
+      return "RELIABILITY";
+    case DDS_DESTINATIONORDER_QOS_POLICY_ID:
+      return "DESTINATION_ORDER";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID:
+      return "DATA_REPRESENTATION";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID:
+      return "TYPE_CONSISTENCY";
+    default:
+      return "OTHER";
   }
 }
 
@@ -270,10 +281,9 @@ struct Endpoint {
   void record(StatusKind k, std::int32_t total, std::int32_t change, std::int32_t current = 0,
               std::int32_t not_alive = 0, const char* policy = "") {
     StatusEvent e{k, total, change, current, not_alive, policy};
-    const bool writer = k == StatusKind::kPublicationMatched ||
-                        k == StatusKind::kOfferedDeadlineMissed ||
-                        k == StatusKind::kLivelinessLost ||
-                        k == StatusKind::kOfferedIncompatibleQos;
+    const bool writer =
+        k == StatusKind::kPublicationMatched || k == StatusKind::kOfferedDeadlineMissed ||
+        k == StatusKind::kLivelinessLost || k == StatusKind::kOfferedIncompatibleQos;
     spec.status->record(e, spec.topic.c_str(), writer);
   }
 };
@@ -301,8 +311,7 @@ void on_live_lost(dds_entity_t, const dds_liveliness_lost_status_t s, void* a) {
                 s.total_count_change);
 }
 void on_live_changed(dds_entity_t, const dds_liveliness_changed_status_t s, void* a) {
-  ep(a)->record(StatusKind::kLivelinessChanged, 0,
-                s.alive_count_change + s.not_alive_count_change,
+  ep(a)->record(StatusKind::kLivelinessChanged, 0, s.alive_count_change + s.not_alive_count_change,
                 static_cast<std::int32_t>(s.alive_count),
                 static_cast<std::int32_t>(s.not_alive_count));
 }
@@ -316,11 +325,12 @@ void on_rejected(dds_entity_t, const dds_sample_rejected_status_t s, void* a) {
 }
 void on_off_incompat(dds_entity_t, const dds_offered_incompatible_qos_status_t s, void* a) {
   ep(a)->record(StatusKind::kOfferedIncompatibleQos, static_cast<std::int32_t>(s.total_count),
-                s.total_count_change, 0, 0, policy_name(static_cast<dds_qos_policy_id_t>(s.last_policy_id)));
+                s.total_count_change, 0, 0,
+                policy_name(static_cast<dds_qos_policy_id_t>(s.last_policy_id)));
 }
 void on_req_incompat(dds_entity_t, const dds_requested_incompatible_qos_status_t s, void* a) {
-  ep(a)->record(StatusKind::kRequestedIncompatibleQos,
-                static_cast<std::int32_t>(s.total_count), s.total_count_change, 0, 0,
+  ep(a)->record(StatusKind::kRequestedIncompatibleQos, static_cast<std::int32_t>(s.total_count),
+                s.total_count_change, 0, 0,
                 policy_name(static_cast<dds_qos_policy_id_t>(s.last_policy_id)));
 }
 
@@ -371,6 +381,10 @@ class CycloneWriter final : public WriterBackend {
     if (rc == DDS_RETCODE_OK) return WriteStatus::kOk;
     return rc == DDS_RETCODE_TIMEOUT ? WriteStatus::kTimeout : WriteStatus::kError;
   }
+  WriteStatus assert_liveliness() noexcept override {
+    return dds_assert_liveliness(writer_) == DDS_RETCODE_OK ? WriteStatus::kOk
+                                                            : WriteStatus::kError;
+  }
 
  private:
   Endpoint ep_;
@@ -394,15 +408,14 @@ class CycloneReader final : public ReaderBackend {
         l, [](dds_entity_t e, const dds_requested_deadline_missed_status_t s, void* a) {
           on_req_deadline(e, s, &self(a)->ep_);
         });
-    dds_lset_liveliness_changed(
-        l, [](dds_entity_t e, const dds_liveliness_changed_status_t s, void* a) {
-          on_live_changed(e, s, &self(a)->ep_);
-        });
+    dds_lset_liveliness_changed(l, [](dds_entity_t e, const dds_liveliness_changed_status_t s,
+                                      void* a) { on_live_changed(e, s, &self(a)->ep_); });
     dds_lset_sample_lost(l, [](dds_entity_t e, const dds_sample_lost_status_t s, void* a) {
       on_lost(e, s, &self(a)->ep_);
     });
-    dds_lset_sample_rejected(l, [](dds_entity_t e, const dds_sample_rejected_status_t s,
-                                   void* a) { on_rejected(e, s, &self(a)->ep_); });
+    dds_lset_sample_rejected(l, [](dds_entity_t e, const dds_sample_rejected_status_t s, void* a) {
+      on_rejected(e, s, &self(a)->ep_);
+    });
     dds_lset_requested_incompatible_qos(
         l, [](dds_entity_t e, const dds_requested_incompatible_qos_status_t s, void* a) {
           on_req_incompat(e, s, &self(a)->ep_);
@@ -461,20 +474,20 @@ class CycloneParticipant final : public ParticipantBackend {
       std::lock_guard<std::mutex> lock(reg.mutex);
       auto it = reg.domains.find(domain_id_);
       if (it == reg.domains.end()) {
-        const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(domain_id_),
-                                                 xml.c_str());
+        const dds_entity_t d =
+            dds_create_domain(static_cast<dds_domainid_t>(domain_id_), xml.c_str());
         if (d < 0)
-          throw FileError("Cyclone DDS rejected the configuration" +
-                          (path.empty() ? std::string(" (built-in loopback)")
-                                        : " in '" + path + "'") +
-                          ": " + dds_strretcode(d) + " (see the config errors above)");
+          throw FileError(
+              "Cyclone DDS rejected the configuration" +
+              (path.empty() ? std::string(" (built-in loopback)") : " in '" + path + "'") + ": " +
+              dds_strretcode(d) + " (see the config errors above)");
         reg.domains[domain_id_] = {d, 1};
       } else {
         ++it->second.second;
       }
     }
-    participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id_), nullptr,
-                                          nullptr);
+    participant_ =
+        dds_create_participant(static_cast<dds_domainid_t>(domain_id_), nullptr, nullptr);
     if (participant_ < 0) {
       release_domain();
       fail("cannot create participant on domain " + std::to_string(domain_id_), participant_);
@@ -505,8 +518,8 @@ class CycloneParticipant final : public ParticipantBackend {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
-    const dds_entity_t t = dds_create_topic(participant_, CType<P>::desc(), name.c_str(),
-                                            nullptr, nullptr);
+    const dds_entity_t t =
+        dds_create_topic(participant_, CType<P>::desc(), name.c_str(), nullptr, nullptr);
     if (t < 0) fail("cannot create topic '" + name + "'", t);
     topics_[name] = t;
     return t;

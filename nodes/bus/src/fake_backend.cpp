@@ -92,8 +92,7 @@ class FakeWriter final : public WriterBackend {
     auto& bus = FakeBus::instance();
     std::lock_guard<std::recursive_mutex> lock(bus.mutex);
     auto& ws = bus.domains[domain_].writers;
-    ws.erase(std::remove_if(ws.begin(), ws.end(), [&](auto& e) { return e.id == id_; }),
-             ws.end());
+    ws.erase(std::remove_if(ws.begin(), ws.end(), [&](auto& e) { return e.id == id_; }), ws.end());
   }
   WriteStatus write(const void* msg) noexcept override {
     auto& bus = FakeBus::instance();
@@ -104,6 +103,7 @@ class FakeWriter final : public WriterBackend {
     }
     return WriteStatus::kOk;
   }
+  WriteStatus assert_liveliness() noexcept override { return WriteStatus::kOk; }
 
  private:
   int domain_;
@@ -118,8 +118,7 @@ class FakeReader final : public ReaderBackend {
     auto& bus = FakeBus::instance();
     std::lock_guard<std::recursive_mutex> lock(bus.mutex);
     auto& rs = bus.domains[domain_].readers;
-    rs.erase(std::remove_if(rs.begin(), rs.end(), [&](auto& e) { return e.id == id_; }),
-             rs.end());
+    rs.erase(std::remove_if(rs.begin(), rs.end(), [&](auto& e) { return e.id == id_; }), rs.end());
   }
 
  private:

@@ -6,6 +6,8 @@
 #include <mutex>
 #include <set>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -16,8 +18,6 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include "backends.hpp"
 #include "digitus/common/error.hpp"
@@ -242,11 +242,11 @@ bool from_gen(const gen::EmergencyStop& g, EmergencyStop& p) {
 
 template <class P>
 struct GenType;
-#define DIGITUS_GEN(T)                   \
-  template <>                            \
-  struct GenType<T> {                    \
-    using type = gen::T;                 \
-    using pubsub = gen::T##PubSubType;   \
+#define DIGITUS_GEN(T)                 \
+  template <>                          \
+  struct GenType<T> {                  \
+    using type = gen::T;               \
+    using pubsub = gen::T##PubSubType; \
   };
 DIGITUS_GEN(EmgFrame)
 DIGITUS_GEN(GraspIntent)
@@ -304,18 +304,30 @@ void apply_common(const Qos& q, Q& qos) {
 
 const char* policy_name(dds::QosPolicyId_t id) {
   switch (id) {
-    case dds::DURABILITY_QOS_POLICY_ID: return "DURABILITY";
-    case dds::PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
-    case dds::DEADLINE_QOS_POLICY_ID: return "DEADLINE";
-    case dds::LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
-    case dds::OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
-    case dds::LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
-    case dds::PARTITION_QOS_POLICY_ID: return "PARTITION";
-    case dds::RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
-    case dds::DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
-    case dds::DATAREPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
-    case dds::TYPECONSISTENCYENFORCEMENT_QOS_POLICY_ID: return "TYPE_CONSISTENCY";
-    default: return "OTHER";
+    case dds::DURABILITY_QOS_POLICY_ID:
+      return "DURABILITY";
+    case dds::PRESENTATION_QOS_POLICY_ID:
+      return "PRESENTATION";
+    case dds::DEADLINE_QOS_POLICY_ID:
+      return "DEADLINE";
+    case dds::LATENCYBUDGET_QOS_POLICY_ID:
+      return "LATENCY_BUDGET";
+    case dds::OWNERSHIP_QOS_POLICY_ID:
+      return "OWNERSHIP";
+    case dds::LIVELINESS_QOS_POLICY_ID:
+      return "LIVELINESS";
+    case dds::PARTITION_QOS_POLICY_ID:
+      return "PARTITION";
+    case dds::RELIABILITY_QOS_POLICY_ID:
+      return "RELIABILITY";
+    case dds::DESTINATIONORDER_QOS_POLICY_ID:
+      return "DESTINATION_ORDER";
+    case dds::DATAREPRESENTATION_QOS_POLICY_ID:
+      return "DATA_REPRESENTATION";
+    case dds::TYPECONSISTENCYENFORCEMENT_QOS_POLICY_ID:
+      return "TYPE_CONSISTENCY";
+    default:
+      return "OTHER";
   }
 }
 
@@ -349,6 +361,10 @@ class FastWriter final : public WriterBackend, public dds::DataWriterListener {
   WriteStatus write(const void* msg) noexcept override {
     to_gen(*static_cast<const P*>(msg), sample_);
     return writer_->write(&sample_) ? WriteStatus::kOk : WriteStatus::kError;
+  }
+  WriteStatus assert_liveliness() noexcept override {
+    return writer_->assert_liveliness() == ReturnCode_t::RETCODE_OK ? WriteStatus::kOk
+                                                                    : WriteStatus::kError;
   }
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
     record(spec_, true, StatusKind::kPublicationMatched, s.total_count, s.current_count_change,
@@ -402,15 +418,13 @@ class FastReader final : public ReaderBackend, public dds::DataReaderListener {
       }
     }
   }
-  void on_subscription_matched(dds::DataReader*,
-                               const dds::SubscriptionMatchedStatus& s) override {
-    record(spec_, false, StatusKind::kSubscriptionMatched, s.total_count,
-           s.current_count_change, s.current_count);
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    record(spec_, false, StatusKind::kSubscriptionMatched, s.total_count, s.current_count_change,
+           s.current_count);
   }
   void on_requested_deadline_missed(
       dds::DataReader*, const eprosima::fastrtps::RequestedDeadlineMissedStatus& s) override {
-    record(spec_, false, StatusKind::kRequestedDeadlineMissed, s.total_count,
-           s.total_count_change);
+    record(spec_, false, StatusKind::kRequestedDeadlineMissed, s.total_count, s.total_count_change);
   }
   void on_liveliness_changed(dds::DataReader*,
                              const eprosima::fastrtps::LivelinessChangedStatus& s) override {

@@ -28,11 +28,17 @@ struct ToJson {
     }
   }
   template <std::size_t N>
-  static json value_of(const FixedString<N>& s) { return std::string(s.view()); }
+  static json value_of(const FixedString<N>& s) {
+    return std::string(s.view());
+  }
   template <class T, std::size_t N>
-  static json value_of(const Bounded<T, N>& b) { return json(std::vector<T>(b.begin(), b.end())); }
+  static json value_of(const Bounded<T, N>& b) {
+    return json(std::vector<T>(b.begin(), b.end()));
+  }
   template <class T, std::size_t N>
-  static json value_of(const std::array<T, N>& a) { return json(std::vector<T>(a.begin(), a.end())); }
+  static json value_of(const std::array<T, N>& a) {
+    return json(std::vector<T>(a.begin(), a.end()));
+  }
 };
 
 struct FromJson {
@@ -92,7 +98,8 @@ struct FromJson {
       fail(f, "sequence of " + std::to_string(x.size()) + " elements exceeds its bound " +
                   std::to_string(N));
     b.size = static_cast<std::uint32_t>(x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) read(f + "[" + std::to_string(i) + "]", x[i], b.data[i]);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      read(f + "[" + std::to_string(i) + "]", x[i], b.data[i]);
   }
   template <class T, std::size_t N>
   void read_compound(const std::string& f, const json& x, std::array<T, N>& a) const {
@@ -110,13 +117,19 @@ struct Describe {
   }
   template <class V>
   static std::string kind(const V*) {
-    if constexpr (std::is_same_v<V, bool>) return "bool";
-    else if constexpr (std::is_floating_point_v<V>) return "number";
-    else if constexpr (std::is_integral_v<V>) return "integer";
-    else return "?";
+    if constexpr (std::is_same_v<V, bool>)
+      return "bool";
+    else if constexpr (std::is_floating_point_v<V>)
+      return "number";
+    else if constexpr (std::is_integral_v<V>)
+      return "integer";
+    else
+      return "?";
   }
   template <std::size_t N>
-  static std::string kind(const FixedString<N>*) { return "string (<= " + std::to_string(N) + ")"; }
+  static std::string kind(const FixedString<N>*) {
+    return "string (<= " + std::to_string(N) + ")";
+  }
   template <class T, std::size_t N>
   static std::string kind(const Bounded<T, N>*) {
     return "array (<= " + std::to_string(N) + ") of " + kind(static_cast<const T*>(nullptr));
@@ -132,44 +145,84 @@ template <class M, class F>
 void fields(M& m, F& f) {
   using T = std::remove_const_t<M>;
   if constexpr (std::is_same_v<T, EmgFrame>) {
-    f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("channels", m.channels);
-    f("samples", m.samples); f("sample_rate_hz", m.sample_rate_hz); f("data", m.data);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("channels", m.channels);
+    f("samples", m.samples);
+    f("sample_rate_hz", m.sample_rate_hz);
+    f("data", m.data);
   } else if constexpr (std::is_same_v<T, GraspIntent>) {
-    f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("grasp_id", m.grasp_id);
-    f("grasp_name", m.grasp_name); f("confidence", m.confidence); f("strength", m.strength);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("grasp_id", m.grasp_id);
+    f("grasp_name", m.grasp_name);
+    f("confidence", m.confidence);
+    f("strength", m.strength);
     f("source", m.source);
   } else if constexpr (std::is_same_v<T, TrajectoryWindow>) {
-    f("finger", m.finger); f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("tick", m.tick);
-    f("dt", m.dt); f("setpoints_deg", m.setpoints_deg);
+    f("finger", m.finger);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("tick", m.tick);
+    f("dt", m.dt);
+    f("setpoints_deg", m.setpoints_deg);
   } else if constexpr (std::is_same_v<T, MotorCommand>) {
-    f("finger", m.finger); f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("tick", m.tick);
-    f("duty_pct", m.duty_pct); f("controller_id", m.controller_id);
+    f("finger", m.finger);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("tick", m.tick);
+    f("duty_pct", m.duty_pct);
+    f("controller_id", m.controller_id);
   } else if constexpr (std::is_same_v<T, FingerState>) {
-    f("finger", m.finger); f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("tick", m.tick);
-    f("position_deg", m.position_deg); f("velocity_deg_s", m.velocity_deg_s);
+    f("finger", m.finger);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("tick", m.tick);
+    f("position_deg", m.position_deg);
+    f("velocity_deg_s", m.velocity_deg_s);
     f("current_a", m.current_a);
   } else if constexpr (std::is_same_v<T, Actuation>) {
-    f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("tick", m.tick); f("duty_pct", m.duty_pct);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("tick", m.tick);
+    f("duty_pct", m.duty_pct);
     f("flags", m.flags);
   } else if constexpr (std::is_same_v<T, EncoderSample>) {
-    f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("tick", m.tick); f("counts", m.counts);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("tick", m.tick);
+    f("counts", m.counts);
     f("current_a", m.current_a);
   } else if constexpr (std::is_same_v<T, SimClock>) {
-    f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("tick", m.tick);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("tick", m.tick);
     f("sim_time_s", m.sim_time_s);
   } else if constexpr (std::is_same_v<T, NodeStatus>) {
-    f("node", m.node); f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("mode", m.mode);
-    f("step_median_us", m.step_median_us); f("step_p99_us", m.step_p99_us);
-    f("step_max_us", m.step_max_us); f("deadline_misses", m.deadline_misses);
+    f("node", m.node);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("mode", m.mode);
+    f("step_median_us", m.step_median_us);
+    f("step_p99_us", m.step_p99_us);
+    f("step_max_us", m.step_max_us);
+    f("deadline_misses", m.deadline_misses);
     f("text", m.text);
   } else if constexpr (std::is_same_v<T, GatewayStatus>) {
-    f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("mode", m.mode);
-    f("stale_commands", m.stale_commands); f("invalid_commands", m.invalid_commands);
-    f("deadline_misses", m.deadline_misses); f("liveliness_losses", m.liveliness_losses);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("mode", m.mode);
+    f("stale_commands", m.stale_commands);
+    f("invalid_commands", m.invalid_commands);
+    f("deadline_misses", m.deadline_misses);
+    f("liveliness_losses", m.liveliness_losses);
     f("clamped_commands", m.clamped_commands);
   } else if constexpr (std::is_same_v<T, EmergencyStop>) {
-    f("stamp_ns", m.stamp_ns); f("seq", m.seq); f("engaged", m.engaged);
-    f("source", m.source); f("reason", m.reason);
+    f("stamp_ns", m.stamp_ns);
+    f("seq", m.seq);
+    f("engaged", m.engaged);
+    f("source", m.source);
+    f("reason", m.reason);
   }
 }
 

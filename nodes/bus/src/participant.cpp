@@ -24,23 +24,30 @@ Vendor parse_vendor(std::string_view name) {
 
 const char* to_string(Vendor v) {
   switch (v) {
-    case Vendor::kFastDds: return "fastdds";
-    case Vendor::kCycloneDds: return "cyclonedds";
-    case Vendor::kFake: return "fake";
+    case Vendor::kFastDds:
+      return "fastdds";
+    case Vendor::kCycloneDds:
+      return "cyclonedds";
+    case Vendor::kFake:
+      return "fake";
   }
   return "?";
 }
 
 bool vendor_available(Vendor v) {
   switch (v) {
-    case Vendor::kFake: return true;
+    case Vendor::kFake:
+      return true;
 #ifdef DIGITUS_BUS_HAS_FASTDDS
-    case Vendor::kFastDds: return true;
+    case Vendor::kFastDds:
+      return true;
 #endif
 #ifdef DIGITUS_BUS_HAS_CYCLONEDDS
-    case Vendor::kCycloneDds: return true;
+    case Vendor::kCycloneDds:
+      return true;
 #endif
-    default: return false;
+    default:
+      return false;
   }
 }
 
@@ -59,8 +66,9 @@ void ParticipantConfig::apply_environment() {
   if (const char* d = std::getenv("DIGITUS_DDS_DOMAIN"); d && *d) {
     char* end = nullptr;
     const long id = std::strtol(d, &end, 10);
-    if (*end != '\0') throw ConfigError("DIGITUS_DDS_DOMAIN='" + std::string(d) +
-                                        "' is not an integer; allowed: 0..232");
+    if (*end != '\0')
+      throw ConfigError("DIGITUS_DDS_DOMAIN='" + std::string(d) +
+                        "' is not an integer; allowed: 0..232");
     domain_id = static_cast<int>(id);
   }
   if (const char* p = std::getenv("DIGITUS_DDS_PROFILE"); p && *p) profile = p;
@@ -88,17 +96,22 @@ void ParticipantConfig::validate() const {
   const std::string path = resolved_profile();
   if (!path.empty() && vendor != Vendor::kFake) {
     std::ifstream f(path);
-    if (!f) throw FileError("DDS profile file '" + path + "' cannot be opened (vendor " +
-                            to_string(vendor) + ")");
+    if (!f)
+      throw FileError("DDS profile file '" + path + "' cannot be opened (vendor " +
+                      to_string(vendor) + ")");
   }
 }
 
 const char* to_string(WriteStatus s) {
   switch (s) {
-    case WriteStatus::kOk: return "ok";
-    case WriteStatus::kTooLong: return "too_long";
-    case WriteStatus::kTimeout: return "timeout";
-    case WriteStatus::kError: return "error";
+    case WriteStatus::kOk:
+      return "ok";
+    case WriteStatus::kTooLong:
+      return "too_long";
+    case WriteStatus::kTimeout:
+      return "timeout";
+    case WriteStatus::kError:
+      return "error";
   }
   return "?";
 }
@@ -106,10 +119,12 @@ const char* to_string(WriteStatus s) {
 namespace detail {
 bool within_bounds(TypeId t, const void* msg) {
   switch (t) {
-    case TypeId::kEmgFrame: return static_cast<const EmgFrame*>(msg)->data.valid();
+    case TypeId::kEmgFrame:
+      return static_cast<const EmgFrame*>(msg)->data.valid();
     case TypeId::kTrajectoryWindow:
       return static_cast<const TrajectoryWindow*>(msg)->setpoints_deg.valid();
-    default: return true;  // fixed-size or FixedString (bounded by construction)
+    default:
+      return true;  // fixed-size or FixedString (bounded by construction)
   }
 }
 }  // namespace detail
@@ -117,17 +132,25 @@ bool within_bounds(TypeId t, const void* msg) {
 Participant::Participant(ParticipantConfig config) : config_(std::move(config)) {
   config_.validate();
   switch (config_.vendor) {
-    case Vendor::kFake: impl_ = detail::make_fake_backend(config_); break;
+    case Vendor::kFake:
+      impl_ = detail::make_fake_backend(config_);
+      break;
 #ifdef DIGITUS_BUS_HAS_FASTDDS
-    case Vendor::kFastDds: impl_ = detail::make_fastdds_backend(config_); break;
+    case Vendor::kFastDds:
+      impl_ = detail::make_fastdds_backend(config_);
+      break;
 #endif
 #ifdef DIGITUS_BUS_HAS_CYCLONEDDS
-    case Vendor::kCycloneDds: impl_ = detail::make_cyclonedds_backend(config_); break;
+    case Vendor::kCycloneDds:
+      impl_ = detail::make_cyclonedds_backend(config_);
+      break;
 #endif
-    default: break;
+    default:
+      break;
   }
-  if (!impl_) throw ConfigError(std::string("DDS vendor '") + to_string(config_.vendor) +
-                                "' is not available");
+  if (!impl_)
+    throw ConfigError(std::string("DDS vendor '") + to_string(config_.vendor) +
+                      "' is not available");
 }
 
 Participant::~Participant() = default;

@@ -6,17 +6,28 @@ namespace digitus::bus {
 
 const char* to_string(StatusKind k) {
   switch (k) {
-    case StatusKind::kPublicationMatched: return "publication_matched";
-    case StatusKind::kSubscriptionMatched: return "subscription_matched";
-    case StatusKind::kOfferedDeadlineMissed: return "offered_deadline_missed";
-    case StatusKind::kRequestedDeadlineMissed: return "requested_deadline_missed";
-    case StatusKind::kLivelinessLost: return "liveliness_lost";
-    case StatusKind::kLivelinessChanged: return "liveliness_changed";
-    case StatusKind::kSampleLost: return "sample_lost";
-    case StatusKind::kSampleRejected: return "sample_rejected";
-    case StatusKind::kOfferedIncompatibleQos: return "offered_incompatible_qos";
-    case StatusKind::kRequestedIncompatibleQos: return "requested_incompatible_qos";
-    case StatusKind::kCount: break;
+    case StatusKind::kPublicationMatched:
+      return "publication_matched";
+    case StatusKind::kSubscriptionMatched:
+      return "subscription_matched";
+    case StatusKind::kOfferedDeadlineMissed:
+      return "offered_deadline_missed";
+    case StatusKind::kRequestedDeadlineMissed:
+      return "requested_deadline_missed";
+    case StatusKind::kLivelinessLost:
+      return "liveliness_lost";
+    case StatusKind::kLivelinessChanged:
+      return "liveliness_changed";
+    case StatusKind::kSampleLost:
+      return "sample_lost";
+    case StatusKind::kSampleRejected:
+      return "sample_rejected";
+    case StatusKind::kOfferedIncompatibleQos:
+      return "offered_incompatible_qos";
+    case StatusKind::kRequestedIncompatibleQos:
+      return "requested_incompatible_qos";
+    case StatusKind::kCount:
+      break;
   }
   return "unknown";
 }

@@ -167,9 +167,9 @@ int run_check(bus::Participant& p, const Args& a) {
     }
     return true;
   };
-  (void)trigger.wait_for(std::chrono::duration_cast<Clock::duration>(
-                             std::chrono::duration<double>(a.timeout_s)),
-                         [&] { return g_stop || done(); });
+  (void)trigger.wait_for(
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.timeout_s)),
+      [&] { return g_stop || done(); });
   readers.clear();
   int failures = 0;
   for (auto& s : slots) {
@@ -229,15 +229,17 @@ int run_fault(bus::Participant& p, const Args& a) {
   };
   const double d = first_after(deadline_events), l = first_after(lost_events);
   const double dmax = a.deadline_ms + a.slack_ms, lmax = a.lease_ms + a.slack_ms;
-  std::printf("deadline_missed_after_ms %.1f (limit %.0f)  liveliness_lost_after_ms %.1f "
-              "(limit %.0f)  deadline_events %zu\n",
-              d, dmax, l, lmax, deadline_events.size());
+  std::printf(
+      "deadline_missed_after_ms %.1f (limit %.0f)  liveliness_lost_after_ms %.1f "
+      "(limit %.0f)  deadline_events %zu\n",
+      d, dmax, l, lmax, deadline_events.size());
   const bool ok = ready && d >= 0 && d <= dmax && l >= 0 && l <= lmax;
   std::printf(ok ? "FAULT PASSED\n" : "FAULT FAILED\n");
   return ok ? 0 : 1;
 }
 
-// ---- owner: exclusive ownership hand-over --------------------------------------------------------
+// ---- owner: exclusive ownership hand-over
+// --------------------------------------------------------
 int run_owner(bus::Participant& p, const Args& a) {
   std::mutex mutex;
   std::vector<std::pair<double, std::uint32_t>> seen;
@@ -247,10 +249,12 @@ int run_owner(bus::Participant& p, const Args& a) {
   o.topic = name_for(bus::TypeId::kMotorCommand, a);
   o.on_sample = [&](const bus::MotorCommand& m) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (m.finger == 1 && seen.size() < seen.capacity()) seen.emplace_back(now_ms(), m.controller_id);
+    if (m.finger == 1 && seen.size() < seen.capacity())
+      seen.emplace_back(now_ms(), m.controller_id);
   };
   bus::Reader<bus::MotorCommand> reader(p, o);
-  const auto strong = static_cast<std::uint32_t>(a.strong), weak = static_cast<std::uint32_t>(a.weak);
+  const auto strong = static_cast<std::uint32_t>(a.strong),
+             weak = static_cast<std::uint32_t>(a.weak);
   const double t0 = now_ms();
   double ready_at = -1;
   int result = -1;
@@ -288,8 +292,8 @@ int run_owner(bus::Participant& p, const Args& a) {
       if (id == weak && ts > ready_at) {
         const double gap = ts - last_strong;
         const bool ok = last_strong > 0 && gap <= a.lease_ms + a.slack_ms;
-        std::printf("owner %u -> %u after %.1f ms without the strong writer (limit %.0f)\n",
-                    strong, weak, gap, a.lease_ms + a.slack_ms);
+        std::printf("owner %u -> %u after %.1f ms without the strong writer (limit %.0f)\n", strong,
+                    weak, gap, a.lease_ms + a.slack_ms);
         std::printf(ok ? "OWNER PASSED\n" : "OWNER FAILED\n");
         result = ok ? 0 : 1;
         break;
@@ -325,13 +329,14 @@ int run_incompat(bus::Participant& p, const Args& a) {
       trigger.notify();
     };
     bus::Reader<T> reader(p, o);
-    (void)trigger.wait_for(std::chrono::duration_cast<Clock::duration>(
-                               std::chrono::duration<double>(a.timeout_s)),
-                           [&] { return hits > 0 || g_stop; });
+    (void)trigger.wait_for(
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.timeout_s)),
+        [&] { return hits > 0 || g_stop; });
     std::lock_guard<std::mutex> lock(mutex);
     const bool ok = hits > 0 && policy == a.expect_policy;
     std::printf("incompatible events %d, policy '%s' (expected %s): %s\n", hits.load(),
-                policy.c_str(), a.expect_policy.c_str(), ok ? "INCOMPAT PASSED" : "INCOMPAT FAILED");
+                policy.c_str(), a.expect_policy.c_str(),
+                ok ? "INCOMPAT PASSED" : "INCOMPAT FAILED");
     return ok ? 0 : 1;
   });
 }

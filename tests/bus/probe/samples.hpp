@@ -79,8 +79,7 @@ inline void fill(NodeStatus& m, int k, std::uint64_t s) {
   (void)m.text.assign("status text " + std::to_string(s));
 }
 inline void fill(GatewayStatus& m, int, std::uint64_t s) {
-  for (std::size_t i = 0; i < kFingerCount; ++i)
-    m.mode[i] = static_cast<std::uint8_t>((i + s) % 3);
+  for (std::size_t i = 0; i < kFingerCount; ++i) m.mode[i] = static_cast<std::uint8_t>((i + s) % 3);
   m.stale_commands = s;
   m.invalid_commands = s + 1;
   m.deadline_misses = s + 2;

@@ -22,16 +22,16 @@ class LatestValue {
     while (producer_busy_.test_and_set(std::memory_order_acquire)) {
     }
     buf_[back_] = v;
-    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh),
-                                              std::memory_order_acq_rel);
+    const std::uint8_t old =
+        middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = static_cast<std::uint8_t>(old & kIndexMask);
     producer_busy_.clear(std::memory_order_release);
   }
   /// Copies the newest sample if one arrived since the last call; consumer thread only.
   [[nodiscard]] bool take_new(T& out) noexcept {
     if ((middle_.load(std::memory_order_acquire) & kFresh) == 0) return false;
-    front_ = static_cast<std::uint8_t>(middle_.exchange(front_, std::memory_order_acq_rel) &
-                                       kIndexMask);
+    front_ =
+        static_cast<std::uint8_t>(middle_.exchange(front_, std::memory_order_acq_rel) & kIndexMask);
     has_value_ = true;
     out = buf_[front_];
     return true;

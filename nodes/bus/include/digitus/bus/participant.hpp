@@ -33,12 +33,12 @@ inline constexpr int kMaxDomainId = 232;
 /// file says so.
 struct ParticipantConfig {
   Vendor vendor = default_vendor();
-  int domain_id = 0;           ///< 0..232
+  int domain_id = 0;  ///< 0..232
   /// Vendor profile file (Fast DDS XML with a participant profile "digitus_participant", or a
   /// Cyclone XML config). "" = built-in loopback-only settings. "{vendor}" in the path is
   /// replaced by the vendor name, so one flag serves both vendors.
   std::string profile;
-  std::string name = "digitus";  ///< participant name (shows in discovery)
+  std::string name = "digitus";     ///< participant name (shows in discovery)
   int max_local_participants = 32;  ///< loopback discovery range (DDS-NOTES.md)
 
   /// Applies DIGITUS_DDS, DIGITUS_DDS_DOMAIN, DIGITUS_DDS_PROFILE when set.
@@ -52,9 +52,9 @@ struct ParticipantConfig {
 /// Result of a write. Never thrown: writes are on the per-cycle path.
 enum class WriteStatus : std::uint8_t {
   kOk,
-  kTooLong,   ///< a bounded sequence or string holds more than its bound: nothing was sent
-  kTimeout,   ///< reliable writer blocked past max_blocking
-  kError      ///< vendor error
+  kTooLong,  ///< a bounded sequence or string holds more than its bound: nothing was sent
+  kTimeout,  ///< reliable writer blocked past max_blocking
+  kError     ///< vendor error
 };
 const char* to_string(WriteStatus s);
 
@@ -77,6 +77,7 @@ class WriterBackend {
   virtual ~WriterBackend() = default;
   /// msg points to the plain struct of spec.type.
   virtual WriteStatus write(const void* msg) noexcept = 0;
+  virtual WriteStatus assert_liveliness() noexcept = 0;
 };
 class ReaderBackend {
  public:
@@ -114,8 +115,8 @@ class Participant {
 /// Options of a writer. Empty fields take the topic table's defaults.
 struct WriterOptions {
   std::optional<Qos> qos;
-  std::string topic;        ///< override the topic name (tests, benchmarks)
-  StatusCallback on_status; ///< runs on a DDS thread
+  std::string topic;         ///< override the topic name (tests, benchmarks)
+  StatusCallback on_status;  ///< runs on a DDS thread
 };
 
 /// Typed writer. One thread writes; write() does not allocate after the first sample.
@@ -135,6 +136,8 @@ class Writer {
     if (!detail::within_bounds(TypeOf<T>::kId, &msg)) return WriteStatus::kTooLong;
     return impl_->write(&msg);
   }
+  /// Asserts liveliness without writing (manual liveliness kinds; a write also asserts it).
+  [[nodiscard]] WriteStatus assert_liveliness() noexcept { return impl_->assert_liveliness(); }
   const StatusCounters& status() const { return *status_; }
 
  private:
@@ -170,8 +173,7 @@ class Reader {
     state_->on_sample = std::move(options.on_sample);
     state_->trigger = options.trigger;
     state_->status.set_callback(std::move(options.on_status));
-    impl_ = p.backend().create_reader({TypeOf<T>::kId, topic, qos, &state_->status},
-                                      state_.get());
+    impl_ = p.backend().create_reader({TypeOf<T>::kId, topic, qos, &state_->status}, state_.get());
   }
   ~Reader() { impl_.reset(); }  // stop deliveries before the state goes
   Reader(const Reader&) = delete;

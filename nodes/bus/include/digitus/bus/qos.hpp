@@ -21,12 +21,12 @@ struct Qos {
   Reliability reliability = Reliability::kBestEffort;
   Durability durability = Durability::kVolatile;
   History history = History::kKeepLast;
-  std::int32_t depth = 1;                  ///< keep-last depth (>= 1)
-  std::int64_t deadline_ns = kInfinite;    ///< per instance
+  std::int32_t depth = 1;                ///< keep-last depth (>= 1)
+  std::int64_t deadline_ns = kInfinite;  ///< per instance
   Liveliness liveliness = Liveliness::kAutomatic;
-  std::int64_t lease_ns = kInfinite;       ///< liveliness lease duration
+  std::int64_t lease_ns = kInfinite;  ///< liveliness lease duration
   Ownership ownership = Ownership::kShared;
-  std::int32_t ownership_strength = 0;     ///< writer side, exclusive ownership
+  std::int32_t ownership_strength = 0;  ///< writer side, exclusive ownership
   std::int64_t lifespan_ns = kInfinite;
   std::int64_t max_blocking_ns = 100 * kMs;  ///< reliable writer blocking bound
 

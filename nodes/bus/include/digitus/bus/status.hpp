@@ -10,12 +10,12 @@
 namespace digitus::bus {
 
 enum class StatusKind : std::uint8_t {
-  kPublicationMatched,      ///< writer: a reader (un)matched; `current` = matched readers
-  kSubscriptionMatched,     ///< reader: a writer (un)matched; `current` = matched writers
-  kOfferedDeadlineMissed,   ///< writer did not write an instance within the deadline
-  kRequestedDeadlineMissed, ///< reader got no sample of an instance within the deadline
-  kLivelinessLost,          ///< writer failed to assert its liveliness
-  kLivelinessChanged,       ///< reader: a writer became alive / not alive
+  kPublicationMatched,       ///< writer: a reader (un)matched; `current` = matched readers
+  kSubscriptionMatched,      ///< reader: a writer (un)matched; `current` = matched writers
+  kOfferedDeadlineMissed,    ///< writer did not write an instance within the deadline
+  kRequestedDeadlineMissed,  ///< reader got no sample of an instance within the deadline
+  kLivelinessLost,           ///< writer failed to assert its liveliness
+  kLivelinessChanged,        ///< reader: a writer became alive / not alive
   kSampleLost,
   kSampleRejected,
   kOfferedIncompatibleQos,    ///< `policy` names the policy

@@ -34,7 +34,7 @@ struct TopicInfo {
   std::string_view name;       ///< DDS topic name
   std::string_view type_name;  ///< IDL type name, identical in both vendors
   bool keyed;
-  Qos qos;                     ///< default QoS for a control period of 10 ms
+  Qos qos;  ///< default QoS for a control period of 10 ms
 };
 
 /// The table, indexed by TypeId.
@@ -46,9 +46,9 @@ std::optional<TypeId> find_topic(std::string_view name);
 /// Maps a message struct to its TypeId.
 template <class T>
 struct TypeOf;
-#define DIGITUS_BUS_TYPE(T) \
-  template <>               \
-  struct TypeOf<T> {        \
+#define DIGITUS_BUS_TYPE(T)                     \
+  template <>                                   \
+  struct TypeOf<T> {                            \
     static constexpr TypeId kId = TypeId::k##T; \
   };
 DIGITUS_BUS_TYPE(EmgFrame)
@@ -68,17 +68,29 @@ DIGITUS_BUS_TYPE(EmergencyStop)
 template <class F>
 decltype(auto) visit_type(TypeId id, F&& f) {
   switch (id) {
-    case TypeId::kEmgFrame: return f(EmgFrame{});
-    case TypeId::kGraspIntent: return f(GraspIntent{});
-    case TypeId::kTrajectoryWindow: return f(TrajectoryWindow{});
-    case TypeId::kMotorCommand: return f(MotorCommand{});
-    case TypeId::kFingerState: return f(FingerState{});
-    case TypeId::kActuation: return f(Actuation{});
-    case TypeId::kEncoderSample: return f(EncoderSample{});
-    case TypeId::kSimClock: return f(SimClock{});
-    case TypeId::kNodeStatus: return f(NodeStatus{});
-    case TypeId::kGatewayStatus: return f(GatewayStatus{});
-    case TypeId::kEmergencyStop: default: return f(EmergencyStop{});
+    case TypeId::kEmgFrame:
+      return f(EmgFrame{});
+    case TypeId::kGraspIntent:
+      return f(GraspIntent{});
+    case TypeId::kTrajectoryWindow:
+      return f(TrajectoryWindow{});
+    case TypeId::kMotorCommand:
+      return f(MotorCommand{});
+    case TypeId::kFingerState:
+      return f(FingerState{});
+    case TypeId::kActuation:
+      return f(Actuation{});
+    case TypeId::kEncoderSample:
+      return f(EncoderSample{});
+    case TypeId::kSimClock:
+      return f(SimClock{});
+    case TypeId::kNodeStatus:
+      return f(NodeStatus{});
+    case TypeId::kGatewayStatus:
+      return f(GatewayStatus{});
+    case TypeId::kEmergencyStop:
+    default:
+      return f(EmergencyStop{});
   }
 }
 
