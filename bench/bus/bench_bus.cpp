@@ -5,6 +5,8 @@
 // It prints figures; it asserts nothing.
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
@@ -41,6 +43,7 @@ struct Options {
   int warmup = 500;
   int base_domain = 90;
   bool json = false;
+  int rt_priority = 0;
   // child roles
   std::string pong_vendor;
   std::string msg = "finger_state";
@@ -50,6 +53,21 @@ struct Options {
 
 constexpr std::size_t kUdpFingerBytes = 64;   // FingerState in XCDR1 with encapsulation: 60 B
 constexpr std::size_t kUdpWindowBytes = 560;  // TrajectoryWindow with 64 set points: ~556 B
+
+// SCHED_FIFO for this process (children inherit it through posix_spawn). Degrades with a log
+// line when not permitted (non-root: `ulimit -r` is 0, DDS-NOTES.md "Real time").
+std::string enable_rt(int priority) {
+  if (priority <= 0) return "off";
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    std::fprintf(stderr, "digitus-bench-bus: SCHED_FIFO %d not permitted (%s): normal scheduling\n",
+                 priority, std::strerror(errno));
+    return "not permitted";
+  }
+  (void)mlockall(MCL_CURRENT | MCL_FUTURE);
+  return "SCHED_FIFO " + std::to_string(priority);
+}
 
 pid_t spawn_self(const std::vector<std::string>& args) {
   std::vector<std::string> all{"/proc/self/exe"};
@@ -263,6 +281,8 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", o.warmup, "round trips discarded first");
   app.add_option("--base-domain", o.base_domain, "first of 4 DDS domain ids used (0..229)");
   app.add_flag("--json", o.json, "print JSON (keys finger_state, trajectory_window)");
+  app.add_option("--rt", o.rt_priority,
+                 "run both ends under SCHED_FIFO at this priority (root only; 0 = off)");
   app.add_option("--pong", o.pong_vendor, "(internal) run the echo side on this vendor");
   app.add_option("--msg", o.msg, "(internal) finger_state | trajectory_window");
   app.add_option("--domain", o.domain, "(internal) domain of the echo side");
@@ -288,6 +308,7 @@ int main(int argc, char** argv) {
         {"fastdds_to_cyclonedds", bus::Vendor::kFastDds, bus::Vendor::kCycloneDds},
         {"cyclonedds_to_fastdds", bus::Vendor::kCycloneDds, bus::Vendor::kFastDds}};
     nlohmann::json out;
+    out["scheduling"] = enable_rt(o.rt_priority);
     out["round_trips"] = o.round_trips;
     out["reply"] = "from the reader callback on both ends; best effort, keep last 1";
     for (const std::string msg : {"finger_state", "trajectory_window"}) {

@@ -46,6 +46,7 @@ digitus_bus_shell_test(bus_owner_cyclonedds_to_fastdds 34 "integration;interop" 
 digitus_bus_shell_test(bus_incompat_fastdds 41 "integration" incompat fastdds fastdds)
 digitus_bus_shell_test(bus_incompat_cyclonedds 42 "integration" incompat cyclonedds cyclonedds)
 digitus_bus_shell_test(bus_incompat_fastdds_to_cyclonedds 43 "integration;interop" incompat fastdds cyclonedds)
+digitus_bus_shell_test(bus_incompat_cyclonedds_to_fastdds 45 "integration;interop" incompat cyclonedds fastdds)
 digitus_bus_shell_test(bus_bad_config 44 "integration" badconfig fastdds cyclonedds)
 # Vendor profiles of deploy/dds (loopback variants) really connect.
 digitus_bus_shell_test(bus_profiles 51 "integration;interop" profiles fastdds cyclonedds)

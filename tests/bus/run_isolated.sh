@@ -93,7 +93,18 @@ incompat)  # best-effort writer, reliable reader: an event and a log line naming
   R=$LAST
   start writer.log "$PROBE" --dds "$VA" --role writer --topic finger/state --timeout-s 40
   finish $R reader.log || exit 1
-  grep -q "incompatible QoS, policy RELIABILITY" reader.log || { echo "no log line"; exit 1; } ;;
+  grep -q "incompatible QoS, policy RELIABILITY" reader.log || { echo "no log line"; exit 1; }
+  # Exclusive reader, shared writer: OWNERSHIP; 10 ms requested vs 20 ms offered: DEADLINE.
+  start reader2.log "$PROBE" --dds "$VB" --role incompat --topic sim/clock --exclusive \
+    --expect-policy OWNERSHIP --timeout-s 20
+  R=$LAST
+  start writer2.log "$PROBE" --dds "$VA" --role writer --topic sim/clock --timeout-s 40
+  finish $R reader2.log || exit 1
+  start reader3.log "$PROBE" --dds "$VB" --role incompat --topic emg/frames --deadline-ms 10 \
+    --expect-policy DEADLINE --timeout-s 20
+  R=$LAST
+  start writer3.log "$PROBE" --dds "$VA" --role writer --topic emg/frames --deadline-ms 20 --timeout-s 40
+  finish $R reader3.log ;;
 badconfig)
   printf '<?xml version="1.0"?>\n<not-a-profile><oops>\n' > broken.xml
   printf 'this is not xml at all\n' > garbage.xml

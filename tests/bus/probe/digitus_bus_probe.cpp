@@ -270,14 +270,11 @@ int run_owner(bus::Participant& p, const Args& a) {
     }
     if (ready_at < 0) {
       // Ready once the strong writer alone has been received for 500 ms.
-      double first_strong = -1;
-      bool weak_since = false;
+      double first_strong = -1;  // start of the current run of strong-only samples
       for (auto& [ts, id] : seen) {
         if (id == strong && first_strong < 0) first_strong = ts;
-        if (id == weak && first_strong >= 0) weak_since = true;
         if (id == weak) first_strong = -1;
       }
-      (void)weak_since;
       if (first_strong > 0 && t - first_strong > 500) {
         ready_at = t;
         std::printf("READY owner %u\n", strong);
