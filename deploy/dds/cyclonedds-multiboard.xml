@@ -14,6 +14,9 @@
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
+      <!-- Re-announce every second (default 30 s) so that a board that boots later, or a
+           first announcement lost while a link comes up, is found within a second. -->
+      <SPDPInterval>1s</SPDPInterval>
       <MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>
       <Peers>
         <Peer address="10.200.0.1"/>

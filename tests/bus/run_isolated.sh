@@ -146,6 +146,7 @@ multiboard)  # two "boards": this namespace (10.200.0.1) and a child one (10.200
   done
   unshare -n -- bash -c 'while ! ip link show dgt_b >/dev/null 2>&1; do sleep 0.02; done
     ip link set lo up; ip addr add 10.200.0.2/24 dev dgt_b; ip link set dgt_b up
+    touch board-b-up
     exec "$0" --dds "$1" --dds-profile "board-b-{vendor}.xml" --role check \
       --topic trajectory/window --timeout-s 20' "$PROBE" "$VB" > reader.log 2>&1 &
   R=$!
@@ -155,6 +156,7 @@ multiboard)  # two "boards": this namespace (10.200.0.1) and a child one (10.200
     sleep 0.02
   done
   ip link set dgt_b netns "$R" || exit 1
+  for _ in $(seq 100); do [[ -e board-b-up ]] && break; sleep 0.02; done
   start writer.log "$PROBE" --dds "$VA" --dds-profile "$DIGITUS_SOURCE_DIR/deploy/dds/{vendor}-multiboard.xml" \
     --role writer --topic trajectory/window --timeout-s 40
   finish $R reader.log ;;
