@@ -5,7 +5,7 @@ add_executable(digitus-bus-probe probe/digitus_bus_probe.cpp)
 target_link_libraries(digitus-bus-probe PRIVATE digitus::bus digitus::warnings)
 
 digitus_add_catch_test(test_bus
-  SOURCES test_bus_fake.cpp test_bus_json.cpp test_bus_config.cpp
+  SOURCES test_bus_fake.cpp test_bus_json.cpp test_bus_config.cpp test_bus_alloc.cpp
   LIBS digitus::bus
   LABELS unit)
 target_include_directories(test_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/probe)

@@ -1,0 +1,57 @@
+// The per-cycle path of the bus API allocates nothing: write(), the DDS-side hand-off and
+// the loop-side take_new()/latest()/take() (on the fake backend; the vendors' internals are
+// outside this guarantee, see docs/bus.md). Counts every operator new in this test binary.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "digitus/bus/participant.hpp"
+#include "samples.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace digitus::bus;
+
+TEST_CASE("write, hand-off and take allocate nothing per cycle", "[bus][alloc]") {
+  ParticipantConfig c;
+  c.vendor = Vendor::kFake;
+  c.domain_id = 9;
+  Participant p(c);
+  Trigger trigger;
+  Writer<TrajectoryWindow> w(p);
+  ReaderOptions<TrajectoryWindow> o;
+  o.queue_depth = 8;
+  o.trigger = &trigger;
+  std::uint64_t seen = 0;
+  o.on_sample = [&seen](const TrajectoryWindow& m) { seen = m.tick; };
+  Reader<TrajectoryWindow> r(p, o);
+  auto msg = testing::make_sample<TrajectoryWindow>(2, 1);
+  TrajectoryWindow got;
+  const long probe = g_allocations.load();
+  delete new int(1);  // the counter itself works (so this test can fail)
+  REQUIRE(g_allocations.load() == probe + 1);
+  const long before = g_allocations.load();
+  for (std::uint64_t k = 1; k <= 1000; ++k) {
+    msg.tick = k;
+    REQUIRE(w.write(msg) == WriteStatus::kOk);
+    REQUIRE(r.take_new(got));
+    REQUIRE(r.take(got));
+    REQUIRE(trigger.wait_for(std::chrono::milliseconds(1), [&] { return got.tick == k; }));
+  }
+  const long after = g_allocations.load();
+  CHECK(after - before == 0);
+  CHECK(seen == 1000);
+  CHECK(got.setpoints_deg.size == kMaxWindow);
+}
