@@ -40,7 +40,7 @@ TEST_CASE("write, hand-off and take allocate nothing per cycle", "[bus][alloc]")
   auto msg = testing::make_sample<TrajectoryWindow>(2, 1);
   TrajectoryWindow got;
   const long probe = g_allocations.load();
-  delete new int(1);  // the counter itself works (so this test can fail)
+  ::operator delete(::operator new(8));  // the counter itself works (so this test can fail)
   REQUIRE(g_allocations.load() == probe + 1);
   const long before = g_allocations.load();
   for (std::uint64_t k = 1; k <= 1000; ++k) {
