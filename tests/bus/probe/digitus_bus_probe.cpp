@@ -6,7 +6,10 @@
 //   owner     exclusive ownership: the weak writer takes over when the strong one dies
 //   incompat  expect a requested-incompatible-QoS event naming a policy
 //   bad-write expect kTooLong for a sequence over its bound
+//   alloc     print operator-new calls per write+receive (figures only)
 #include <algorithm>
+#include <cstdlib>
+#include <new>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -28,6 +31,19 @@
 
 namespace bus = digitus::bus;
 using Clock = std::chrono::steady_clock;
+
+// The replaced operator new/delete below pair malloc with free on purpose.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// Counts heap allocations of this process (role "alloc" reports them per write).
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
 namespace {
 
 std::atomic<bool> g_stop{false};
@@ -338,6 +354,42 @@ int run_incompat(bus::Participant& p, const Args& a) {
   });
 }
 
+// Heap allocations per write and per received sample, writer and reader in this process
+// (steady state after 200 samples). Figures for docs/bus.md; nothing is asserted.
+int run_alloc(bus::Participant& p, const Args& a) {
+  bus::WriterOptions wo;
+  wo.topic = "test/alloc";
+  bus::Writer<bus::TrajectoryWindow> w(p, wo);
+  bus::ReaderOptions<bus::TrajectoryWindow> ro;
+  ro.topic = "test/alloc";
+  bus::Trigger trigger;
+  ro.trigger = &trigger;
+  bus::Reader<bus::TrajectoryWindow> r(p, ro);
+  auto m = digitus::bus::testing::make_sample<bus::TrajectoryWindow>(1, 1);
+  const auto end = Clock::now() + std::chrono::seconds(10);
+  while (r.status().matched() == 0 && Clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  auto cycle = [&](int n) {
+    bus::TrajectoryWindow got;
+    for (int i = 0; i < n; ++i) {
+      ++m.tick;
+      (void)w.write(m);
+      (void)trigger.wait_for(std::chrono::milliseconds(100), [&] { return r.take_new(got); });
+    }
+  };
+  cycle(200);
+  const std::uint64_t received0 = r.received();
+  const long before = g_allocations.load();
+  const int n = 1000;
+  cycle(n);
+  const long allocs = g_allocations.load() - before;
+  std::printf("%s: %.2f heap allocations per write+receive (%d writes, %llu received)\n",
+              bus::to_string(p.vendor()), static_cast<double>(allocs) / n, n,
+              static_cast<unsigned long long>(r.received() - received0));
+  (void)a;
+  return 0;
+}
+
 int run_bad_write(bus::Participant& p, const Args&) {
   bus::Writer<bus::TrajectoryWindow> w(p);
   bus::TrajectoryWindow m = digitus::bus::testing::make_sample<bus::TrajectoryWindow>(0, 1);
@@ -382,6 +434,7 @@ int main(int argc, char** argv) {
     if (a.role == "owner") return run_owner(p, a);
     if (a.role == "incompat") return run_incompat(p, a);
     if (a.role == "bad-write") return run_bad_write(p, a);
+    if (a.role == "alloc") return run_alloc(p, a);
     throw digitus::ConfigError("unknown --role '" + a.role + "'");
   } catch (const digitus::Error& e) {
     std::fprintf(stderr, "digitus-bus-probe: error: %s\n", e.what());
