@@ -1,10 +1,12 @@
 // Fast DDS 2.9 adapter: type glue between the plain structs and fastddsgen's classes, QoS
 // mapping, status listeners, participant from the built-in loopback settings or an XML profile.
 // Vendor return codes become exceptions here and only here.
+#include <atomic>
 #include <cstdlib>
 #include <map>
 #include <mutex>
 #include <set>
+#include <thread>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -340,6 +342,20 @@ void record(const EndpointSpec& spec, bool writer, StatusKind k, std::int32_t to
 
 class FastParticipant;
 
+// Counts a listener callback in flight, so that a destructor can wait for it.
+class CallbackGuard {
+ public:
+  explicit CallbackGuard(std::atomic<int>& n) : n_(n) {
+    n_.fetch_add(1, std::memory_order_acq_rel);
+  }
+  ~CallbackGuard() { n_.fetch_sub(1, std::memory_order_acq_rel); }
+  CallbackGuard(const CallbackGuard&) = delete;
+  CallbackGuard& operator=(const CallbackGuard&) = delete;
+
+ private:
+  std::atomic<int>& n_;
+};
+
 template <class P>
 class FastWriter final : public WriterBackend, public dds::DataWriterListener {
  public:
@@ -404,10 +420,15 @@ class FastReader final : public ReaderBackend, public dds::DataReaderListener {
                         to_string(spec.qos) + " (see the Fast DDS log above)");
   }
   ~FastReader() override {
+    // Stop deliveries, then wait for a callback already running (set_listener does not).
     reader_->set_listener(nullptr);
+    alive_.store(false, std::memory_order_release);
+    while (in_callback_.load(std::memory_order_acquire) != 0) std::this_thread::yield();
     sub_->delete_datareader(reader_);
   }
   void on_data_available(dds::DataReader* reader) override {
+    CallbackGuard guard(in_callback_);
+    if (!alive_.load(std::memory_order_acquire)) return;
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
@@ -451,6 +472,8 @@ class FastReader final : public ReaderBackend, public dds::DataReaderListener {
   dds::DataReader* reader_ = nullptr;
   typename GenType<P>::type sample_;
   P plain_{};
+  std::atomic<bool> alive_{true};
+  std::atomic<int> in_callback_{0};
 };
 
 std::mutex& factory_mutex() {
