@@ -2,6 +2,7 @@
 // mapping, status listeners, participant from the built-in loopback settings or an XML profile.
 // Vendor return codes become exceptions here and only here.
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <mutex>
@@ -514,6 +515,13 @@ class FastParticipant final : public ParticipantBackend {
     dds::DomainParticipantFactory* f = factory();
     const std::string path = config.resolved_profile();
     if (path.empty()) {
+      // Fast DDS turns any participant into a discovery-server client when this is set
+      // (DDS-NOTES.md); the built-in loopback settings must stay loopback.
+      if (std::getenv("ROS_DISCOVERY_SERVER") != nullptr) {
+        std::fprintf(stderr, "digitus::bus: ignoring ROS_DISCOVERY_SERVER (loopback settings; "
+                             "use a profile file for a discovery server)\n");
+        unsetenv("ROS_DISCOVERY_SERVER");
+      }
       participant_ = f->create_participant(config.domain_id, loopback_qos(config));
       if (participant_ == nullptr)
         throw ConfigError("Fast DDS: cannot create a participant on domain " +
