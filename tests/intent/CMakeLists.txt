@@ -1,1 +1,35 @@
-# Filled by the work that builds this module.
+digitus_add_catch_test(test_intent
+  SOURCES test_features.cpp test_window.cpp test_lda.cpp test_classifiers.cpp
+          test_model_file.cpp test_recording.cpp test_postprocess.cpp test_pipeline.cpp
+          test_grasp_map.cpp test_synthetic.cpp
+  LIBS digitus::intent
+  LABELS unit)
+
+# Real recordings (UCI EMG gestures): a few seconds on a loaded machine.
+digitus_add_catch_test(test_intent_real
+  SOURCES test_real_emg.cpp
+  LIBS digitus::intent
+  LABELS slow)
+
+# digitus-train: bad input must fail with a clear message (the real executable).
+if(TARGET digitus-train)
+  set(_uci1 "${DIGITUS_SHARED_DATA}/uci_emg_gestures_subject_sample_series1.txt")
+  set(_uci2 "${DIGITUS_SHARED_DATA}/uci_emg_gestures_subject_sample_series2.txt")
+  add_test(NAME test_intent_cli:unknown_classifier
+           COMMAND digitus-train --train ${_uci1} --classifier bayes)
+  set_tests_properties(test_intent_cli:unknown_classifier PROPERTIES
+    PASS_REGULAR_EXPRESSION "unknown classifier \"bayes\"; allowed: lda" LABELS unit)
+  add_test(NAME test_intent_cli:missing_file
+           COMMAND digitus-train --train no_such_file.txt)
+  set_tests_properties(test_intent_cli:missing_file PROPERTIES
+    PASS_REGULAR_EXPRESSION "cannot open EMG recording \"no_such_file.txt\"" LABELS unit)
+  add_test(NAME test_intent_cli:wrong_channels
+           COMMAND digitus-train --train ${_uci1} --channels 6)
+  set_tests_properties(test_intent_cli:wrong_channels PROPERTIES
+    PASS_REGULAR_EXPRESSION "header has 10 columns, expected 8" LABELS unit)
+  # Train with htd, then load the model asking for tdar: refused.
+  add_test(NAME test_intent_cli:train_then_wrong_features
+           COMMAND sh -c "$<TARGET_FILE:digitus-train> --train ${_uci1} --classifier lda --model cli_lda.json >/dev/null 2>&1 && $<TARGET_FILE:digitus-train> --load cli_lda.json --test ${_uci2} --features tdar")
+  set_tests_properties(test_intent_cli:train_then_wrong_features PROPERTIES
+    PASS_REGULAR_EXPRESSION "trained for feature set \"htd\", not \"tdar\"" LABELS unit)
+endif()
