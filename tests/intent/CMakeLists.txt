@@ -33,3 +33,9 @@ if(TARGET digitus-train)
   set_tests_properties(test_intent_cli:train_then_wrong_features PROPERTIES
     PASS_REGULAR_EXPRESSION "trained for feature set \"htd\", not \"tdar\"" LABELS unit)
 endif()
+
+# Replaces global operator new to count allocations: its own executable.
+digitus_add_catch_test(test_intent_alloc
+  SOURCES test_no_alloc.cpp
+  LIBS digitus::intent
+  LABELS unit)
