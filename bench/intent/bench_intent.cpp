@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
                           {"features", features},
                           {"training", train_file.empty() ? "synthetic" : train_file},
                           {"classifiers", nlohmann::json::object()}};
-    std::printf("%-11s %10s %10s %10s %12s %6s\n", "classifier", "window_us", "p99_us",
-                "feat_us", "push_win_us", "rows");
+    std::printf("%-11s %10s %10s %10s %12s %6s\n", "classifier", "window_us", "p99_us", "feat_us",
+                "push_win_us", "rows");
     for (const auto& name : di::classifier_names()) {
       di::TrainOptions opt;
       opt.classifier = name;
@@ -112,12 +112,10 @@ int main(int argc, char** argv) {
       };
       const auto win_us = to_us(win);
       const auto feat_us = to_us(db::summarize(feat));
-      out["classifiers"][name] = {{"window_us", win_us.median},
-                                  {"window", db::to_json(win_us)},
-                                  {"features_us", feat_us.median},
-                                  {"push_completing_window_us", db::to_json(pw)},
-                                  {"training_windows", rows},
-                                  {"bus_latency_us", nullptr}};
+      out["classifiers"][name] = {
+          {"window_us", win_us.median},    {"window", db::to_json(win_us)},
+          {"features_us", feat_us.median}, {"push_completing_window_us", db::to_json(pw)},
+          {"training_windows", rows},      {"bus_latency_us", nullptr}};
       std::printf("%-11s %10.2f %10.2f %10.2f %12.2f %6ld\n", name.c_str(), win_us.median,
                   win_us.p99, feat_us.median, pw.median, rows);
     }

@@ -82,14 +82,15 @@ int argmax(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
 Eigen::MatrixXd matrix_from_json(const nlohmann::json& j, Eigen::Index rows, Eigen::Index cols,
                                  const std::string& where) {
   if (!j.is_array() || static_cast<Eigen::Index>(j.size()) != rows * cols) {
-    throw ModelError(where + " must be an array of " + std::to_string(rows * cols) +
-                     " numbers (" + std::to_string(rows) + " x " + std::to_string(cols) + ")");
+    throw ModelError(where + " must be an array of " + std::to_string(rows * cols) + " numbers (" +
+                     std::to_string(rows) + " x " + std::to_string(cols) + ")");
   }
   Eigen::MatrixXd m(rows, cols);
   std::size_t k = 0;
   for (Eigen::Index r = 0; r < rows; ++r) {
     for (Eigen::Index c = 0; c < cols; ++c, ++k) {
-      if (!j[k].is_number()) throw ModelError(where + "[" + std::to_string(k) + "] is not a number");
+      if (!j[k].is_number())
+        throw ModelError(where + "[" + std::to_string(k) + "] is not a number");
       m(r, c) = j[k].get<double>();
       if (!std::isfinite(m(r, c))) {
         throw ModelError(where + "[" + std::to_string(k) + "] is not finite");

@@ -16,7 +16,8 @@ Metrics evaluate(const Eigen::VectorXi& truth, const Eigen::VectorXi& predicted,
   const auto index = [&](int label) {
     const auto it = std::find(classes.begin(), classes.end(), label);
     if (it == classes.end()) {
-      throw DataError("evaluate: label " + std::to_string(label) + " is not one of the model's classes");
+      throw DataError("evaluate: label " + std::to_string(label) +
+                      " is not one of the model's classes");
     }
     return static_cast<Eigen::Index>(it - classes.begin());
   };
@@ -24,7 +25,8 @@ Metrics evaluate(const Eigen::VectorXi& truth, const Eigen::VectorXi& predicted,
   m.classes = classes;
   const auto k = static_cast<Eigen::Index>(classes.size());
   m.confusion = Eigen::MatrixXi::Zero(k, k);
-  for (Eigen::Index i = 0; i < truth.size(); ++i) m.confusion(index(truth[i]), index(predicted[i]))++;
+  for (Eigen::Index i = 0; i < truth.size(); ++i)
+    m.confusion(index(truth[i]), index(predicted[i]))++;
   const double total = m.confusion.sum();
   m.accuracy = total > 0 ? m.confusion.trace() / total : 0.0;
   double f1_sum = 0.0;

@@ -16,9 +16,9 @@ struct FeatureInfo {
   int width;
 };
 constexpr FeatureInfo kFeatures[] = {
-    {Feature::kMav, "mav", 1},   {Feature::kWl, "wl", 1},     {Feature::kZc, "zc", 1},
-    {Feature::kSsc, "ssc", 1},   {Feature::kRms, "rms", 1},   {Feature::kVar, "var", 1},
-    {Feature::kWamp, "wamp", 1}, {Feature::kIav, "iav", 1},   {Feature::kLd, "ld", 1},
+    {Feature::kMav, "mav", 1},   {Feature::kWl, "wl", 1},         {Feature::kZc, "zc", 1},
+    {Feature::kSsc, "ssc", 1},   {Feature::kRms, "rms", 1},       {Feature::kVar, "var", 1},
+    {Feature::kWamp, "wamp", 1}, {Feature::kIav, "iav", 1},       {Feature::kLd, "ld", 1},
     {Feature::kAr4, "ar4", 4},   {Feature::kHjorth, "hjorth", 3},
 };
 
@@ -237,15 +237,33 @@ void FeatureExtractor::extract(const Window& w, Eigen::Ref<Eigen::VectorXd> out)
       const auto x = w.col(c);
       double v = 0.0;
       switch (f) {
-        case Feature::kMav: v = mav(x); break;
-        case Feature::kWl: v = wl(x); break;
-        case Feature::kZc: v = zc(x, params_.zc_threshold); break;
-        case Feature::kSsc: v = ssc(x, params_.ssc_threshold); break;
-        case Feature::kRms: v = rms(x); break;
-        case Feature::kVar: v = var(x); break;
-        case Feature::kWamp: v = wamp(x, params_.wamp_threshold); break;
-        case Feature::kIav: v = iav(x); break;
-        case Feature::kLd: v = log_detector(x, params_.ld_epsilon); break;
+        case Feature::kMav:
+          v = mav(x);
+          break;
+        case Feature::kWl:
+          v = wl(x);
+          break;
+        case Feature::kZc:
+          v = zc(x, params_.zc_threshold);
+          break;
+        case Feature::kSsc:
+          v = ssc(x, params_.ssc_threshold);
+          break;
+        case Feature::kRms:
+          v = rms(x);
+          break;
+        case Feature::kVar:
+          v = var(x);
+          break;
+        case Feature::kWamp:
+          v = wamp(x, params_.wamp_threshold);
+          break;
+        case Feature::kIav:
+          v = iav(x);
+          break;
+        case Feature::kLd:
+          v = log_detector(x, params_.ld_epsilon);
+          break;
         case Feature::kAr4:
           ar4(x, tmp);
           for (int k = 0; k < 4; ++k) out[pos + k * channels_ + c] = tmp[k];

@@ -10,8 +10,8 @@
 
 namespace digitus::intent {
 namespace {
-constexpr const char* kNames[kGraspCount] = {"open",    "power", "spherical", "tripod",
-                                             "pinch",   "lateral", "hook",    "point"};
+constexpr const char* kNames[kGraspCount] = {"open",  "power",   "spherical", "tripod",
+                                             "pinch", "lateral", "hook",      "point"};
 std::string allowed() {
   std::string s;
   for (const char* n : kNames) s += std::string(s.empty() ? "" : ", ") + n;
@@ -65,7 +65,8 @@ GraspMap GraspMap::from_yaml(const std::string& text, const std::string& where) 
       e.gesture = n["gesture"] ? n["gesture"].as<std::string>() : std::string();
       const auto g = n["grasp"].as<std::string>();
       const auto grasp = grasp_from_name(g);
-      if (!grasp) throw ConfigError(at + ".grasp: unknown grasp \"" + g + "\"; allowed: " + allowed());
+      if (!grasp)
+        throw ConfigError(at + ".grasp: unknown grasp \"" + g + "\"; allowed: " + allowed());
       e.grasp = *grasp;
     } catch (const YAML::Exception& ex) {
       throw ConfigError(at + ": " + ex.what());

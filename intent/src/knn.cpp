@@ -73,7 +73,8 @@ void Knn::from_json(const nlohmann::json& j, const std::string& where) {
   const auto n = require(j, "samples", where).get<Eigen::Index>();
   x_ = matrix_from_json(require(j, "x", where), n, n_features_, where + ": x").transpose();
   const auto y = require(j, "y", where).get<std::vector<int>>();
-  if (static_cast<Eigen::Index>(y.size()) != n) throw ModelError(where + ": knn y has wrong length");
+  if (static_cast<Eigen::Index>(y.size()) != n)
+    throw ModelError(where + ": knn y has wrong length");
   y_.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     if (y[static_cast<std::size_t>(i)] < 0 || y[static_cast<std::size_t>(i)] >= n_classes_) {

@@ -36,7 +36,8 @@ void Lda::train(const Eigen::MatrixXd& x, const Eigen::VectorXi& y, int n_classe
   s = (1.0 - p_.shrinkage) * s;
   s.diagonal().array() += p_.shrinkage * mu;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(s);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * std::max(mu, 1e-300))) {
+  if (ldlt.info() != Eigen::Success ||
+      !(ldlt.vectorD().minCoeff() > 1e-12 * std::max(mu, 1e-300))) {
     throw DataError(
         "lda: the pooled covariance is singular (constant or collinear features); use "
         "shrinkage > 0");
@@ -57,12 +58,8 @@ int Lda::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
 }
 
 nlohmann::json Lda::to_json() const {
-  return {{"type", type()},
-          {"shrinkage", p_.shrinkage},
-          {"classes", n_classes_},
-          {"features", n_features_},
-          {"weights", matrix_to_json(w_)},
-          {"bias", matrix_to_json(b_)}};
+  return {{"type", type()},          {"shrinkage", p_.shrinkage},     {"classes", n_classes_},
+          {"features", n_features_}, {"weights", matrix_to_json(w_)}, {"bias", matrix_to_json(b_)}};
 }
 
 void Lda::from_json(const nlohmann::json& j, const std::string& where) {

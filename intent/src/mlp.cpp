@@ -77,17 +77,17 @@ void Mlp::train(const Eigen::MatrixXd& x, const Eigen::VectorXi& y, int n_classe
         const Eigen::MatrixXd gw = delta * a[l].transpose() + p_.l2 * w_[l];
         const Eigen::VectorXd gb = delta.rowwise().sum();
         if (l > 0) {
-          delta = (w_[l].transpose() * delta).cwiseProduct(
-              (a[l].array() > 0.0).cast<double>().matrix());
+          delta = (w_[l].transpose() * delta)
+                      .cwiseProduct((a[l].array() > 0.0).cast<double>().matrix());
         }
         mw[l] = kB1 * mw[l] + (1 - kB1) * gw;
         vw[l] = kB2 * vw[l] + (1 - kB2) * gw.cwiseAbs2();
         mb[l] = kB1 * mb[l] + (1 - kB1) * gb;
         vb[l] = kB2 * vb[l] + (1 - kB2) * gb.cwiseAbs2();
-        w_[l].array() -= p_.learning_rate * (mw[l].array() / c1) /
-                         ((vw[l].array() / c2).sqrt() + kEps);
-        b_[l].array() -= p_.learning_rate * (mb[l].array() / c1) /
-                         ((vb[l].array() / c2).sqrt() + kEps);
+        w_[l].array() -=
+            p_.learning_rate * (mw[l].array() / c1) / ((vw[l].array() / c2).sqrt() + kEps);
+        b_[l].array() -=
+            p_.learning_rate * (mb[l].array() / c1) / ((vb[l].array() / c2).sqrt() + kEps);
       }
     }
   }

@@ -79,8 +79,8 @@ FeatureExtractor IntentModel::make_extractor() const {
 
 void IntentModel::standardise(Eigen::Ref<Eigen::MatrixXd> raw_rows) const noexcept {
   for (Eigen::Index r = 0; r < raw_rows.rows(); ++r) {
-    raw_rows.row(r) = (raw_rows.row(r) - feature_mean.transpose()).cwiseQuotient(
-        feature_std.transpose());
+    raw_rows.row(r) =
+        (raw_rows.row(r) - feature_mean.transpose()).cwiseQuotient(feature_std.transpose());
   }
 }
 
@@ -105,8 +105,8 @@ nlohmann::json to_json(const IntentModel& m) {
   j["window"] = {{"length", m.window.length},
                  {"increment", m.window.increment},
                  {"sample_rate_hz", m.window.sample_rate_hz}};
-  j["features"] = {{"set", m.feature_set}, {"params", to_json(m.feature_params)},
-                   {"names", fx.names()}};
+  j["features"] = {
+      {"set", m.feature_set}, {"params", to_json(m.feature_params)}, {"names", fx.names()}};
   j["normalisation"] = {{"channel_scale", matrix_to_json(m.channel_scale.scale)},
                         {"feature_mean", matrix_to_json(m.feature_mean)},
                         {"feature_std", matrix_to_json(m.feature_std)}};
@@ -125,8 +125,8 @@ IntentModel intent_model_from_json(const nlohmann::json& j, const std::string& w
     const int version = require(j, "version", where).get<int>();
     if (version != kVersion) {
       throw ModelError(where + ": model file version " + std::to_string(version) +
-                       " is not supported (this build reads version " +
-                       std::to_string(kVersion) + ")");
+                       " is not supported (this build reads version " + std::to_string(kVersion) +
+                       ")");
     }
     IntentModel m;
     m.window.channels = require(j, "channels", where).get<int>();
@@ -143,10 +143,10 @@ IntentModel intent_model_from_json(const nlohmann::json& j, const std::string& w
     if (!cs.empty()) {
       m.channel_scale.scale = vec_from_json(cs, m.window.channels, where + ": channel_scale");
     }
-    m.feature_mean = vec_from_json(require(nrm, "feature_mean", where), fx.size(),
-                                   where + ": feature_mean");
-    m.feature_std = vec_from_json(require(nrm, "feature_std", where), fx.size(),
-                                  where + ": feature_std");
+    m.feature_mean =
+        vec_from_json(require(nrm, "feature_mean", where), fx.size(), where + ": feature_mean");
+    m.feature_std =
+        vec_from_json(require(nrm, "feature_std", where), fx.size(), where + ": feature_std");
     m.classes = require(j, "classes", where).get<std::vector<int>>();
     const auto& cj = require(j, "classifier", where);
     const auto type = require(cj, "type", where + ": classifier").get<std::string>();

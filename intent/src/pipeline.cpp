@@ -9,7 +9,8 @@ namespace digitus::intent {
 
 void PipelineConfig::validate() const {
   if (!(reject_below >= 0.0 && reject_below <= 1.0)) {
-    throw ConfigError("pipeline.reject_below must be in [0, 1], got " + std::to_string(reject_below));
+    throw ConfigError("pipeline.reject_below must be in [0, 1], got " +
+                      std::to_string(reject_below));
   }
   if (vote_window < 1) {
     throw ConfigError("pipeline.vote_window must be >= 1, got " + std::to_string(vote_window));
@@ -22,10 +23,14 @@ void PipelineConfig::validate() const {
 
 const char* to_string(PipelineStatus s) noexcept {
   switch (s) {
-    case PipelineStatus::kCollecting: return "collecting";
-    case PipelineStatus::kDecision: return "decision";
-    case PipelineStatus::kNoChange: return "no_change";
-    case PipelineStatus::kBadSample: return "bad_sample";
+    case PipelineStatus::kCollecting:
+      return "collecting";
+    case PipelineStatus::kDecision:
+      return "decision";
+    case PipelineStatus::kNoChange:
+      return "no_change";
+    case PipelineStatus::kBadSample:
+      return "bad_sample";
   }
   return "unknown";
 }
@@ -37,7 +42,8 @@ IntentModel validated(IntentModel m) {
 }
 }  // namespace
 
-IntentPipeline::IntentPipeline(IntentModel model, PipelineConfig cfg, std::optional<GraspMap> grasps)
+IntentPipeline::IntentPipeline(IntentModel model, PipelineConfig cfg,
+                               std::optional<GraspMap> grasps)
     : model_(validated(std::move(model))),
       cfg_(cfg),
       grasps_(std::move(grasps)),
@@ -123,11 +129,13 @@ PipelineStatus IntentPipeline::decide(Decision& out) noexcept {
     out.sample = d.sample;
     return have_last_ ? PipelineStatus::kNoChange : PipelineStatus::kCollecting;
   }
-  const int voted = vote_.push(d.class_index);
-  if (voted != d.class_index) {
-    d.class_index = voted;
-    d.confidence = scores_[voted];
-    d.at_rest = false;
+  // Onset rest has its own smoothing (hysteresis); only classified windows are voted on.
+  if (!d.at_rest) {
+    const int voted = vote_.push(d.class_index);
+    if (voted != d.class_index) {
+      d.class_index = voted;
+      d.confidence = scores_[voted];  // this window's score of the voted class
+    }
   }
   d.label = model_.classes[static_cast<std::size_t>(d.class_index)];
   d.grasp = -1;

@@ -8,7 +8,8 @@
 namespace digitus::intent {
 
 MajorityVote::MajorityVote(int n, int n_classes)
-    : n_(n), n_classes_(n_classes),
+    : n_(n),
+      n_classes_(n_classes),
       ring_(static_cast<std::size_t>(std::max(n, 1)), -1),
       counts_(static_cast<std::size_t>(std::max(n_classes, 1)), 0) {
   if (n < 1) throw ConfigError("vote window must be >= 1, got " + std::to_string(n));

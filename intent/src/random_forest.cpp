@@ -28,14 +28,16 @@ class TreeBuilder {
     std::vector<double> counts(static_cast<std::size_t>(k_), 0.0);
     for (int i : idx) counts[static_cast<std::size_t>(y_[i])] += 1.0;
     const int n = static_cast<int>(idx.size());
-    const bool pure = std::count_if(counts.begin(), counts.end(), [](double c) { return c > 0; }) <= 1;
+    const bool pure =
+        std::count_if(counts.begin(), counts.end(), [](double c) { return c > 0; }) <= 1;
     int best_f = -1;
     double best_thr = 0.0, best_score = gini_sum(counts, n);  // weighted impurity n * gini
     if (!pure && depth < p_.max_depth && n >= 2 * p_.min_samples_leaf) {
       // A random subset of mtry features (partial Fisher-Yates).
       for (int m = 0; m < mtry_; ++m) {
         std::uniform_int_distribution<int> pick(m, static_cast<int>(features_.size()) - 1);
-        std::swap(features_[static_cast<std::size_t>(m)], features_[static_cast<std::size_t>(pick(rng_))]);
+        std::swap(features_[static_cast<std::size_t>(m)],
+                  features_[static_cast<std::size_t>(pick(rng_))]);
       }
       std::vector<std::pair<double, int>> vals(idx.size());
       std::vector<double> left(static_cast<std::size_t>(k_)), right(static_cast<std::size_t>(k_));
@@ -49,13 +51,16 @@ class TreeBuilder {
           left[static_cast<std::size_t>(vals[static_cast<std::size_t>(r)].second)] += 1.0;
           right[static_cast<std::size_t>(vals[static_cast<std::size_t>(r)].second)] -= 1.0;
           const int nl = r + 1, nr = n - nl;
-          if (vals[static_cast<std::size_t>(r)].first == vals[static_cast<std::size_t>(r + 1)].first) continue;
+          if (vals[static_cast<std::size_t>(r)].first ==
+              vals[static_cast<std::size_t>(r + 1)].first)
+            continue;
           if (nl < p_.min_samples_leaf || nr < p_.min_samples_leaf) continue;
           const double score = gini_sum(left, nl) + gini_sum(right, nr);
           if (score < best_score - 1e-12) {
             best_score = score;
             best_f = f;
-            best_thr = 0.5 * (vals[static_cast<std::size_t>(r)].first + vals[static_cast<std::size_t>(r + 1)].first);
+            best_thr = 0.5 * (vals[static_cast<std::size_t>(r)].first +
+                              vals[static_cast<std::size_t>(r + 1)].first);
           }
         }
       }
@@ -133,7 +138,8 @@ int RandomForest::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
       at = x[nd.feature] <= nd.threshold ? nd.left : nd.right;
     }
     const int off = nodes_[static_cast<std::size_t>(at)].leaf_offset;
-    for (int c = 0; c < n_classes_; ++c) scores[c] += leaf_probs_[static_cast<std::size_t>(off + c)];
+    for (int c = 0; c < n_classes_; ++c)
+      scores[c] += leaf_probs_[static_cast<std::size_t>(off + c)];
   }
   if (!roots_.empty()) scores /= static_cast<double>(roots_.size());
   return argmax(scores);
@@ -150,13 +156,20 @@ nlohmann::json RandomForest::to_json() const {
     right.push_back(nd.right);
     leaf.push_back(nd.leaf_offset);
   }
-  return {{"type", type()},           {"trees", p_.trees},
-          {"max_depth", p_.max_depth}, {"min_samples_leaf", p_.min_samples_leaf},
-          {"max_features", p_.max_features}, {"seed", p_.seed},
-          {"classes", n_classes_},     {"features", n_features_},
-          {"roots", roots_},           {"node_feature", feat},
-          {"node_threshold", thr},     {"node_left", left},
-          {"node_right", right},       {"node_leaf", leaf},
+  return {{"type", type()},
+          {"trees", p_.trees},
+          {"max_depth", p_.max_depth},
+          {"min_samples_leaf", p_.min_samples_leaf},
+          {"max_features", p_.max_features},
+          {"seed", p_.seed},
+          {"classes", n_classes_},
+          {"features", n_features_},
+          {"roots", roots_},
+          {"node_feature", feat},
+          {"node_threshold", thr},
+          {"node_left", left},
+          {"node_right", right},
+          {"node_leaf", leaf},
           {"leaf_probs", leaf_probs_}};
 }
 

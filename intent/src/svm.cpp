@@ -101,7 +101,8 @@ void Svm::train(const Eigen::MatrixXd& x, const Eigen::VectorXi& y, int n_classe
     const Eigen::MatrixXd dot = x * x.transpose();
     for (Eigen::Index i = 0; i < n; ++i) {
       for (Eigen::Index j = 0; j < n; ++j) {
-        k(i, j) = static_cast<float>(std::exp(-gamma_ * std::max(0.0, sq[i] + sq[j] - 2 * dot(i, j))));
+        k(i, j) =
+            static_cast<float>(std::exp(-gamma_ * std::max(0.0, sq[i] + sq[j] - 2 * dot(i, j))));
       }
     }
   }

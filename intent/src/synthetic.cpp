@@ -14,7 +14,8 @@ void SyntheticEmgConfig::validate() const {
   if (channels < 2) bad("channels", "must be >= 2");
   if (classes < 2) bad("classes", "must be >= 2");
   if (!(sample_rate_hz > 0)) bad("sample_rate_hz", "must be > 0");
-  if (!(rest_level >= 0) || !(active_level > 0)) bad("rest_level/active_level", "must be >= 0 / > 0");
+  if (!(rest_level >= 0) || !(active_level > 0))
+    bad("rest_level/active_level", "must be >= 0 / > 0");
   if (!(amplitude_variability >= 0)) bad("amplitude_variability", "must be >= 0");
   if (!(noise_rms >= 0)) bad("noise_rms", "must be >= 0");
   if (!std::isfinite(electrode_shift)) bad("electrode_shift", "must be finite");

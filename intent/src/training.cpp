@@ -41,8 +41,8 @@ FeatureData featurize(const std::vector<Recording>& recs, const WindowConfig& wi
   std::vector<int> labels;
   for (const auto& r : recs) {
     if (r.channels() != fx.channels()) {
-      throw DataError(r.source + ": " + std::to_string(r.channels()) + " channels, the model uses " +
-                      std::to_string(fx.channels()));
+      throw DataError(r.source + ": " + std::to_string(r.channels()) +
+                      " channels, the model uses " + std::to_string(fx.channels()));
     }
     for (const auto& seg : label_segments(r.labels)) {
       if (seg.label == drop_label) continue;
@@ -105,8 +105,8 @@ IntentModel train_model(const std::vector<Recording>& recs, const TrainOptions& 
   if (recs.empty()) throw DataError("no training recordings");
   TrainOptions o = opt;
   o.window.channels = recs.front().channels();
-  const ChannelScale scale = o.normalise_channels ? fit_channel_scale(recs, o.drop_label)
-                                                  : ChannelScale{};
+  const ChannelScale scale =
+      o.normalise_channels ? fit_channel_scale(recs, o.drop_label) : ChannelScale{};
   const FeatureExtractor fx(parse_feature_set(o.feature_set), o.window.channels, o.feature_params);
   const FeatureData d = featurize(recs, o.window, fx, scale, o.drop_label);
   return fit_model(d, o, scale);
@@ -116,7 +116,8 @@ double cross_validate(const FeatureData& data, const TrainOptions& opt, const Ch
                       int k) {
   const Eigen::Index n = data.x.rows();
   if (k < 2 || k > n) {
-    throw ConfigError("--kfold must be in [2, " + std::to_string(n) + "], got " + std::to_string(k));
+    throw ConfigError("--kfold must be in [2, " + std::to_string(n) + "], got " +
+                      std::to_string(k));
   }
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);

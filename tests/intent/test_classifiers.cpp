@@ -110,7 +110,8 @@ TEST_CASE("k-NN equals a brute-force sort of all distances", "[classifier][knn]"
     }
     const int got = knn.predict(v, scores);
     CHECK(got == expect);
-    for (int c = 0; c < classes; ++c) CHECK(scores[c] == Approx(votes[static_cast<std::size_t>(c)] / double(k)));
+    for (int c = 0; c < classes; ++c)
+      CHECK(scores[c] == Approx(votes[static_cast<std::size_t>(c)] / double(k)));
   }
 }
 

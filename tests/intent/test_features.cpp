@@ -17,11 +17,11 @@ Eigen::VectorXd short_signal() { return (Eigen::VectorXd(5) << 1, -2, 3, 3, -1).
 
 TEST_CASE("Hudgins features match hand computation", "[features]") {
   const auto x = short_signal();
-  CHECK(mav(x) == Approx(2.0));                // (1+2+3+3+1)/5
-  CHECK(wl(x) == Approx(12.0));                // 3+5+0+4
-  CHECK(zc(x, 0.0) == 3);                      // (1,-2) (-2,3) (3,-1)
-  CHECK(zc(x, 4.0) == 2);                      // |1+2| = 3 < 4 drops the first
-  CHECK(ssc(x, 0.0) == 1);                     // only i=1: (-3)(-5) = 15; flat products are 0
+  CHECK(mav(x) == Approx(2.0));  // (1+2+3+3+1)/5
+  CHECK(wl(x) == Approx(12.0));  // 3+5+0+4
+  CHECK(zc(x, 0.0) == 3);        // (1,-2) (-2,3) (3,-1)
+  CHECK(zc(x, 4.0) == 2);        // |1+2| = 3 < 4 drops the first
+  CHECK(ssc(x, 0.0) == 1);       // only i=1: (-3)(-5) = 15; flat products are 0
   CHECK(ssc(x, 15.0) == 1);
   CHECK(ssc(x, 15.5) == 0);
 }
@@ -29,9 +29,9 @@ TEST_CASE("Hudgins features match hand computation", "[features]") {
 TEST_CASE("amplitude features match hand computation", "[features]") {
   const auto x = short_signal();
   CHECK(rms(x) == Approx(std::sqrt(24.0 / 5.0)));
-  CHECK(var(x) == Approx(20.8 / 4.0));         // mean 0.8, squared deviations sum 20.8
+  CHECK(var(x) == Approx(20.8 / 4.0));  // mean 0.8, squared deviations sum 20.8
   CHECK(iav(x) == Approx(10.0));
-  CHECK(wamp(x, 4.0) == 2);                    // |diffs| = 3, 5, 0, 4
+  CHECK(wamp(x, 4.0) == 2);  // |diffs| = 3, 5, 0, 4
   CHECK(wamp(x, 3.0) == 3);
   CHECK(log_detector(x, 0.0) == Approx(std::pow(18.0, 0.2)));  // geometric mean of |x|
 }
@@ -40,9 +40,9 @@ TEST_CASE("Hjorth parameters match hand computation", "[features]") {
   const auto x = short_signal();
   double h[3];
   hjorth(x, h);
-  const double v0 = 24.0 / 5.0 - 0.8 * 0.8;              // var(x), 1/N
-  const double v1 = 50.0 / 4.0 - 0.25;                   // x' = [-3, 5, 0, -4]
-  const double v2 = 105.0 / 3.0 - 1.0 / 9.0;             // x'' = [8, -5, -4]
+  const double v0 = 24.0 / 5.0 - 0.8 * 0.8;   // var(x), 1/N
+  const double v1 = 50.0 / 4.0 - 0.25;        // x' = [-3, 5, 0, -4]
+  const double v2 = 105.0 / 3.0 - 1.0 / 9.0;  // x'' = [8, -5, -4]
   CHECK(h[0] == Approx(v0));
   CHECK(h[1] == Approx(std::sqrt(v1 / v0)));
   CHECK(h[2] == Approx(std::sqrt(v2 / v1) / std::sqrt(v1 / v0)));

@@ -7,7 +7,8 @@ using namespace digitus::intent;
 using Catch::Matchers::Contains;
 
 TEST_CASE("the shipped gesture -> grasp map loads and matches the built-in default", "[grasp]") {
-  const auto m = GraspMap::load(std::string(DIGITUS_SOURCE_DIR) + "/intent/config/gesture_grasp_map.yaml");
+  const auto m =
+      GraspMap::load(std::string(DIGITUS_SOURCE_DIR) + "/intent/config/gesture_grasp_map.yaml");
   const auto d = GraspMap::uci_default();
   REQUIRE(m.entries().size() == d.entries().size());
   for (const auto& e : d.entries()) {
@@ -31,8 +32,9 @@ TEST_CASE("grasp names round trip and rest is open", "[grasp]") {
 TEST_CASE("bad grasp maps name the entry and the allowed grasps", "[grasp]") {
   CHECK_THROWS_WITH(GraspMap::from_yaml("gestures:\n  - {label: 2, grasp: claw}\n", "g.yaml"),
                     Contains("g.yaml: gestures[0].grasp") && Contains("tripod"));
-  CHECK_THROWS_WITH(GraspMap::from_yaml("gestures:\n  - {label: 2, grasp: open}\n  - {label: 2, grasp: power}\n"),
-                    Contains("twice"));
+  CHECK_THROWS_WITH(
+      GraspMap::from_yaml("gestures:\n  - {label: 2, grasp: open}\n  - {label: 2, grasp: power}\n"),
+      Contains("twice"));
   CHECK_THROWS_WITH(GraspMap::from_yaml("foo: 1\n"), Contains("gestures"));
   CHECK_THROWS_AS(GraspMap::load("no/such.yaml"), digitus::FileError);
 }

@@ -48,7 +48,8 @@ TEST_CASE("corrupt model files give errors naming the file and field", "[model]"
   auto j = to_json(small_model());
   SECTION("version") {
     j["version"] = 2;
-    CHECK_THROWS_WITH(intent_model_from_json(j, "m.json"), Contains("m.json") && Contains("version 2"));
+    CHECK_THROWS_WITH(intent_model_from_json(j, "m.json"),
+                      Contains("m.json") && Contains("version 2"));
   }
   SECTION("feature set changed under the weights") {
     j["features"]["set"] = "tdar";

@@ -51,7 +51,8 @@ TEST_CASE("pipeline decisions equal the offline classification of the same windo
   CHECK(at.front() == 199);
   CHECK(at[1] == 249);
   int agree = 0;
-  for (std::size_t i = 0; i < labels.size(); ++i) agree += labels[i] == expect[static_cast<Eigen::Index>(i)];
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    agree += labels[i] == expect[static_cast<Eigen::Index>(i)];
   // float input vs double offline: allow a boundary window to differ.
   CHECK(agree >= static_cast<int>(labels.size()) - 1);
 }
@@ -80,7 +81,9 @@ TEST_CASE("pipeline maps labels to grasps and rejects low confidence", "[pipelin
     // "no change" and repeat the previous decision.
     SyntheticEmg g3(cfg);
     const Recording other = g3.recording({{3, 600}});
-    auto mix = [&](Eigen::Index t) -> Eigen::VectorXd { return 0.5 * (row(rec, t) + row(other, t)); };
+    auto mix = [&](Eigen::Index t) -> Eigen::VectorXd {
+      return 0.5 * (row(rec, t) + row(other, t));
+    };
     std::vector<double> conf;
     {
       IntentPipeline p(model("rf"));
@@ -120,7 +123,7 @@ TEST_CASE("pipeline maps labels to grasps and rejects low confidence", "[pipelin
 
 TEST_CASE("onset detection reports rest without classifying", "[pipeline]") {
   PipelineConfig pc;
-  pc.onset_on = 0.5;   // normalised MAV: rest is ~0.1 of the training RMS, activity ~1
+  pc.onset_on = 0.5;  // normalised MAV: rest is ~0.1 of the training RMS, activity ~1
   pc.onset_off = 0.3;
   IntentPipeline p(model(), pc, GraspMap::uci_default());
   SyntheticEmgConfig cfg;
@@ -154,4 +157,41 @@ TEST_CASE("bad samples are dropped with a status, never thrown", "[pipeline]") {
   PipelineConfig bad;
   bad.vote_window = 0;
   CHECK_THROWS_AS(IntentPipeline(model(), bad), digitus::ConfigError);
+}
+
+TEST_CASE("pipeline vote equals a brute-force majority over the raw decisions", "[pipeline]") {
+  SyntheticEmgConfig cfg;
+  cfg.seed = 13;
+  SyntheticEmg gen(cfg);
+  const Recording rec = gen.recording({{2, 500}, {4, 500}, {5, 500}, {2, 500}});
+  auto run = [&](int vote) {
+    PipelineConfig pc;
+    pc.vote_window = vote;
+    IntentPipeline p(model("knn"), pc);
+    std::vector<int> out;
+    Decision d;
+    for (Eigen::Index t = 0; t < rec.rows(); ++t) {
+      if (p.push(row(rec, t).data(), 8, d) == PipelineStatus::kDecision) out.push_back(d.label);
+    }
+    return out;
+  };
+  const auto raw = run(1), voted = run(3);
+  REQUIRE(raw.size() == voted.size());
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    // Majority of raw[i-2..i]; ties go to the most recent.
+    const std::size_t b = i >= 2 ? i - 2 : 0;
+    int best = raw[i], best_n = 0;
+    for (std::size_t j = i + 1; j-- > b;) {
+      const int n = static_cast<int>(std::count(raw.begin() + static_cast<long>(b),
+                                                raw.begin() + static_cast<long>(i) + 1, raw[j]));
+      if (n > best_n) {
+        best = raw[j];
+        best_n = n;
+      }
+    }
+    CHECK(voted[i] == best);
+  }
+  // The voted stream changes class later than the raw one, never earlier.
+  CHECK(std::find(voted.begin(), voted.end(), 4) - voted.begin() >
+        std::find(raw.begin(), raw.end(), 4) - raw.begin());
 }

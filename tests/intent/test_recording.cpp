@@ -10,7 +10,8 @@ using namespace digitus::intent;
 using Catch::Matchers::Contains;
 
 namespace {
-const char* kHeader = "time\tchannel1\tchannel2\tchannel3\tchannel4\tchannel5\tchannel6\tchannel7\tchannel8\tclass\n";
+const char* kHeader =
+    "time\tchannel1\tchannel2\tchannel3\tchannel4\tchannel5\tchannel6\tchannel7\tchannel8\tclass\n";
 std::string write(const std::string& name, const std::string& body) {
   std::ofstream(name) << body;
   return name;
@@ -19,9 +20,9 @@ std::string write(const std::string& name, const std::string& body) {
 
 TEST_CASE("UCI files are read with time, eight channels and class", "[recording]") {
   const auto p = write("test_rec_ok.txt", std::string(kHeader) +
-                                               "1\t1e-05\t-2e-05\t0\t0\t0\t0\t0\t0\t0\n"
-                                               "2\t3e-05\t0\t0\t0\t0\t0\t0\t1e-05\t1\n"
-                                               "4\t3e-05\t0\t0\t0\t0\t0\t0\t1e-05\t1\n");
+                                              "1\t1e-05\t-2e-05\t0\t0\t0\t0\t0\t0\t0\n"
+                                              "2\t3e-05\t0\t0\t0\t0\t0\t0\t1e-05\t1\n"
+                                              "4\t3e-05\t0\t0\t0\t0\t0\t0\t1e-05\t1\n");
   const auto r = read_uci_emg(p);
   std::remove(p.c_str());
   REQUIRE(r.rows() == 3);
@@ -41,12 +42,14 @@ TEST_CASE("bad UCI input gives errors with file and line", "[recording]") {
     std::remove(p.c_str());
   }
   SECTION("NaN") {
-    const auto p = write("test_rec_nan.txt", std::string(kHeader) + "1\t0\tnan\t0\t0\t0\t0\t0\t0\t1\n");
+    const auto p =
+        write("test_rec_nan.txt", std::string(kHeader) + "1\t0\tnan\t0\t0\t0\t0\t0\t0\t1\n");
     CHECK_THROWS_WITH(read_uci_emg(p), Contains(":2") && Contains("channel2"));
     std::remove(p.c_str());
   }
   SECTION("unknown class label") {
-    const auto p = write("test_rec_label.txt", std::string(kHeader) + "1\t0\t0\t0\t0\t0\t0\t0\t0\t9\n");
+    const auto p =
+        write("test_rec_label.txt", std::string(kHeader) + "1\t0\t0\t0\t0\t0\t0\t0\t0\t9\n");
     CHECK_THROWS_WITH(read_uci_emg(p), Contains("class label 9"));
     std::remove(p.c_str());
   }
@@ -55,9 +58,7 @@ TEST_CASE("bad UCI input gives errors with file and line", "[recording]") {
     CHECK_THROWS_WITH(read_uci_emg(p), Contains("header has 4 columns"));
     std::remove(p.c_str());
   }
-  SECTION("missing file") {
-    CHECK_THROWS_AS(read_uci_emg("no/such/file.txt"), digitus::FileError);
-  }
+  SECTION("missing file") { CHECK_THROWS_AS(read_uci_emg("no/such/file.txt"), digitus::FileError); }
 }
 
 TEST_CASE("CSV round trip", "[recording]") {

@@ -33,7 +33,8 @@ std::vector<di::Recording> read_all(const std::vector<std::string>& files, const
   for (const auto& f : files) {
     out.push_back(di::read_recording(f, a.format, a.channels));
     const auto t = di::timing_stats(out.back());
-    std::fprintf(stderr, "read %s: %ld rows, dt median %.3g ms (min %.3g, max %.3g, %ld irregular)\n",
+    std::fprintf(stderr,
+                 "read %s: %ld rows, dt median %.3g ms (min %.3g, max %.3g, %ld irregular)\n",
                  f.c_str(), static_cast<long>(out.back().rows()), t.median_dt_ms, t.min_dt_ms,
                  t.max_dt_ms, static_cast<long>(t.irregular_rows));
   }
@@ -43,7 +44,8 @@ std::vector<di::Recording> read_all(const std::vector<std::string>& files, const
 std::string model_path(const std::string& base, const std::string& name, bool several) {
   if (!several || base.empty()) return base;
   const auto dot = base.rfind('.');
-  if (dot == std::string::npos || base.find('/', dot) != std::string::npos) return base + "." + name;
+  if (dot == std::string::npos || base.find('/', dot) != std::string::npos)
+    return base + "." + name;
   return base.substr(0, dot) + "." + name + base.substr(dot);
 }
 
@@ -69,7 +71,8 @@ nlohmann::json evaluate_model(const di::IntentModel& m, const di::FeatureData& t
   const Eigen::VectorXi pred = m.predict_labels(test.x);
   const auto t1 = clock::now();
   const auto metrics = di::evaluate(test.labels, pred, m.classes);
-  std::cout << "\n" << name << ": accuracy " << metrics.accuracy << ", macro F1 " << metrics.macro_f1
+  std::cout << "\n"
+            << name << ": accuracy " << metrics.accuracy << ", macro F1 " << metrics.macro_f1
             << " (" << test.x.rows() << " test windows)\n"
             << di::confusion_text(metrics);
   nlohmann::json conf = nlohmann::json::array();
@@ -78,14 +81,15 @@ nlohmann::json evaluate_model(const di::IntentModel& m, const di::FeatureData& t
     for (Eigen::Index c = 0; c < metrics.confusion.cols(); ++c) row[c] = metrics.confusion(r, c);
     conf.push_back(row);
   }
-  return {{"accuracy", metrics.accuracy},
-          {"macro_f1", metrics.macro_f1},
-          {"confusion", conf},
-          {"classes", metrics.classes},
-          {"test_windows", test.x.rows()},
-          {"predict_us", test.x.rows() ? std::chrono::duration<double, std::micro>(t1 - t0).count() /
-                                             static_cast<double>(test.x.rows())
-                                       : 0.0}};
+  return {
+      {"accuracy", metrics.accuracy},
+      {"macro_f1", metrics.macro_f1},
+      {"confusion", conf},
+      {"classes", metrics.classes},
+      {"test_windows", test.x.rows()},
+      {"predict_us", test.x.rows() ? std::chrono::duration<double, std::micro>(t1 - t0).count() /
+                                         static_cast<double>(test.x.rows())
+                                   : 0.0}};
 }
 
 int run(const Args& a) {
@@ -113,9 +117,10 @@ int run(const Args& a) {
     if (a.train.empty()) throw digitus::ConfigError("--train is required (or --load MODEL)");
     const auto train = read_all(a.train, a);
     const auto test = read_all(a.test, a);
-    const auto scale = opt.normalise_channels ? di::fit_channel_scale(train, opt.drop_label)
-                                              : di::ChannelScale{};
-    const di::FeatureExtractor fx(di::parse_feature_set(a.features), a.channels, opt.feature_params);
+    const auto scale =
+        opt.normalise_channels ? di::fit_channel_scale(train, opt.drop_label) : di::ChannelScale{};
+    const di::FeatureExtractor fx(di::parse_feature_set(a.features), a.channels,
+                                  opt.feature_params);
     const auto dtrain = di::featurize(train, opt.window, fx, scale, opt.drop_label);
     const auto dtest = di::featurize(test, opt.window, fx, scale, opt.drop_label);
     std::fprintf(stderr, "%ld training windows, %ld test windows, %d features\n",
@@ -179,7 +184,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Train and evaluate EMG grasp classifiers (LDA, SVM, RF, MLP, k-NN)"};
   Args a;
   app.add_option("--train", a.train, "Training recordings")->expected(1, -1);
-  app.add_option("--test", a.test, "Test recordings (evaluated, never trained on)")->expected(1, -1);
+  app.add_option("--test", a.test, "Test recordings (evaluated, never trained on)")
+      ->expected(1, -1);
   app.add_option("--format", a.format, "Recording format")->check(CLI::IsMember({"uci", "csv"}));
   app.add_option("--classifier", a.classifier, "lda|svm|svm_linear|rf|mlp|knn|all");
   app.add_option("--kfold", a.kfold, "k-fold cross-validation on the training windows (0 = off)")

@@ -8,11 +8,11 @@
 namespace digitus::intent {
 
 struct Metrics {
-  std::vector<int> classes;  ///< label of each row/column
-  Eigen::MatrixXi confusion; ///< [true][predicted] counts
+  std::vector<int> classes;   ///< label of each row/column
+  Eigen::MatrixXi confusion;  ///< [true][predicted] counts
   double accuracy = 0.0;
-  double macro_f1 = 0.0;     ///< unweighted mean of per-class F1 (a class with no support and
-                             ///< no prediction is left out of the mean)
+  double macro_f1 = 0.0;  ///< unweighted mean of per-class F1 (a class with no support and
+                          ///< no prediction is left out of the mean)
 };
 
 /// truth and predicted hold labels from `classes`; a label outside it throws DataError.

@@ -40,15 +40,15 @@ int feature_width(Feature f);
 std::vector<Feature> parse_feature_set(const std::string& spec);
 
 // Single-channel features on x (one channel of one window). Hand-checkable definitions:
-double mav(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;   ///< (1/N) sum |x_i|
-double wl(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;    ///< sum |x_i - x_{i-1}|
+double mav(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;  ///< (1/N) sum |x_i|
+double wl(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;   ///< sum |x_i - x_{i-1}|
 double zc(const Eigen::Ref<const Eigen::VectorXd>& x, double thr) noexcept;   ///< count
 double ssc(const Eigen::Ref<const Eigen::VectorXd>& x, double thr) noexcept;  ///< count
-double rms(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;   ///< sqrt((1/N) sum x_i^2)
+double rms(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;  ///< sqrt((1/N) sum x_i^2)
 /// Sample variance about the window mean, 1/(N-1) sum (x_i - mean)^2 (as LibEMG's VAR).
 double var(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;
 double wamp(const Eigen::Ref<const Eigen::VectorXd>& x, double thr) noexcept;  ///< count
-double iav(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;   ///< sum |x_i|
+double iav(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;               ///< sum |x_i|
 /// Log detector exp((1/N) sum log(|x_i| + eps)).
 double log_detector(const Eigen::Ref<const Eigen::VectorXd>& x, double eps) noexcept;
 /// AR coefficients a_1..a_4 of x_n = sum_k a_k x_{n-k} + e_n by least squares over

@@ -13,7 +13,13 @@ namespace digitus::intent {
 
 /// The grasps the trajectory node knows; ids are stable (they go on the bus).
 enum class Grasp : int {
-  kOpen = 0, kPower = 1, kSpherical = 2, kTripod = 3, kPinch = 4, kLateral = 5, kHook = 6,
+  kOpen = 0,
+  kPower = 1,
+  kSpherical = 2,
+  kTripod = 3,
+  kPinch = 4,
+  kLateral = 5,
+  kHook = 6,
   kPoint = 7
 };
 inline constexpr int kGraspCount = 8;

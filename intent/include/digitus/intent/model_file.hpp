@@ -21,10 +21,10 @@ struct IntentModel {
   WindowConfig window;
   std::string feature_set = "htd";  ///< the spec parse_feature_set() accepted
   FeatureParams feature_params;
-  ChannelScale channel_scale;       ///< empty = no per-channel normalisation
-  Eigen::VectorXd feature_mean;     ///< z-score of the features: (f - mean) / std
+  ChannelScale channel_scale;    ///< empty = no per-channel normalisation
+  Eigen::VectorXd feature_mean;  ///< z-score of the features: (f - mean) / std
   Eigen::VectorXd feature_std;
-  std::vector<int> classes;         ///< class index -> user label
+  std::vector<int> classes;  ///< class index -> user label
   std::unique_ptr<Classifier> classifier;
   nlohmann::json provenance = nlohmann::json::object();
 

@@ -2,6 +2,8 @@
 // The per-window classification path a node wraps: push EMG samples; every window increment it
 // extracts features, classifies and post-processes, and may return a decision.
 // Everything is allocated in the constructor; push() never allocates and never throws.
+// A node receiving frames of several samples calls push() once per sample (a frame longer
+// than the increment can complete more than one window).
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -17,7 +19,7 @@ namespace digitus::intent {
 
 struct PipelineConfig {
   double reject_below = 0.0;  ///< confidence threshold (0 = never reject)
-  int vote_window = 1;        ///< majority vote over the last n accepted decisions (1 = off)
+  int vote_window = 1;  ///< majority vote over the last n accepted classified windows (1 = off)
   /// Onset detection on the mean normalised MAV over channels; <= 0 disables it. When
   /// inactive the decision is the rest label without classifying.
   double onset_on = 0.0;
@@ -38,12 +40,12 @@ const char* to_string(PipelineStatus s) noexcept;
 
 /// One classification result.
 struct Decision {
-  int label = 0;            ///< user class label
-  int class_index = -1;     ///< index into the model's classes
-  int grasp = -1;           ///< Grasp id from the map, -1 when unmapped or no map
-  double confidence = 0.0;  ///< the classifier's score of the chosen class (1 for onset rest)
-  bool at_rest = false;     ///< decided by the onset detector
-  std::uint64_t sample = 0; ///< index of the window's last sample
+  int label = 0;             ///< user class label
+  int class_index = -1;      ///< index into the model's classes
+  int grasp = -1;            ///< Grasp id from the map, -1 when unmapped or no map
+  double confidence = 0.0;   ///< the classifier's score of the chosen class (1 for onset rest)
+  bool at_rest = false;      ///< decided by the onset detector
+  std::uint64_t sample = 0;  ///< index of the window's last sample
 };
 
 class IntentPipeline {

@@ -10,11 +10,11 @@ enum class SvmKernel { kLinear, kRbf };
 
 struct SvmParams {
   SvmKernel kernel = SvmKernel::kRbf;
-  double c = 10.0;             ///< soft-margin penalty
-  double gamma = 0.0;          ///< RBF width; 0 = 1 / n_features (standardised features)
-  double tolerance = 1e-3;     ///< KKT tolerance of SMO
-  int max_iterations = 200000; ///< per binary machine
-  int max_training_rows = 6000;///< the Gram matrix is held in memory (float, n^2)
+  double c = 10.0;               ///< soft-margin penalty
+  double gamma = 0.0;            ///< RBF width; 0 = 1 / n_features (standardised features)
+  double tolerance = 1e-3;       ///< KKT tolerance of SMO
+  int max_iterations = 200000;   ///< per binary machine
+  int max_training_rows = 6000;  ///< the Gram matrix is held in memory (float, n^2)
 };
 
 /// One-vs-rest SVM; scores = softmax of the K decision values.
@@ -37,9 +37,9 @@ class Svm final : public Classifier {
  private:
   SvmParams p_;
   double gamma_ = 0.0;
-  Eigen::MatrixXd sv_;    // RBF: support vectors (union over the K machines), n_sv x p
-  Eigen::MatrixXd coef_;  // RBF: n_sv x K, alpha_i y_i per machine; linear: K x p weights
-  Eigen::VectorXd bias_;  // K
+  Eigen::MatrixXd sv_;            // RBF: support vectors (union over the K machines), n_sv x p
+  Eigen::MatrixXd coef_;          // RBF: n_sv x K, alpha_i y_i per machine; linear: K x p weights
+  Eigen::VectorXd bias_;          // K
   mutable Eigen::VectorXd kbuf_;  // n_sv kernel values (scratch)
 };
 

@@ -17,13 +17,13 @@ namespace digitus::intent {
 
 struct SyntheticEmgConfig {
   int channels = 8;
-  int classes = 6;                   ///< labels 1..classes; label 1 is rest
+  int classes = 6;  ///< labels 1..classes; label 1 is rest
   double sample_rate_hz = 1000.0;
-  double rest_level = 0.05;          ///< amplitude of every channel at rest
-  double active_level = 1.0;         ///< peak amplitude of an active pattern
-  double amplitude_variability = 0.2;///< sd of the log of the per-segment amplitude factor
-  double noise_rms = 0.02;           ///< additive white sensor noise
-  double electrode_shift = 0.0;      ///< rotation of the patterns, in channel spacings
+  double rest_level = 0.05;            ///< amplitude of every channel at rest
+  double active_level = 1.0;           ///< peak amplitude of an active pattern
+  double amplitude_variability = 0.2;  ///< sd of the log of the per-segment amplitude factor
+  double noise_rms = 0.02;             ///< additive white sensor noise
+  double electrode_shift = 0.0;        ///< rotation of the patterns, in channel spacings
   std::uint64_t seed = 1;
   /// Throws ConfigError naming the field.
   void validate() const;

@@ -25,7 +25,7 @@ struct TrainOptions {
   bool normalise_channels = true;  ///< fit ChannelScale (1/RMS) on the training samples
   std::string classifier = "lda";
   std::uint64_t seed = 1;
-  int drop_label = 0;              ///< label of unmarked samples (UCI class 0)
+  int drop_label = 0;  ///< label of unmarked samples (UCI class 0)
 };
 
 /// Per-channel scale fitted on the labelled samples (label != drop) of all recordings.

@@ -15,10 +15,10 @@ using Window = Eigen::MatrixXd;
 
 /// Window geometry, in samples.
 struct WindowConfig {
-  int length = 200;               ///< samples per window (200 ms at 1 kHz)
-  int increment = 50;             ///< samples between window starts (50 ms at 1 kHz)
-  int channels = 8;               ///< EMG channels (the Myo armband has 8)
-  double sample_rate_hz = 1000.0; ///< nominal rate; windows are counted in samples
+  int length = 200;                ///< samples per window (200 ms at 1 kHz)
+  int increment = 50;              ///< samples between window starts (50 ms at 1 kHz)
+  int channels = 8;                ///< EMG channels (the Myo armband has 8)
+  double sample_rate_hz = 1000.0;  ///< nominal rate; windows are counted in samples
 
   /// Throws ConfigError naming the field (length >= 2, 1 <= increment, channels >= 1, rate > 0).
   void validate() const;
