@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
                           {"features", features},
                           {"training", train_file.empty() ? "synthetic" : train_file},
                           {"classifiers", nlohmann::json::object()}};
-    std::printf("%-11s %10s %10s %10s %12s %6s\n", "classifier", "window_us", "p99_us", "feat_us",
-                "push_win_us", "rows");
+    std::printf("%-11s %10s %10s %10s %10s %12s %6s\n", "classifier", "window_us", "p99_us",
+                "hot_us", "feat_us", "push_win_us", "rows");
     for (const auto& name : di::classifier_names()) {
       di::TrainOptions opt;
       opt.classifier = name;
@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
             db::do_not_optimize(w(0, 0));
           },
           batches, 1);
+      // The same window again and again (hot caches): the pure compute figure.
+      auto hot =
+          db::time_per_call_ns([&] { db::do_not_optimize(p.classify_window(w)); }, batches, 1);
       Eigen::VectorXd f(fx.size());
       auto feat = db::time_per_call_ns(
           [&] {
@@ -116,8 +119,8 @@ int main(int argc, char** argv) {
           {"window_us", win_us.median},    {"window", db::to_json(win_us)},
           {"features_us", feat_us.median}, {"push_completing_window_us", db::to_json(pw)},
           {"training_windows", rows},      {"bus_latency_us", nullptr}};
-      std::printf("%-11s %10.2f %10.2f %10.2f %12.2f %6ld\n", name.c_str(), win_us.median,
-                  win_us.p99, feat_us.median, pw.median, rows);
+      std::printf("%-11s %10.2f %10.2f %10.2f %10.2f %12.2f %6ld\n", name.c_str(), win_us.median,
+                  win_us.p99, to_us(db::summarize(hot)).median, feat_us.median, pw.median, rows);
     }
     out["note"] =
         "window_us: median of channel scaling + features + standardisation + classification of "

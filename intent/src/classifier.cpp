@@ -31,8 +31,8 @@ void Classifier::check_training_set(const Eigen::MatrixXd& x, const Eigen::Vecto
 }
 
 const std::vector<std::string>& classifier_names() {
-  static const std::vector<std::string> kNames = {"lda", "svm", "svm_linear", "rf", "mlp", "knn"};
-  return kNames;
+  static const std::vector<std::string> names = {"lda", "svm", "svm_linear", "rf", "mlp", "knn"};
+  return names;
 }
 
 std::unique_ptr<Classifier> make_classifier(const std::string& name, std::uint64_t seed) {

@@ -38,7 +38,8 @@ FeatureData featurize(const std::vector<Recording>& recs, const WindowConfig& wi
                       const FeatureExtractor& fx, const ChannelScale& scale, int drop_label) {
   window.validate();
   std::vector<std::pair<const Recording*, Eigen::Index>> starts;
-  std::vector<int> labels;
+  std::vector<int> labels, segment, position;
+  int seg_index = 0;
   for (const auto& r : recs) {
     if (r.channels() != fx.channels()) {
       throw DataError(r.source + ": " + std::to_string(r.channels()) +
@@ -46,15 +47,22 @@ FeatureData featurize(const std::vector<Recording>& recs, const WindowConfig& wi
     }
     for (const auto& seg : label_segments(r.labels)) {
       if (seg.label == drop_label) continue;
+      int pos = 0;
       for (Eigen::Index s : window_starts(seg, window)) {
         starts.emplace_back(&r, s);
         labels.push_back(seg.label);
+        segment.push_back(seg_index);
+        position.push_back(pos++);
       }
+      ++seg_index;
     }
   }
   FeatureData d;
   d.x.resize(static_cast<Eigen::Index>(starts.size()), fx.size());
-  d.labels = Eigen::Map<Eigen::VectorXi>(labels.data(), static_cast<Eigen::Index>(labels.size()));
+  const auto nw = static_cast<Eigen::Index>(labels.size());
+  d.labels = Eigen::Map<Eigen::VectorXi>(labels.data(), nw);
+  d.segment = Eigen::Map<Eigen::VectorXi>(segment.data(), nw);
+  d.position = Eigen::Map<Eigen::VectorXi>(position.data(), nw);
   Window w(window.length, fx.channels());
   Eigen::VectorXd f(fx.size());
   for (std::size_t i = 0; i < starts.size(); ++i) {
@@ -119,16 +127,24 @@ double cross_validate(const FeatureData& data, const TrainOptions& opt, const Ch
     throw ConfigError("--kfold must be in [2, " + std::to_string(n) + "], got " +
                       std::to_string(k));
   }
-  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(opt.seed);
-  std::shuffle(order.begin(), order.end(), rng);
+  if (data.segment.size() != n || data.position.size() != n) {
+    throw DataError("cross_validate: feature data has no segment bookkeeping (use featurize())");
+  }
+  // Windows per segment, then the fold of each window: its block within the segment.
+  std::vector<int> per_segment(static_cast<std::size_t>(data.segment.maxCoeff()) + 1, 0);
+  for (Eigen::Index i = 0; i < n; ++i) ++per_segment[static_cast<std::size_t>(data.segment[i])];
+  std::vector<int> fold_of(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int count = per_segment[static_cast<std::size_t>(data.segment[i])];
+    fold_of[static_cast<std::size_t>(i)] = data.position[i] * k / count;
+  }
   Eigen::Index correct = 0;
   for (int fold = 0; fold < k; ++fold) {
     std::vector<Eigen::Index> tr, te;
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      (static_cast<int>(i % static_cast<std::size_t>(k)) == fold ? te : tr).push_back(order[i]);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      (fold_of[static_cast<std::size_t>(i)] == fold ? te : tr).push_back(i);
     }
+    if (te.empty() || tr.empty()) continue;
     FeatureData a, b;
     a.x = data.x(tr, Eigen::all);
     a.labels = data.labels(tr);

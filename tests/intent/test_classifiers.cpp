@@ -153,3 +153,16 @@ TEST_CASE("RBF SVM separates XOR, which no linear boundary can", "[classifier][s
 TEST_CASE("unknown classifier names list the allowed ones", "[classifier]") {
   CHECK_THROWS_WITH(make_classifier("bayes"), Catch::Matchers::Contains("lda"));
 }
+
+TEST_CASE("blocked k-fold keeps every class in every fold", "[classifier][kfold]") {
+  const auto& s = split();
+  // 2 segments per class x 17 windows: fold j of k = 4 holds windows at positions
+  // [j*17/4, (j+1)*17/4) of every segment.
+  REQUIRE(s.train.segment.size() == s.train.x.rows());
+  CHECK(s.train.segment.maxCoeff() == 11);
+  CHECK(s.train.position.maxCoeff() == 16);
+  TrainOptions opt;
+  opt.classifier = "lda";
+  CHECK(cross_validate(s.train, opt, s.scale, 4) > 0.9);
+  CHECK_THROWS_AS(cross_validate(s.train, opt, s.scale, 1), digitus::ConfigError);
+}

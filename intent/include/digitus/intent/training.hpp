@@ -14,8 +14,10 @@ namespace digitus::intent {
 
 /// Raw feature rows with their labels.
 struct FeatureData {
-  Eigen::MatrixXd x;       ///< windows x features (unstandardised)
-  Eigen::VectorXi labels;  ///< user label per window
+  Eigen::MatrixXd x;         ///< windows x features (unstandardised)
+  Eigen::VectorXi labels;    ///< user label per window
+  Eigen::VectorXi segment;   ///< index of the constant-label segment the window comes from
+  Eigen::VectorXi position;  ///< window index inside its segment (0, 1, ...)
 };
 
 struct TrainOptions {
@@ -39,8 +41,10 @@ FeatureData featurize(const std::vector<Recording>& recs, const WindowConfig& wi
 IntentModel fit_model(const FeatureData& data, const TrainOptions& opt, const ChannelScale& scale);
 /// The whole chain from recordings.
 IntentModel train_model(const std::vector<Recording>& recs, const TrainOptions& opt);
-/// Stratified-by-order k-fold: window i goes to fold i mod k after a seeded shuffle. Returns
-/// the pooled accuracy over all held-out windows.
+/// Blocked k-fold: each segment's windows are cut into k contiguous blocks and block j goes
+/// to fold j, so every fold holds every class and overlapping neighbours stay together (a
+/// shuffled split would put 75 %-overlapping windows on both sides). Returns the pooled
+/// accuracy over all held-out windows.
 double cross_validate(const FeatureData& data, const TrainOptions& opt, const ChannelScale& scale,
                       int k);
 
