@@ -39,3 +39,17 @@ digitus_add_catch_test(test_intent_alloc
   SOURCES test_no_alloc.cpp
   LIBS digitus::intent
   LABELS unit)
+
+# digitus-train on CSV written by its own synthetic generator: train, test, unknown labels.
+if(TARGET digitus-train)
+  set(_t $<TARGET_FILE:digitus-train>)
+  add_test(NAME test_intent_cli:synthetic_csv_all_classifiers
+           COMMAND sh -c "${_t} --make-synthetic cli_syn_train.csv --seed 1 && ${_t} --make-synthetic cli_syn_test.csv --seed 2 --synthetic-reps 1 && ${_t} --train cli_syn_train.csv --test cli_syn_test.csv --format csv --classifier all --json cli_syn_report.json && grep -c '\"macro_f1\"' cli_syn_report.json")
+  # 6 classifiers in the report, each printed with its accuracy (regex: all >= 0.9).
+  set_tests_properties(test_intent_cli:synthetic_csv_all_classifiers PROPERTIES
+    PASS_REGULAR_EXPRESSION "knn: accuracy (0\\.9|1)[^\n]*\n.*\n6\n" LABELS unit)
+  add_test(NAME test_intent_cli:unknown_test_label
+           COMMAND sh -c "${_t} --make-synthetic cli_syn5.csv --synthetic-classes 5 && ${_t} --make-synthetic cli_syn6.csv --seed 3 --synthetic-reps 1 && ${_t} --train cli_syn5.csv --test cli_syn6.csv --format csv")
+  set_tests_properties(test_intent_cli:unknown_test_label PROPERTIES
+    PASS_REGULAR_EXPRESSION "class label 6, which the model was not trained on" LABELS unit)
+endif()

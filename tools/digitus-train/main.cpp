@@ -13,6 +13,7 @@
 
 #include "digitus/common/error.hpp"
 #include "digitus/intent/evaluation.hpp"
+#include "digitus/intent/synthetic.hpp"
 #include "digitus/intent/training.hpp"
 
 namespace di = digitus::intent;
@@ -26,7 +27,30 @@ struct Args {
   double rate = 1000.0;
   std::uint64_t seed = 1;
   bool no_channel_norm = false;
+  std::string make_synthetic;
+  int synthetic_classes = 6, synthetic_reps = 2;
+  double electrode_shift = 0.0;
 };
+
+// Writes a synthetic recording (CSV): every class `reps` times, 2 s each, rest first.
+int make_synthetic(const Args& a) {
+  di::SyntheticEmgConfig cfg;
+  cfg.channels = a.channels;
+  cfg.classes = a.synthetic_classes;
+  cfg.electrode_shift = a.electrode_shift;
+  cfg.seed = a.seed;
+  cfg.sample_rate_hz = a.rate;
+  di::SyntheticEmg gen(cfg);
+  std::vector<std::pair<int, Eigen::Index>> script;
+  const auto seg = static_cast<Eigen::Index>(2.0 * a.rate);
+  for (int r = 0; r < a.synthetic_reps; ++r) {
+    for (int label = 1; label <= cfg.classes; ++label) script.emplace_back(label, seg);
+  }
+  di::write_emg_csv(gen.recording(script), a.make_synthetic);
+  std::fprintf(stderr, "wrote %s: %d classes x %d repetitions x %ld samples\n",
+               a.make_synthetic.c_str(), cfg.classes, a.synthetic_reps, static_cast<long>(seg));
+  return 0;
+}
 
 std::vector<di::Recording> read_all(const std::vector<std::string>& files, const Args& a) {
   std::vector<di::Recording> out;
@@ -93,6 +117,7 @@ nlohmann::json evaluate_model(const di::IntentModel& m, const di::FeatureData& t
 }
 
 int run(const Args& a) {
+  if (!a.make_synthetic.empty()) return make_synthetic(a);
   di::TrainOptions opt;
   opt.window = {a.window, a.increment, a.channels, a.rate};
   opt.feature_set = a.features;
@@ -202,6 +227,12 @@ int main(int argc, char** argv) {
                  "OUT.<name>.json)");
   app.add_option("--load", a.load, "Evaluate this model file on --test instead of training");
   app.add_option("--json", a.json, "Report file (JSON)");
+  app.add_option("--make-synthetic", a.make_synthetic,
+                 "Write a synthetic recording (CSV, labels 1..N, 1 = rest) and exit");
+  app.add_option("--synthetic-classes", a.synthetic_classes, "Classes of --make-synthetic");
+  app.add_option("--synthetic-reps", a.synthetic_reps, "Repetitions of each class (2 s each)");
+  app.add_option("--electrode-shift", a.electrode_shift,
+                 "Rotate the synthetic patterns by this many channel spacings");
   CLI11_PARSE(app, argc, argv);
   try {
     return run(a);
