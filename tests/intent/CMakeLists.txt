@@ -11,12 +11,14 @@ digitus_add_catch_test(test_intent_real
   LIBS digitus::intent
   LABELS slow)
 
-# digitus-train: bad input must fail with a clear message (the real executable).
+# digitus-train: bad input must fail with a clear message (the real executable). The inputs
+# are CSV files from its own synthetic generator, so these run without the shared data.
 if(TARGET digitus-train)
-  set(_uci1 "${DIGITUS_SHARED_DATA}/uci_emg_gestures_subject_sample_series1.txt")
-  set(_uci2 "${DIGITUS_SHARED_DATA}/uci_emg_gestures_subject_sample_series2.txt")
+  set(_t $<TARGET_FILE:digitus-train>)
+  # Each test writes its own files: ctest runs them in parallel in one directory.
+  set(_mk "${_t} --seed 7 --synthetic-reps 1 2>/dev/null --make-synthetic")
   add_test(NAME test_intent_cli:unknown_classifier
-           COMMAND digitus-train --train ${_uci1} --classifier bayes)
+           COMMAND digitus-train --train no_such_file.csv --classifier bayes)
   set_tests_properties(test_intent_cli:unknown_classifier PROPERTIES
     PASS_REGULAR_EXPRESSION "unknown classifier \"bayes\"; allowed: lda" LABELS unit)
   add_test(NAME test_intent_cli:missing_file
@@ -24,12 +26,16 @@ if(TARGET digitus-train)
   set_tests_properties(test_intent_cli:missing_file PROPERTIES
     PASS_REGULAR_EXPRESSION "cannot open EMG recording \"no_such_file.txt\"" LABELS unit)
   add_test(NAME test_intent_cli:wrong_channels
-           COMMAND digitus-train --train ${_uci1} --channels 6)
+           COMMAND sh -c "${_mk} cli_wc.csv && ${_t} --train cli_wc.csv --format csv --channels 6")
   set_tests_properties(test_intent_cli:wrong_channels PROPERTIES
     PASS_REGULAR_EXPRESSION "header has 10 columns, expected 8" LABELS unit)
+  add_test(NAME test_intent_cli:nan_sample
+           COMMAND sh -c "${_mk} cli_nan0.csv && sed '5s/^\\([^,]*\\),[^,]*/\\1,nan/' cli_nan0.csv > cli_nan.csv && ${_t} --train cli_nan.csv --format csv")
+  set_tests_properties(test_intent_cli:nan_sample PROPERTIES
+    PASS_REGULAR_EXPRESSION "cli_nan.csv:5: field channel1 is not finite" LABELS unit)
   # Train with htd, then load the model asking for tdar: refused.
   add_test(NAME test_intent_cli:train_then_wrong_features
-           COMMAND sh -c "$<TARGET_FILE:digitus-train> --train ${_uci1} --classifier lda --model cli_lda.json >/dev/null 2>&1 && $<TARGET_FILE:digitus-train> --load cli_lda.json --test ${_uci2} --features tdar")
+           COMMAND sh -c "${_mk} cli_feat.csv && ${_t} --train cli_feat.csv --format csv --classifier lda --model cli_lda.json >/dev/null 2>&1 && ${_t} --load cli_lda.json --test cli_feat.csv --format csv --features tdar")
   set_tests_properties(test_intent_cli:train_then_wrong_features PROPERTIES
     PASS_REGULAR_EXPRESSION "trained for feature set \"htd\", not \"tdar\"" LABELS unit)
 endif()
@@ -42,7 +48,6 @@ digitus_add_catch_test(test_intent_alloc
 
 # digitus-train on CSV written by its own synthetic generator: train, test, unknown labels.
 if(TARGET digitus-train)
-  set(_t $<TARGET_FILE:digitus-train>)
   add_test(NAME test_intent_cli:synthetic_csv_all_classifiers
            COMMAND sh -c "${_t} --make-synthetic cli_syn_train.csv --seed 1 && ${_t} --make-synthetic cli_syn_test.csv --seed 2 --synthetic-reps 1 && ${_t} --train cli_syn_train.csv --test cli_syn_test.csv --format csv --classifier all --json cli_syn_report.json && grep -c '\"macro_f1\"' cli_syn_report.json")
   # 6 classifiers in the report, each printed with its accuracy (regex: all >= 0.9).

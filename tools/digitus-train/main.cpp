@@ -140,6 +140,7 @@ int run(const Args& a) {
     report["classifiers"][m.classifier->type()] = evaluate_model(m, d, m.classifier->type());
   } else {
     if (a.train.empty()) throw digitus::ConfigError("--train is required (or --load MODEL)");
+    if (a.classifier != "all") (void)di::make_classifier(a.classifier);  // before any file
     const auto train = read_all(a.train, a);
     const auto test = read_all(a.test, a);
     const auto scale =

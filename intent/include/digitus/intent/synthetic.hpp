@@ -32,7 +32,7 @@ struct SyntheticEmgConfig {
 class SyntheticEmg {
  public:
   explicit SyntheticEmg(const SyntheticEmgConfig& cfg = {});
-  /// Mean amplitude of each channel for a label (1..classes): classes x channels.
+  /// Mean amplitude (RMS) of each channel for a label (1..classes).
   [[nodiscard]] Eigen::VectorXd pattern(int label) const;
   /// n samples of one gesture into out (n x channels), continuing the generator's state.
   void generate(int label, Eigen::Index n, Eigen::Ref<Eigen::MatrixXd> out);
