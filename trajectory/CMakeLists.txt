@@ -1,1 +1,30 @@
-# Filled by the work that builds this module (see docs/architecture.md).
+# The trajectory generator (docs/trajectory.md): grasp library (YAML), transition profiles,
+# the planner that fills preview windows, scripted grasp sequences, window alignment.
+# Core layer: C++17 + yaml-cpp; no DDS, no clocks, no threads.
+
+# The shipped grasp library is also the embedded default: its text is copied into a source
+# file in the build tree at configure time (re-run when the YAML changes).
+set(DIGITUS_GRASPS_FILE ${CMAKE_CURRENT_SOURCE_DIR}/config/grasps.yaml)
+file(READ ${DIGITUS_GRASPS_FILE} DIGITUS_GRASPS_YAML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DIGITUS_GRASPS_FILE})
+configure_file(src/default_grasps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp @ONLY)
+
+add_library(digitus_trajectory
+  src/fingers.cpp
+  src/profile.cpp
+  src/grasp_library.cpp
+  src/planner.cpp
+  src/script.cpp
+  src/window_align.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp
+)
+add_library(digitus::trajectory ALIAS digitus_trajectory)
+target_include_directories(digitus_trajectory PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(digitus_trajectory
+  PUBLIC digitus::common
+  PRIVATE yaml-cpp digitus::warnings)
+install(TARGETS digitus_trajectory EXPORT digitusTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES config/grasps.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus)
