@@ -218,22 +218,27 @@ GraspLibrary GraspLibrary::from_yaml(const std::string& text, const std::string&
   }
   GraspLibrary lib;
   // joint_limits first: targets are checked against them whatever the key order.
-  if (const YAML::Node lim = root["joint_limits"]) {
-    lib.limits_ = read_limits(lim, where);
+  for (const auto& kv : root) {
+    if (kv.first.IsScalar() && kv.first.Scalar() == "joint_limits") {
+      lib.limits_ = read_limits(kv.second, where);
+    }
   }
   YAML::Node grasps_node, aliases_node;
+  bool have_grasps = false, have_aliases = false;  // a default YAML::Node tests true
   for (const auto& kv : root) {
     const std::string k = read_string(kv.first, where, "top-level key");
     if (k == "grasps") {
       grasps_node = kv.second;
+      have_grasps = true;
     } else if (k == "aliases") {
       aliases_node = kv.second;
+      have_aliases = !kv.second.IsNull();
     } else if (k != "joint_limits") {
       fail(where, kv.first, "unknown top-level key '" + k +
                                 "'; allowed: joint_limits, grasps, aliases");
     }
   }
-  if (!grasps_node) {
+  if (!have_grasps) {
     throw ConfigError(where + ": 'grasps' is missing");
   }
   require_map(grasps_node, where, "grasps");
@@ -269,7 +274,7 @@ GraspLibrary GraspLibrary::from_yaml(const std::string& text, const std::string&
     }
   }
 
-  if (aliases_node) {
+  if (have_aliases) {
     require_map(aliases_node, where, "aliases");
     for (const auto& kv : aliases_node) {
       const std::string alias = read_string(kv.first, where, "alias name");

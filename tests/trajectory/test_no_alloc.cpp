@@ -1,0 +1,61 @@
+// The per-cycle path (window, align, request, scripted advance) allocates nothing.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "digitus/trajectory/planner.hpp"
+#include "digitus/trajectory/script.hpp"
+#include "digitus/trajectory/window_align.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace digitus::trajectory;
+
+TEST_CASE("10,000 ticks of windows, alignment and requests allocate nothing", "[alloc]") {
+  const GraspLibrary lib = GraspLibrary::defaults();
+  TrajectoryPlanner planner(lib, planner_config_for(lib));
+  ScriptedIntent script(parse_script("0.5,power\n2.0,open\n3.1,pinch\n3.5,point\n5,rest\n",
+                                     ScriptFormat::kCsv, lib),
+                        0.2);
+  FingerArray measured{};
+  double w[21], aligned[21];
+  double acc = 0.0;
+  const long before = g_allocations.load();
+  for (int k = 0; k < 10000; ++k) {
+    const double t = k * 0.01;
+    (void)script.advance(t, planner, measured);
+    if (k % 700 == 0) {
+      (void)planner.request(k % 1400 == 0 ? "hook" : "tripod", t, measured);
+    }
+    for (std::size_t f = 0; f < kFingerCount; ++f) {
+      const WindowFlags fl = planner.window(f, k, 0.01, 21, w);
+      acc += fl.ok() ? w[0] : 0.0;
+      measured[f] = w[0];
+      const AlignStatus st = align_window(w, 21, k, k + 2, aligned, 21, 3);
+      acc += st.ok() ? aligned[20] : 0.0;
+    }
+  }
+  CHECK(g_allocations.load() - before == 0);
+  CHECK(std::isfinite(acc));
+}
