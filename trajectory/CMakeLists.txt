@@ -16,6 +16,7 @@ add_library(digitus_trajectory
   src/planner.cpp
   src/script.cpp
   src/window_align.cpp
+  src/generator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp
 )
 add_library(digitus::trajectory ALIAS digitus_trajectory)

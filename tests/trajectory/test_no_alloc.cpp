@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "digitus/trajectory/generator.hpp"
 #include "digitus/trajectory/planner.hpp"
 #include "digitus/trajectory/script.hpp"
 #include "digitus/trajectory/window_align.hpp"
@@ -55,6 +56,22 @@ TEST_CASE("10,000 ticks of windows, alignment and requests allocate nothing", "[
       const AlignStatus st = align_window(w, 21, k, k + 2, aligned, 21, 3);
       acc += st.ok() ? aligned[20] : 0.0;
     }
+  }
+  CHECK(g_allocations.load() - before == 0);
+  CHECK(std::isfinite(acc));
+}
+
+TEST_CASE("10,000 generator ticks allocate nothing", "[alloc]") {
+  const GraspLibrary lib = GraspLibrary::defaults();
+  TrajectoryGenerator gen(lib, make_generator_config(lib),
+                          parse_script("0.5,power\n2.0,open\n", ScriptFormat::kCsv, lib));
+  TickOutput out;
+  double acc = 0.0;
+  const long before = g_allocations.load();
+  for (int k = 0; k < 10000; ++k) {
+    if (k % 300 == 0) gen.on_intent((k / 300) % 8, 0.9);
+    for (std::size_t f = 0; f < kFingerCount; ++f) gen.on_state(f, out.w[f][0]);
+    acc += gen.tick(k, out) == TickStatus::kOk ? out.w[1][0] : 0.0;
   }
   CHECK(g_allocations.load() - before == 0);
   CHECK(std::isfinite(acc));
