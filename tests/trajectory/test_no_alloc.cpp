@@ -1,4 +1,6 @@
-// The per-cycle path (window, align, request, scripted advance) allocates nothing.
+// The per-cycle path (window, align, request, scripted advance, generator tick) allocates
+// nothing. Counts with a replaced global operator new (not under AddressSanitizer, whose
+// allocator cannot be mixed with a replacement).
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
 #include <catch2/catch.hpp>
 
@@ -16,6 +18,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define DIGITUS_COUNT_ALLOCATIONS 0
+#else
+#define DIGITUS_COUNT_ALLOCATIONS 1
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -30,6 +36,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 using namespace digitus::trajectory;
 
@@ -57,7 +64,11 @@ TEST_CASE("10,000 ticks of windows, alignment and requests allocate nothing", "[
       acc += st.ok() ? aligned[20] : 0.0;
     }
   }
-  CHECK(g_allocations.load() - before == 0);
+  if (DIGITUS_COUNT_ALLOCATIONS) {
+    CHECK(g_allocations.load() - before == 0);
+  } else {
+    WARN("allocation counting is off under AddressSanitizer");
+  }
   CHECK(std::isfinite(acc));
 }
 
@@ -73,6 +84,10 @@ TEST_CASE("10,000 generator ticks allocate nothing", "[alloc]") {
     for (std::size_t f = 0; f < kFingerCount; ++f) gen.on_state(f, out.w[f][0]);
     acc += gen.tick(k, out) == TickStatus::kOk ? out.w[1][0] : 0.0;
   }
-  CHECK(g_allocations.load() - before == 0);
+  if (DIGITUS_COUNT_ALLOCATIONS) {
+    CHECK(g_allocations.load() - before == 0);
+  } else {
+    WARN("allocation counting is off under AddressSanitizer");
+  }
   CHECK(std::isfinite(acc));
 }
