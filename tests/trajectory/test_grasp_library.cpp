@@ -17,11 +17,14 @@ const std::string kShipped = std::string(DIGITUS_SOURCE_DIR) + "/trajectory/conf
 // A minimal valid library; `extra` lines are appended under the given grasp.
 std::string minimal_yaml(const std::string& power_extra = "", const std::string& top_extra = "") {
   std::string s = top_extra + "grasps:\n";
-  for (const char* g : {"open", "power", "spherical", "tripod", "pinch", "lateral", "hook", "point"}) {
-    s += std::string("  ") + g + ":\n"
+  for (const char* g :
+       {"open", "power", "spherical", "tripod", "pinch", "lateral", "hook", "point"}) {
+    s += std::string("  ") + g +
+         ":\n"
          "    profile: minimum_jerk\n"
          "    duration_s: 1.0\n"
-         "    target_deg: {thumb: 10, index: 20, middle: 30, ring: 40, little: 50, thumb_abduction: 60}\n";
+         "    target_deg: {thumb: 10, index: 20, middle: 30, ring: 40, little: 50, "
+         "thumb_abduction: 60}\n";
     if (std::string(g) == "power") s += power_extra;
   }
   return s;

@@ -1,7 +1,8 @@
 // The per-cycle path (window, align, request, scripted advance, generator tick) allocates
 // nothing. Counts with a replaced global operator new (not under AddressSanitizer, whose
 // allocator cannot be mixed with a replacement).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
+#pragma GCC diagnostic ignored \
+    "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -43,9 +44,9 @@ using namespace digitus::trajectory;
 TEST_CASE("10,000 ticks of windows, alignment and requests allocate nothing", "[alloc]") {
   const GraspLibrary lib = GraspLibrary::defaults();
   TrajectoryPlanner planner(lib, planner_config_for(lib));
-  ScriptedIntent script(parse_script("0.5,power\n2.0,open\n3.1,pinch\n3.5,point\n5,rest\n",
-                                     ScriptFormat::kCsv, lib),
-                        0.2);
+  ScriptedIntent script(
+      parse_script("0.5,power\n2.0,open\n3.1,pinch\n3.5,point\n5,rest\n", ScriptFormat::kCsv, lib),
+      0.2);
   FingerArray measured{};
   double w[21], aligned[21];
   double acc = 0.0;

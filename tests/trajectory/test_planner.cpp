@@ -24,18 +24,24 @@ double min_jerk_closed(double x0, double x1, double s) {
 // A small library for targeted tests: "fast" drives the index to its limit quickly.
 GraspLibrary test_library() {
   std::string y = "grasps:\n";
-  for (const char* g : {"open", "power", "spherical", "tripod", "pinch", "lateral", "hook", "point"}) {
+  for (const char* g :
+       {"open", "power", "spherical", "tripod", "pinch", "lateral", "hook", "point"}) {
     const bool open = std::string(g) == "open";
     y += std::string("  ") + g + ":\n    profile: minimum_jerk\n    duration_s: 1.0\n" +
-         (open ? "    target_deg: {thumb: 0, index: 0, middle: 0, ring: 0, little: 0, thumb_abduction: 0}\n"
-               : "    target_deg: {thumb: 40, index: 100, middle: 100, ring: 100, little: 90, thumb_abduction: 60}\n");
+         (open ? "    target_deg: {thumb: 0, index: 0, middle: 0, ring: 0, little: 0, "
+                 "thumb_abduction: 0}\n"
+               : "    target_deg: {thumb: 40, index: 100, middle: 100, ring: 100, little: 90, "
+                 "thumb_abduction: 60}\n");
   }
   y += "  fast:\n    profile: linear\n    duration_s: 0.2\n"
-       "    target_deg: {thumb: 90, index: 110, middle: 110, ring: 110, little: 100, thumb_abduction: 90}\n"
+       "    target_deg: {thumb: 90, index: 110, middle: 110, ring: 110, little: 100, "
+       "thumb_abduction: 90}\n"
        "  near_limit:\n    profile: minimum_jerk\n    duration_s: 1.0\n"
-       "    target_deg: {thumb: 85, index: 105, middle: 105, ring: 105, little: 95, thumb_abduction: 85}\n"
+       "    target_deg: {thumb: 85, index: 105, middle: 105, ring: 105, little: 95, "
+       "thumb_abduction: 85}\n"
        "  ramp_lin:\n    profile: linear\n    duration_s: 1.0\n"
-       "    target_deg: {thumb: 50, index: 100, middle: 100, ring: 100, little: 90, thumb_abduction: 50}\n";
+       "    target_deg: {thumb: 50, index: 100, middle: 100, ring: 100, little: 90, "
+       "thumb_abduction: 50}\n";
   return GraspLibrary::from_yaml(y, "test");
 }
 
@@ -156,7 +162,8 @@ TEST_CASE("replanning mid-motion is continuous in position and, for min-jerk, in
   const double one_sample = 1.875 * 100.0 / 1.0 * kTs;
   const auto w = trace(p, kIndex, 100, 300);
   double max_step = 0.0;
-  for (std::size_t i = 1; i < w.size(); ++i) max_step = std::max(max_step, std::fabs(w[i] - w[i - 1]));
+  for (std::size_t i = 1; i < w.size(); ++i)
+    max_step = std::max(max_step, std::fabs(w[i] - w[i - 1]));
   CHECK(max_step <= one_sample * 1.05);
   // The window that straddles the switch starts on the old plan and ends on the new one.
   WindowFlags fl;
@@ -172,7 +179,8 @@ TEST_CASE("replanning mid-motion is continuous in position and, for min-jerk, in
   auto x = [&](double t) { return p.state(kIndex, t).pos; };
   const double v_left = (x(t_switch - h) - x(t_switch - 2 * h)) / h;
   const double v_right = (x(t_switch + 2 * h) - x(t_switch + h)) / h;
-  const double v_closed = 100.0 * (30 * 0.43 * 0.43 - 60 * std::pow(0.43, 3) + 30 * std::pow(0.43, 4));
+  const double v_closed =
+      100.0 * (30 * 0.43 * 0.43 - 60 * std::pow(0.43, 3) + 30 * std::pow(0.43, 4));
   CHECK(v_left == Approx(v_closed).epsilon(1e-3));
   CHECK(v_right == Approx(v_left).epsilon(1e-3));
   // And the new move ends at rest on the new target.
@@ -196,7 +204,8 @@ TEST_CASE("a linear replan is continuous in position (velocity steps, as documen
     }
     CHECK(max_step <= v_new * kTs + 1e-9);
     for (int k = 51; k <= 70; ++k) {
-      CHECK(w[static_cast<std::size_t>(k)] == Approx(50.5 + v_new * (k * kTs - 0.505)).margin(1e-9));
+      CHECK(w[static_cast<std::size_t>(k)] ==
+            Approx(50.5 + v_new * (k * kTs - 0.505)).margin(1e-9));
     }
     // The documented velocity step of a linear ramp: 100 -> v_new deg/s.
     const double h = 1e-5;
@@ -225,7 +234,8 @@ TEST_CASE("a replan far from the measurement starts from the measured angle", "[
   REQUIRE(p.request("open", 2.0, measured) == RequestStatus::kStarted);
   CHECK(window(p, kIndex, 200, 1)[0] == Approx(60.0));
   for (int k = 200; k <= 300; ++k) {
-    CHECK(window(p, kIndex, k, 1)[0] == Approx(min_jerk_closed(60, 0, (k * kTs - 2.0))).margin(1e-9));
+    CHECK(window(p, kIndex, k, 1)[0] ==
+          Approx(min_jerk_closed(60, 0, (k * kTs - 2.0))).margin(1e-9));
   }
   // The other fingers agree with their plan and continue from it.
   CHECK(window(p, 2, 200, 1)[0] == Approx(100.0));

@@ -70,7 +70,8 @@ TEST_CASE("linear profile equals the ramp x0 + (x1 - x0)(t - t0)/T", "[profile]"
   CHECK(seg.at(3.0).vel == Approx(100.0));
 }
 
-TEST_CASE("minimum-jerk from a moving state matches position, velocity, acceleration", "[profile]") {
+TEST_CASE("minimum-jerk from a moving state matches position, velocity, acceleration",
+          "[profile]") {
   const MotionState start{40.0, 120.0, -300.0};
   const double t0 = 0.5, T = 0.7, x1 = 5.0;
   const Segment seg = Segment::from_state(Profile::kMinimumJerk, start, x1, t0, T);

@@ -28,9 +28,9 @@ void expect_error(const std::string& text, ScriptFormat fmt, const std::string& 
 
 TEST_CASE("CSV scripts parse with header, comments and aliases", "[script]") {
   const GraspLibrary lib = GraspLibrary::defaults();
-  const auto ev = parse_script(
-      "# a demo\ntime_s,grasp\n0.5, power   # close\n\n3.0,rest\n4.25 ,tripod\n",
-      ScriptFormat::kCsv, lib);
+  const auto ev =
+      parse_script("# a demo\ntime_s,grasp\n0.5, power   # close\n\n3.0,rest\n4.25 ,tripod\n",
+                   ScriptFormat::kCsv, lib);
   REQUIRE(ev.size() == 3);
   CHECK(ev[0].t_s == 0.5);
   CHECK(ev[0].grasp == *lib.find("power"));
@@ -42,8 +42,8 @@ TEST_CASE("CSV scripts parse with header, comments and aliases", "[script]") {
 
 TEST_CASE("YAML scripts parse", "[script]") {
   const GraspLibrary lib = GraspLibrary::defaults();
-  const auto ev = parse_script("- {t: 0, grasp: pinch}\n- {t: 1.5, grasp: open}\n",
-                               ScriptFormat::kYaml, lib);
+  const auto ev =
+      parse_script("- {t: 0, grasp: pinch}\n- {t: 1.5, grasp: open}\n", ScriptFormat::kYaml, lib);
   REQUIRE(ev.size() == 2);
   CHECK(ev[1].t_s == 1.5);
   CHECK(ev[1].line == 2);

@@ -11,7 +11,8 @@ namespace {
 // A window for tick k0 whose value j is the tick it stands for: w[j] = k0 + j.
 std::array<double, 21> tick_window(std::int64_t k0) {
   std::array<double, 21> w{};
-  for (std::size_t j = 0; j < w.size(); ++j) w[j] = static_cast<double>(k0) + static_cast<double>(j);
+  for (std::size_t j = 0; j < w.size(); ++j)
+    w[j] = static_cast<double>(k0) + static_cast<double>(j);
   return w;
 }
 }  // namespace

@@ -38,7 +38,9 @@ int main() {
   std::int64_t tick = 0;
   const auto tick_ns = digitus::bench::time_per_call_ns(
       [&] {
-        if (tick % 70 == 0) gen.on_intent(static_cast<int>((tick / 70) % 8), 1.0);
+        if (tick % 70 == 0) {
+          gen.on_intent(static_cast<int>((tick / 70) % 8), 1.0);
+        }
         auto st = gen.tick(tick++, out);
         digitus::bench::do_not_optimize(st);
         digitus::bench::do_not_optimize(out.w[1][0]);

@@ -18,7 +18,9 @@ namespace {
 void write_plot(const std::string& csv, const std::string& png) {
   const std::string gp = png + ".gp";
   std::ofstream g(gp);
-  if (!g) throw digitus::FileError(gp + ": cannot write");
+  if (!g) {
+    throw digitus::FileError(gp + ": cannot write");
+  }
   g << "set terminal pngcairo size 1100,600 noenhanced\nset output '" << png << "'\n"
     << "set datafile separator ','\nset key outside right\nset grid\n"
     << "set xlabel 't (s)'\nset ylabel 'set point (deg)'\n"
@@ -30,7 +32,9 @@ void write_plot(const std::string& csv, const std::string& png) {
   g << "\n";
   g.close();
   const std::string cmd = "gnuplot '" + gp + "'";
-  if (std::system(cmd.c_str()) != 0) throw digitus::FileError("gnuplot failed on " + gp);
+  if (std::system(cmd.c_str()) != 0) {
+    throw digitus::FileError("gnuplot failed on " + gp);
+  }
 }
 }  // namespace
 
@@ -57,9 +61,13 @@ int main(int argc, char** argv) {
     cfg.window = window;
     TrajectoryGenerator gen(lib, cfg, load_script(script_path, lib));
     std::ofstream csv(out);
-    if (!csv) throw digitus::FileError(out + ": cannot write");
+    if (!csv) {
+      throw digitus::FileError(out + ": cannot write");
+    }
     csv << "t";
-    for (auto n : kFingerNames) csv << "," << n;
+    for (auto n : kFingerNames) {
+      csv << "," << n;
+    }
     csv << "\n";
     const auto ticks = static_cast<std::int64_t>(std::llround(seconds / ts));
     const auto window_tick = static_cast<std::int64_t>(std::llround(window_at / ts));
@@ -67,12 +75,16 @@ int main(int argc, char** argv) {
     for (std::int64_t k = 0; k <= ticks; ++k) {
       (void)gen.tick(k, o);
       csv << static_cast<double>(k) * ts;
-      for (std::size_t f = 0; f < kFingerCount; ++f) csv << "," << o.w[f][0];
+      for (std::size_t f = 0; f < kFingerCount; ++f) {
+        csv << "," << o.w[f][0];
+      }
       csv << "\n";
       if (window_at >= 0 && k == window_tick) {
         for (std::size_t f = 0; f < kFingerCount; ++f) {
           std::cout << kFingerNames[f] << " (flags " << o.flags[f].bits << "):";
-          for (int i = 0; i < o.n; ++i) std::cout << " " << o.w[f][static_cast<std::size_t>(i)];
+          for (int i = 0; i < o.n; ++i) {
+            std::cout << " " << o.w[f][static_cast<std::size_t>(i)];
+          }
           std::cout << "\n";
         }
       }
@@ -83,7 +95,7 @@ int main(int argc, char** argv) {
       write_plot(out, png);
       std::cerr << "wrote " << png << "\n";
     }
-  } catch (const digitus::Error& e) {
+  } catch (const std::exception& e) {  // digitus::Error and I/O failures alike
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }

@@ -39,16 +39,19 @@ GeneratorConfig make_generator_config(const GraspLibrary& library) {
 
 std::string_view to_string(TickStatus s) noexcept {
   switch (s) {
-    case TickStatus::kOk: return "ok";
-    case TickStatus::kIntentIgnored: return "intent_ignored";
-    case TickStatus::kUnknownGrasp: return "unknown_grasp";
-    case TickStatus::kInvalidState: return "invalid_state";
+    case TickStatus::kOk:
+      return "ok";
+    case TickStatus::kIntentIgnored:
+      return "intent_ignored";
+    case TickStatus::kUnknownGrasp:
+      return "unknown_grasp";
+    case TickStatus::kInvalidState:
+      return "invalid_state";
   }
   return "unknown";
 }
 
-TrajectoryGenerator::TrajectoryGenerator(const GraspLibrary& library,
-                                         const GeneratorConfig& config,
+TrajectoryGenerator::TrajectoryGenerator(const GraspLibrary& library, const GeneratorConfig& config,
                                          std::vector<ScriptEvent> script)
     : config_((config.validate(), config)),
       planner_(library, config.planner),

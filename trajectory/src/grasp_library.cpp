@@ -14,7 +14,7 @@
 namespace digitus::trajectory {
 
 // The text of trajectory/config/grasps.yaml, compiled in (build tree, default_grasps.cpp).
-extern const char* const kDefaultGraspsYaml;
+const char* default_grasps_yaml() noexcept;
 
 namespace {
 
@@ -60,7 +60,9 @@ void require_map(const YAML::Node& n, const std::string& where, const std::strin
 }
 
 bool valid_name(const std::string& s) {
-  if (s.empty() || s.size() > 32) return false;
+  if (s.empty() || s.size() > 32) {
+    return false;
+  }
   return std::all_of(s.begin(), s.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
   });
@@ -96,8 +98,8 @@ LimitArray read_limits(const YAML::Node& node, const std::string& where) {
     }
     if (!(limits[f].max_deg > limits[f].min_deg)) {
       fail(where, kv.second,
-           key + ": max_deg = " + fmt(limits[f].max_deg) + " must be > min_deg = " +
-               fmt(limits[f].min_deg));
+           key + ": max_deg = " + fmt(limits[f].max_deg) +
+               " must be > min_deg = " + fmt(limits[f].min_deg));
     }
   }
   return limits;
@@ -127,8 +129,7 @@ GraspSpec read_grasp(const std::string& name, const YAML::Node& node, const Limi
             spec.duration_s <= GraspLibrary::kMaxDuration)) {
         fail(where, kv.second,
              g + ".duration_s = " + fmt(spec.duration_s) + " is out of range; allowed [" +
-                 fmt(GraspLibrary::kMinDuration) + ", " + fmt(GraspLibrary::kMaxDuration) +
-                 "] s");
+                 fmt(GraspLibrary::kMinDuration) + ", " + fmt(GraspLibrary::kMaxDuration) + "] s");
       }
       have_duration = true;
     } else if (k == "target_deg") {
@@ -172,19 +173,28 @@ GraspSpec read_grasp(const std::string& name, const YAML::Node& node, const Limi
       }
     } else {
       fail(where, kv.first,
-           "unknown key '" + k + "' in " + g + "; allowed: profile, duration_s, target_deg, delay_s");
+           "unknown key '" + k + "' in " + g +
+               "; allowed: profile, duration_s, target_deg, delay_s");
     }
   }
-  if (!have_profile) fail(where, node, g + ".profile is missing (linear | minimum_jerk)");
-  if (!have_duration) fail(where, node, g + ".duration_s is missing");
-  if (!have_target) fail(where, node, g + ".target_deg is missing");
+  if (!have_profile) {
+    fail(where, node, g + ".profile is missing (linear | minimum_jerk)");
+  }
+  if (!have_duration) {
+    fail(where, node, g + ".duration_s is missing");
+  }
+  if (!have_target) {
+    fail(where, node, g + ".target_deg is missing");
+  }
   return spec;
 }
 
 }  // namespace
 
 std::string_view canonical_grasp_name(int id) noexcept {
-  if (id < 0 || static_cast<std::size_t>(id) >= kCanonicalGrasps.size()) return {};
+  if (id < 0 || static_cast<std::size_t>(id) >= kCanonicalGrasps.size()) {
+    return {};
+  }
   return kCanonicalGrasps[static_cast<std::size_t>(id)];
 }
 
@@ -192,7 +202,9 @@ double GraspSpec::total_time() const noexcept {
   return duration_s + *std::max_element(delay_s.begin(), delay_s.end());
 }
 
-GraspLibrary GraspLibrary::defaults() { return from_yaml(kDefaultGraspsYaml, "<embedded grasps.yaml>"); }
+GraspLibrary GraspLibrary::defaults() {
+  return from_yaml(default_grasps_yaml(), "<embedded grasps.yaml>");
+}
 
 GraspLibrary GraspLibrary::load_file(const std::string& path) {
   std::ifstream in(path);
@@ -213,7 +225,8 @@ GraspLibrary GraspLibrary::from_yaml(const std::string& text, const std::string&
     throw ConfigError(where + line + ": YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) {
-    throw ConfigError(where + ": the grasp library must be a mapping with 'grasps' "
+    throw ConfigError(where +
+                      ": the grasp library must be a mapping with 'grasps' "
                       "(and optionally 'joint_limits', 'aliases')");
   }
   GraspLibrary lib;
@@ -234,8 +247,8 @@ GraspLibrary GraspLibrary::from_yaml(const std::string& text, const std::string&
       aliases_node = kv.second;
       have_aliases = !kv.second.IsNull();
     } else if (k != "joint_limits") {
-      fail(where, kv.first, "unknown top-level key '" + k +
-                                "'; allowed: joint_limits, grasps, aliases");
+      fail(where, kv.first,
+           "unknown top-level key '" + k + "'; allowed: joint_limits, grasps, aliases");
     }
   }
   if (!have_grasps) {
@@ -250,14 +263,17 @@ GraspLibrary GraspLibrary::from_yaml(const std::string& text, const std::string&
       fail(where, kv.first, "grasp name '" + name + "' is invalid; allowed: 1-32 of [a-z0-9_]");
     }
     for (const auto& g : read) {
-      if (g.name == name) fail(where, kv.first, "grasp '" + name + "' is defined twice");
+      if (g.name == name) {
+        fail(where, kv.first, "grasp '" + name + "' is defined twice");
+      }
     }
     read.push_back(read_grasp(name, kv.second, lib.limits_, where));
   }
   // Canonical grasps first, at their intent ids; then the others in file order.
   std::string missing;
   for (const auto c : kCanonicalGrasps) {
-    auto it = std::find_if(read.begin(), read.end(), [&](const GraspSpec& g) { return g.name == c; });
+    auto it =
+        std::find_if(read.begin(), read.end(), [&](const GraspSpec& g) { return g.name == c; });
     if (it == read.end()) {
       missing += (missing.empty() ? "" : ", ") + std::string(c);
     } else {
@@ -298,10 +314,14 @@ GraspLibrary GraspLibrary::from_yaml(const std::string& text, const std::string&
 
 std::optional<std::size_t> GraspLibrary::find(std::string_view name) const noexcept {
   for (std::size_t i = 0; i < grasps_.size(); ++i) {
-    if (grasps_[i].name == name) return i;
+    if (grasps_[i].name == name) {
+      return i;
+    }
   }
   for (const auto& a : aliases_) {
-    if (a.first == name) return a.second;
+    if (a.first == name) {
+      return a.second;
+    }
   }
   return std::nullopt;
 }

@@ -25,8 +25,9 @@ void PlannerConfig::validate() const {
     }
   }
   if (!(replan_tolerance_deg >= 0.0)) {
-    throw ConfigError("PlannerConfig.replan_tolerance_deg must be >= 0 (inf = never replan "
-                      "from the measurement)");
+    throw ConfigError(
+        "PlannerConfig.replan_tolerance_deg must be >= 0 (inf = never replan "
+        "from the measurement)");
   }
 }
 
@@ -38,18 +39,25 @@ PlannerConfig planner_config_for(const GraspLibrary& library) {
 
 std::string_view to_string(RequestStatus s) noexcept {
   switch (s) {
-    case RequestStatus::kStarted: return "started";
-    case RequestStatus::kReplanned: return "replanned";
-    case RequestStatus::kSameGrasp: return "same_grasp";
-    case RequestStatus::kUnknownGrasp: return "unknown_grasp";
-    case RequestStatus::kInvalidInput: return "invalid_input";
+    case RequestStatus::kStarted:
+      return "started";
+    case RequestStatus::kReplanned:
+      return "replanned";
+    case RequestStatus::kSameGrasp:
+      return "same_grasp";
+    case RequestStatus::kUnknownGrasp:
+      return "unknown_grasp";
+    case RequestStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
 
 const TrajectoryPlanner::Entry& TrajectoryPlanner::Timeline::in_force(double t) const noexcept {
   for (std::size_t i = count; i-- > 1;) {
-    if (entries[i].from <= t) return entries[i];
+    if (entries[i].from <= t) {
+      return entries[i];
+    }
   }
   return entries[0];
 }
@@ -61,7 +69,9 @@ void TrajectoryPlanner::Timeline::push(const Entry& e) noexcept {
   }
   if (count == kCapacity) {
     // Forget the oldest; the next one becomes the base (in force from -inf).
-    for (std::size_t i = 1; i < count; ++i) entries[i - 1] = entries[i];
+    for (std::size_t i = 1; i < count; ++i) {
+      entries[i - 1] = entries[i];
+    }
     --count;
     entries[0].from = kNegInf;
   }
@@ -77,8 +87,8 @@ TrajectoryPlanner::TrajectoryPlanner(const GraspLibrary& library, const PlannerC
 void TrajectoryPlanner::reset(const FingerArray& deg) noexcept {
   for (std::size_t f = 0; f < kFingerCount; ++f) {
     auto& tl = timelines_[f];
-    const double x = std::isfinite(deg[f]) ? config_.limits[f].clamp(deg[f])
-                                            : config_.limits[f].min_deg;
+    const double x =
+        std::isfinite(deg[f]) ? config_.limits[f].clamp(deg[f]) : config_.limits[f].min_deg;
     tl.entries[0] = Entry{kNegInf, Segment::hold(x), false};
     tl.count = 1;
   }
@@ -93,7 +103,9 @@ RequestStatus TrajectoryPlanner::request(std::size_t grasp, double t_start,
 RequestStatus TrajectoryPlanner::request(std::string_view grasp, double t_start,
                                          const FingerArray& measured_deg) noexcept {
   const auto idx = library_.find(grasp);
-  if (!idx) return RequestStatus::kUnknownGrasp;
+  if (!idx) {
+    return RequestStatus::kUnknownGrasp;
+  }
   return request_impl(*idx, t_start, &measured_deg);
 }
 
@@ -103,16 +115,24 @@ RequestStatus TrajectoryPlanner::request_planned(std::size_t grasp, double t_sta
 
 RequestStatus TrajectoryPlanner::request_impl(std::size_t grasp, double t_start,
                                               const FingerArray* measured) noexcept {
-  if (grasp >= library_.size()) return RequestStatus::kUnknownGrasp;
-  if (!std::isfinite(t_start)) return RequestStatus::kInvalidInput;
+  if (grasp >= library_.size()) {
+    return RequestStatus::kUnknownGrasp;
+  }
+  if (!std::isfinite(t_start)) {
+    return RequestStatus::kInvalidInput;
+  }
   if (measured) {
     for (double m : *measured) {
-      if (!std::isfinite(m)) return RequestStatus::kInvalidInput;
+      if (!std::isfinite(m)) {
+        return RequestStatus::kInvalidInput;
+      }
     }
   }
-  if (grasp == active_grasp_) return RequestStatus::kSameGrasp;
+  if (grasp == active_grasp_) {
+    return RequestStatus::kSameGrasp;
+  }
 
-  const GraspSpec& spec = library_.at(grasp);
+  const GraspSpec& spec = library_.grasps()[grasp];  // bounds checked above
   bool any_moving = false;
   for (std::size_t f = 0; f < kFingerCount; ++f) {
     auto& tl = timelines_[f];
@@ -155,7 +175,9 @@ RequestStatus TrajectoryPlanner::request_impl(std::size_t grasp, double t_start,
 }
 
 MotionState TrajectoryPlanner::state(std::size_t finger, double t) const noexcept {
-  if (finger >= kFingerCount) return {};
+  if (finger >= kFingerCount) {
+    return {};
+  }
   MotionState s = timelines_[finger].in_force(t).seg.at(t);
   s.pos = config_.limits[finger].clamp(s.pos);
   return s;
@@ -176,19 +198,29 @@ WindowFlags TrajectoryPlanner::window(std::size_t finger, std::int64_t tick, dou
     const Entry& e = tl.in_force(t);
     const double raw = e.seg.at(t).pos;
     const double v = lim.clamp(raw);
-    if (v != raw) flags.set(WindowFlag::kClamped);
+    if (v != raw) {
+      flags.set(WindowFlag::kClamped);
+    }
     out[i] = v;
     const bool moving = e.seg.moving_at(t);
     if (i == 0) {
       moving_first = moving;
-      if (e.replanned) flags.set(WindowFlag::kReplanned);
+      if (e.replanned) {
+        flags.set(WindowFlag::kReplanned);
+      }
     } else if (moving && !moving_first) {
       pending = true;
     }
   }
-  if (moving_first) flags.set(WindowFlag::kMoving);
-  if (pending) flags.set(WindowFlag::kPending);
-  if (!moving_first && !pending) flags.set(WindowFlag::kHolding);
+  if (moving_first) {
+    flags.set(WindowFlag::kMoving);
+  }
+  if (pending) {
+    flags.set(WindowFlag::kPending);
+  }
+  if (!moving_first && !pending) {
+    flags.set(WindowFlag::kHolding);
+  }
   return flags;
 }
 

@@ -4,15 +4,21 @@ namespace digitus::trajectory {
 
 std::string_view to_string(Profile p) noexcept {
   switch (p) {
-    case Profile::kLinear: return "linear";
-    case Profile::kMinimumJerk: return "minimum_jerk";
+    case Profile::kLinear:
+      return "linear";
+    case Profile::kMinimumJerk:
+      return "minimum_jerk";
   }
   return "unknown";
 }
 
 std::optional<Profile> parse_profile(std::string_view name) noexcept {
-  if (name == "linear") return Profile::kLinear;
-  if (name == "minimum_jerk") return Profile::kMinimumJerk;
+  if (name == "linear") {
+    return Profile::kLinear;
+  }
+  if (name == "minimum_jerk") {
+    return Profile::kMinimumJerk;
+  }
   return std::nullopt;
 }
 

@@ -15,7 +15,9 @@ namespace {
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
+  if (b == std::string::npos) {
+    return {};
+  }
   const auto e = s.find_last_not_of(" \t\r");
   return s.substr(b, e - b + 1);
 }
@@ -54,12 +56,14 @@ std::vector<ScriptEvent> parse_csv(const std::string& text, const GraspLibrary& 
     ++line;
     const auto hash = raw.find('#');
     const std::string s = trim(hash == std::string::npos ? raw : raw.substr(0, hash));
-    if (s.empty()) continue;
+    if (s.empty()) {
+      continue;
+    }
     const std::string loc = where + ":" + std::to_string(line);
     const auto comma = s.find(',');
     if (comma == std::string::npos || s.find(',', comma + 1) != std::string::npos) {
-      throw ConfigError(loc + ": expected 'time_s,grasp' (two comma-separated fields), got '" +
-                        s + "'");
+      throw ConfigError(loc + ": expected 'time_s,grasp' (two comma-separated fields), got '" + s +
+                        "'");
     }
     const std::string ts = trim(s.substr(0, comma));
     const std::string grasp = trim(s.substr(comma + 1));
@@ -87,7 +91,9 @@ std::vector<ScriptEvent> parse_yaml(const std::string& text, const GraspLibrary&
                       ": YAML syntax error: " + e.msg);
   }
   std::vector<ScriptEvent> events;
-  if (!root || root.IsNull()) return events;
+  if (!root || root.IsNull()) {
+    return events;
+  }
   if (!root.IsSequence()) {
     throw ConfigError(where + ": a script is a sequence of {t: <s>, grasp: <name>} entries");
   }
@@ -108,7 +114,9 @@ std::vector<ScriptEvent> parse_yaml(const std::string& text, const GraspLibrary&
         }
         have_t = true;
       } else if (k == "grasp") {
-        if (!kv.second.IsScalar()) throw ConfigError(loc + ": grasp must be a name");
+        if (!kv.second.IsScalar()) {
+          throw ConfigError(loc + ": grasp must be a name");
+        }
         grasp = kv.second.Scalar();
         have_g = true;
       } else {
@@ -143,7 +151,8 @@ std::vector<ScriptEvent> load_script(const std::string& path, const GraspLibrary
   } else if (ends_with(path, ".yaml") || ends_with(path, ".yml")) {
     format = ScriptFormat::kYaml;
   } else {
-    throw ConfigError("script '" + path + "': unknown format; allowed extensions .csv, .yaml, .yml");
+    throw ConfigError("script '" + path +
+                      "': unknown format; allowed extensions .csv, .yaml, .yml");
   }
   std::ifstream in(path);
   if (!in) {
@@ -169,7 +178,8 @@ int ScriptedIntent::advance(double now, TrajectoryPlanner& planner,
     // Ahead of time the measurement says nothing about the state at e.t_s: plan from the plan.
     const RequestStatus st = e.t_s > now ? planner.request_planned(e.grasp, e.t_s)
                                          : planner.request(e.grasp, e.t_s, measured_deg);
-    (void)st;  // kSameGrasp (a repeated grasp) is fine; the others cannot happen for a parsed script
+    (void)
+        st;  // kSameGrasp (a repeated grasp) is fine; the others cannot happen for a parsed script
     ++next_;
     ++issued;
   }

@@ -10,8 +10,12 @@ AlignStatus align_window(const double* window, int window_len, std::int64_t k0, 
     st.set(AlignFlag::kInvalidArgument);
     return st;
   }
-  if (st.age > max_age) st.set(AlignFlag::kStale);
-  if (st.age < 0) st.set(AlignFlag::kAhead);
+  if (st.age > max_age) {
+    st.set(AlignFlag::kStale);
+  }
+  if (st.age < 0) {
+    st.set(AlignFlag::kAhead);
+  }
   const std::int64_t last = window_len - 1;
   for (int i = 0; i < out_len; ++i) {
     std::int64_t j = st.age + i;

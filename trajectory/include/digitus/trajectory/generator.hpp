@@ -19,13 +19,13 @@ namespace digitus::trajectory {
 inline constexpr int kMaxWindow = 64;
 
 struct GeneratorConfig {
-  double ts = 0.01;          ///< sample time, s (architecture: 10 ms default, up to 1 kHz)
-  int window = 21;           ///< w(k) + 20 future set points (paper §4.2)
+  double ts = 0.01;             ///< sample time, s (architecture: 10 ms default, up to 1 kHz)
+  int window = 21;              ///< w(k) + 20 future set points (paper §4.2)
   double min_confidence = 0.0;  ///< intents below this are ignored
   /// Script events are requested this long before their time; < 0: (window - 1) * ts.
   double script_lookahead_s = -1.0;
-  PlannerConfig planner;     ///< limits default to the library's (see make_generator_config)
-  void validate() const;     ///< throws ConfigError naming the field
+  PlannerConfig planner;  ///< limits default to the library's (see make_generator_config)
+  void validate() const;  ///< throws ConfigError naming the field
 };
 
 /// Defaults with the library's joint limits.
@@ -41,11 +41,11 @@ struct TickOutput {
 };
 
 /// What happened to the intent consumed at a tick.
-enum class [[nodiscard]] TickStatus {
-  kOk,               ///< no new intent, or a new intent was planned (or repeats the active one)
-  kIntentIgnored,    ///< a new intent had too low a confidence
-  kUnknownGrasp,     ///< a new intent's grasp id is not in the library
-  kInvalidState,     ///< a measured angle is not finite: the plan is used instead
+enum class [[nodiscard]] TickStatus{
+    kOk,             ///< no new intent, or a new intent was planned (or repeats the active one)
+    kIntentIgnored,  ///< a new intent had too low a confidence
+    kUnknownGrasp,   ///< a new intent's grasp id is not in the library
+    kInvalidState,   ///< a measured angle is not finite: the plan is used instead
 };
 std::string_view to_string(TickStatus s) noexcept;
 

@@ -27,10 +27,10 @@ std::string_view canonical_grasp_name(int id) noexcept;
 /// One grasp: where every DoF goes and how.
 struct GraspSpec {
   std::string name;
-  FingerArray target_deg{};   ///< per-finger target angle, within the joint limits
-  double duration_s = 1.0;    ///< transition time of each finger (after its delay)
+  FingerArray target_deg{};  ///< per-finger target angle, within the joint limits
+  double duration_s = 1.0;   ///< transition time of each finger (after its delay)
   Profile profile = Profile::kMinimumJerk;
-  FingerArray delay_s{};      ///< per-finger start delay after the request (>= 0)
+  FingerArray delay_s{};  ///< per-finger start delay after the request (>= 0)
   /// Time from the request to the last finger's arrival.
   [[nodiscard]] double total_time() const noexcept;
 };
@@ -40,7 +40,7 @@ class GraspLibrary {
  public:
   /// Allowed ranges (checked at load).
   static constexpr double kMinDuration = 0.05, kMaxDuration = 10.0;  ///< s
-  static constexpr double kMaxDelay = 5.0;                            ///< s
+  static constexpr double kMaxDelay = 5.0;                           ///< s
 
   /// The embedded default library (a copy of trajectory/config/grasps.yaml made at build time).
   static GraspLibrary defaults();

@@ -19,30 +19,30 @@ struct PlannerConfig {
   /// A replan starts from the planned set point (continuous) unless the measured angle is
   /// further than this from it (a finger blocked by an object): then from the measurement.
   double replan_tolerance_deg = 5.0;
-  FingerArray initial_deg{};           ///< hold position before the first request
-  void validate() const;               ///< throws ConfigError
+  FingerArray initial_deg{};  ///< hold position before the first request
+  void validate() const;      ///< throws ConfigError
 };
 
 /// Planner config with the library's joint limits.
 PlannerConfig planner_config_for(const GraspLibrary& library);
 
 /// Outcome of a request.
-enum class [[nodiscard]] RequestStatus {
-  kStarted,       ///< a new transition was planned from a held state
-  kReplanned,     ///< a transition in progress at t_start was replaced (from its state)
-  kSameGrasp,     ///< the grasp is already the active/pending one: nothing changed
-  kUnknownGrasp,  ///< no such grasp (index out of range or unknown name): nothing changed
-  kInvalidInput,  ///< non-finite time or measurement: nothing changed
+enum class [[nodiscard]] RequestStatus{
+    kStarted,       ///< a new transition was planned from a held state
+    kReplanned,     ///< a transition in progress at t_start was replaced (from its state)
+    kSameGrasp,     ///< the grasp is already the active/pending one: nothing changed
+    kUnknownGrasp,  ///< no such grasp (index out of range or unknown name): nothing changed
+    kInvalidInput,  ///< non-finite time or measurement: nothing changed
 };
 std::string_view to_string(RequestStatus s) noexcept;
 
 /// Bits describing one finger's window (WindowFlags::bits).
 enum class WindowFlag : std::uint32_t {
-  kHolding = 1u << 0,     ///< no motion anywhere in the window
-  kMoving = 1u << 1,      ///< the finger is in a transition at the window's first sample
-  kPending = 1u << 2,     ///< a transition starts later inside the window (preview)
-  kReplanned = 1u << 3,   ///< the segment in force at the first sample came from a replan
-  kClamped = 1u << 4,     ///< some value was clamped to the joint limits
+  kHolding = 1u << 0,          ///< no motion anywhere in the window
+  kMoving = 1u << 1,           ///< the finger is in a transition at the window's first sample
+  kPending = 1u << 2,          ///< a transition starts later inside the window (preview)
+  kReplanned = 1u << 3,        ///< the segment in force at the first sample came from a replan
+  kClamped = 1u << 4,          ///< some value was clamped to the joint limits
   kInvalidArgument = 1u << 5,  ///< bad finger, ts <= 0, n < 1 or null out: nothing written
 };
 
@@ -71,7 +71,8 @@ class TrajectoryPlanner {
   /// t_start is visible in the windows before it starts. Each finger starts from its planned
   /// state at t_start, or from `measured_deg` when that is further than the replan tolerance.
   /// A request for the grasp already requested last is a no-op (kSameGrasp).
-  RequestStatus request(std::size_t grasp, double t_start, const FingerArray& measured_deg) noexcept;
+  RequestStatus request(std::size_t grasp, double t_start,
+                        const FingerArray& measured_deg) noexcept;
   /// By name or alias ("rest"); no allocation.
   RequestStatus request(std::string_view grasp, double t_start,
                         const FingerArray& measured_deg) noexcept;

@@ -7,9 +7,9 @@
 namespace digitus::trajectory {
 
 enum class AlignFlag : std::uint32_t {
-  kHeldPastEnd = 1u << 0,  ///< some output samples repeat the window's last value
-  kStale = 1u << 1,        ///< k - k0 > max_age: the producer is late (values still written)
-  kAhead = 1u << 2,        ///< k < k0: window from the future; its first value fills the gap
+  kHeldPastEnd = 1u << 0,      ///< some output samples repeat the window's last value
+  kStale = 1u << 1,            ///< k - k0 > max_age: the producer is late (values still written)
+  kAhead = 1u << 2,            ///< k < k0: window from the future; its first value fills the gap
   kInvalidArgument = 1u << 3,  ///< null pointer, empty window, out_len < 1: nothing written
 };
 
