@@ -9,3 +9,9 @@ digitus_add_catch_test(test_trajectory_no_alloc
   SOURCES test_no_alloc.cpp
   LIBS digitus::trajectory
   LABELS unit)
+
+# Windows from the planner into the GPC of digitus::controller (the paper's preview).
+digitus_add_catch_test(test_trajectory_preview_gpc
+  SOURCES test_preview_gpc.cpp
+  LIBS digitus::trajectory digitus::controller
+  LABELS unit)
