@@ -241,6 +241,29 @@ TEST_CASE("a replan far from the measurement starts from the measured angle", "[
   CHECK(window(p, 2, 200, 1)[0] == Approx(100.0));
 }
 
+TEST_CASE("mid-motion, a normal tracking lag keeps the plan; a large one takes the measurement",
+          "[planner]") {
+  const GraspLibrary lib = test_library();
+  const PlannerConfig cfg = planner_config_for(lib);  // tolerances 5 deg (held), 20 deg (moving)
+  const double t = 0.5;                               // power mid-way: plan at 50 deg
+  const double plan = min_jerk_closed(0, 100, 0.5);
+  for (const double lag : {10.0, 30.0}) {
+    TrajectoryPlanner p(lib, cfg);
+    REQUIRE(p.request("power", 0.0, kZero) == RequestStatus::kStarted);
+    FingerArray measured{};
+    for (std::size_t f = 0; f < kFingerCount; ++f) measured[f] = p.state(f, t).pos;
+    measured[kIndex] = plan - lag;
+    REQUIRE(p.request("open", t, measured) == RequestStatus::kReplanned);
+    const double w0 = window(p, kIndex, 50, 1)[0];
+    if (lag < cfg.replan_tolerance_moving_deg) {
+      CHECK(w0 == Approx(plan));  // continuous
+    } else {
+      CHECK(w0 == Approx(plan - lag));  // from the measurement, at rest
+      CHECK(p.state(kIndex, t + 1e-6).vel == Approx(0.0).margin(1e-3));
+    }
+  }
+}
+
 TEST_CASE("joint limits are never exceeded, even when a target or a replan overshoots",
           "[planner]") {
   const GraspLibrary lib = test_library();

@@ -29,6 +29,11 @@ void PlannerConfig::validate() const {
         "PlannerConfig.replan_tolerance_deg must be >= 0 (inf = never replan "
         "from the measurement)");
   }
+  if (!(replan_tolerance_moving_deg >= 0.0)) {
+    throw ConfigError(
+        "PlannerConfig.replan_tolerance_moving_deg must be >= 0 (inf = never replan from the "
+        "measurement mid-motion)");
+  }
 }
 
 PlannerConfig planner_config_for(const GraspLibrary& library) {
@@ -146,7 +151,9 @@ RequestStatus TrajectoryPlanner::request_impl(std::size_t grasp, double t_start,
     MotionState start = current.seg.at(t_start);
     start.pos = lim.clamp(start.pos);
     bool from_measured = false;
-    if (measured && std::fabs((*measured)[f] - start.pos) > config_.replan_tolerance_deg) {
+    const double tolerance =
+        moving ? config_.replan_tolerance_moving_deg : config_.replan_tolerance_deg;
+    if (measured && std::fabs((*measured)[f] - start.pos) > tolerance) {
       start = MotionState{lim.clamp((*measured)[f]), 0.0, 0.0};
       from_measured = true;
     }

@@ -19,6 +19,9 @@ struct PlannerConfig {
   /// A replan starts from the planned set point (continuous) unless the measured angle is
   /// further than this from it (a finger blocked by an object): then from the measurement.
   double replan_tolerance_deg = 5.0;
+  /// The same while the finger is mid-transition at t_start, where a tracking lag of a few
+  /// degrees is normal: larger, so a mid-motion replan keeps the set point continuous.
+  double replan_tolerance_moving_deg = 20.0;
   FingerArray initial_deg{};  ///< hold position before the first request
   void validate() const;      ///< throws ConfigError
 };
