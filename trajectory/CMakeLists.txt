@@ -28,7 +28,7 @@ target_link_libraries(digitus_trajectory
   PRIVATE yaml-cpp digitus::warnings)
 install(TARGETS digitus_trajectory EXPORT digitusTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES config/grasps.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus)
+install(FILES config/grasps.yaml config/trajectory.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus)
 
 if(DIGITUS_BUILD_BENCH)
   # Times window(), a generator tick, request() and align_window() (prints figures, never

@@ -102,3 +102,31 @@ TEST_CASE("generator settings are validated with the field name", "[generator]")
   cfg.planner.limits[3] = JointLimits{10, 5};
   CHECK_THROWS_WITH(TrajectoryGenerator(lib, cfg), Catch::Matchers::Contains("limits.ring"));
 }
+
+TEST_CASE("the shipped trajectory config is the built-in default; bad keys name the line",
+          "[generator]") {
+  const GraspLibrary lib = GraspLibrary::defaults();
+  const GeneratorConfig c = load_generator_config(
+      std::string(DIGITUS_SOURCE_DIR) + "/trajectory/config/trajectory.yaml", lib);
+  const GeneratorConfig d = make_generator_config(lib);
+  CHECK(c.ts == d.ts);
+  CHECK(c.window == d.window);
+  CHECK(c.min_confidence == d.min_confidence);
+  CHECK(c.script_lookahead_s == d.script_lookahead_s);
+  CHECK(c.planner.replan_tolerance_deg == d.planner.replan_tolerance_deg);
+  CHECK(c.planner.replan_tolerance_moving_deg == d.planner.replan_tolerance_moving_deg);
+  CHECK(c.planner.initial_deg == d.planner.initial_deg);
+  CHECK(generator_config_from_yaml("ts: 0.001\nwindow: 64\n", lib).window == 64);
+  using Catch::Matchers::Contains;
+  CHECK_THROWS_WITH(generator_config_from_yaml("ts: 0.01\nspeed: 2\n", lib, "t.yaml"),
+                    Contains("t.yaml:2") && Contains("unknown key 'speed'"));
+  CHECK_THROWS_WITH(generator_config_from_yaml("window: 80\n", lib, "t.yaml"),
+                    Contains("t.yaml:1") && Contains("[1, 64]"));
+  CHECK_THROWS_WITH(generator_config_from_yaml("\nts: fast\n", lib, "t.yaml"),
+                    Contains("t.yaml:2") && Contains("ts must be a finite number"));
+  CHECK_THROWS_WITH(generator_config_from_yaml("initial_deg: {index: 200}\n", lib, "t.yaml"),
+                    Contains("t.yaml:1") && Contains("initial_deg.index"));
+  CHECK_THROWS_WITH(generator_config_from_yaml("ts: 5\n", lib, "t.yaml"),
+                    Contains("t.yaml:1") && Contains("allowed [0.001, 1]"));
+  CHECK_THROWS_AS(load_generator_config("/nonexistent.yaml", lib), digitus::FileError);
+}

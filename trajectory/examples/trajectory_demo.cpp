@@ -40,10 +40,11 @@ void write_plot(const std::string& csv, const std::string& png) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Offline run of the trajectory generator on a grasp script; CSV (+ PNG) out"};
-  std::string grasps_path, script_path, out = "trajectory.csv", png;
+  std::string grasps_path, config_path, script_path, out = "trajectory.csv", png;
   double seconds = 8.0, ts = 0.01, window_at = -1.0;
   int window = 21;
   app.add_option("--grasps", grasps_path, "grasp library YAML (default: embedded)");
+  app.add_option("--config", config_path, "generator settings YAML (default: embedded)");
   app.add_option("--script", script_path, "grasp script (.csv 'time_s,grasp' or .yaml)")
       ->required();
   app.add_option("--seconds", seconds, "run length, s")->check(CLI::PositiveNumber);
@@ -56,9 +57,14 @@ int main(int argc, char** argv) {
   try {
     const GraspLibrary lib =
         grasps_path.empty() ? GraspLibrary::defaults() : GraspLibrary::load_file(grasps_path);
-    GeneratorConfig cfg = make_generator_config(lib);
-    cfg.ts = ts;
-    cfg.window = window;
+    GeneratorConfig cfg =
+        config_path.empty() ? make_generator_config(lib) : load_generator_config(config_path, lib);
+    if (!app.get_option("--ts")->empty() || config_path.empty()) {
+      cfg.ts = ts;
+    }
+    if (!app.get_option("--window")->empty() || config_path.empty()) {
+      cfg.window = window;
+    }
     TrajectoryGenerator gen(lib, cfg, load_script(script_path, lib));
     std::ofstream csv(out);
     if (!csv) {

@@ -1,8 +1,13 @@
 #include "digitus/trajectory/generator.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
+
+#include <yaml-cpp/yaml.h>
 
 #include "digitus/common/error.hpp"
 
@@ -11,7 +16,105 @@ namespace {
 double lookahead_of(const GeneratorConfig& c) {
   return c.script_lookahead_s >= 0.0 ? c.script_lookahead_s : (c.window - 1) * c.ts;
 }
+
+std::string line_of(const std::string& where, const YAML::Node& n) {
+  const auto m = n.Mark();
+  return m.line >= 0 ? where + ":" + std::to_string(m.line + 1) : where;
+}
+
+double number(const YAML::Node& n, const std::string& where, const std::string& key) {
+  char* end = nullptr;
+  const std::string s = n.IsScalar() ? n.Scalar() : std::string();
+  const double x = std::strtod(s.c_str(), &end);
+  if (s.empty() || end == s.c_str() || *end != '\0' || !std::isfinite(x)) {
+    throw ConfigError(line_of(where, n) + ": " + key + " must be a finite number");
+  }
+  return x;
+}
 }  // namespace
+
+GeneratorConfig generator_config_from_yaml(const std::string& text, const GraspLibrary& library,
+                                           const std::string& where) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(where + ":" + std::to_string(e.mark.line + 1) +
+                      ": YAML syntax error: " + e.msg);
+  }
+  GeneratorConfig c = make_generator_config(library);
+  if (root.IsNull()) {
+    return c;
+  }
+  if (!root.IsMap()) {
+    throw ConfigError(where + ": the trajectory config must be a mapping");
+  }
+  for (const auto& kv : root) {
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+    const std::string loc = line_of(where, kv.second);
+    try {
+      if (k == "ts") {
+        c.ts = number(kv.second, where, k);
+      } else if (k == "window") {
+        const double w = number(kv.second, where, k);
+        if (w != std::floor(w) || w < 1 || w > kMaxWindow) {
+          throw ConfigError("window = " + kv.second.Scalar() + " is out of range; allowed " +
+                            "an integer in [1, " + std::to_string(kMaxWindow) + "]");
+        }
+        c.window = static_cast<int>(w);
+      } else if (k == "min_confidence") {
+        c.min_confidence = number(kv.second, where, k);
+      } else if (k == "script_lookahead_s") {
+        c.script_lookahead_s = number(kv.second, where, k);
+      } else if (k == "replan_tolerance_deg") {
+        c.planner.replan_tolerance_deg = number(kv.second, where, k);
+      } else if (k == "replan_tolerance_moving_deg") {
+        c.planner.replan_tolerance_moving_deg = number(kv.second, where, k);
+      } else if (k == "initial_deg") {
+        if (!kv.second.IsMap()) {
+          throw ConfigError("initial_deg must be a mapping finger -> deg");
+        }
+        for (const auto& f : kv.second) {
+          const std::string name = f.first.IsScalar() ? f.first.Scalar() : std::string("?");
+          const auto id = finger_index(name);
+          if (!id) {
+            throw ConfigError("unknown finger '" + name +
+                              "' in initial_deg; allowed: " + finger_name_list());
+          }
+          const double x = number(f.second, where, "initial_deg." + name);
+          const JointLimits& l = c.planner.limits[*id];
+          if (!l.contains(x)) {
+            throw ConfigError("initial_deg." + name + " = " + f.second.Scalar() +
+                              " is outside the joint limits [" + std::to_string(l.min_deg) + ", " +
+                              std::to_string(l.max_deg) + "] deg");
+          }
+          c.planner.initial_deg[*id] = x;
+        }
+      } else {
+        throw ConfigError("unknown key '" + k +
+                          "'; allowed: ts, window, min_confidence, "
+                          "script_lookahead_s, replan_tolerance_deg, "
+                          "replan_tolerance_moving_deg, initial_deg");
+      }
+      c.validate();
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      // number() already names the line; the others get it here.
+      throw ConfigError(msg.rfind(where, 0) == 0 ? msg : loc + ": " + msg);
+    }
+  }
+  return c;
+}
+
+GeneratorConfig load_generator_config(const std::string& path, const GraspLibrary& library) {
+  std::ifstream in(path);
+  if (!in) {
+    throw FileError("cannot open trajectory config '" + path + "'");
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return generator_config_from_yaml(ss.str(), library, path);
+}
 
 void GeneratorConfig::validate() const {
   if (!(ts >= 1e-3 && ts <= 1.0)) {

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "digitus/trajectory/fingers.hpp"
@@ -30,6 +31,16 @@ struct GeneratorConfig {
 
 /// Defaults with the library's joint limits.
 GeneratorConfig make_generator_config(const GraspLibrary& library);
+
+/// Generator settings from YAML (the node's config file, trajectory/config/trajectory.yaml):
+/// keys ts, window, min_confidence, script_lookahead_s, replan_tolerance_deg,
+/// replan_tolerance_moving_deg, initial_deg {finger: deg}; all optional, defaults as above and
+/// the library's joint limits. Unknown keys and out-of-range values throw ConfigError naming
+/// `where`:line, the key and the allowed range.
+GeneratorConfig generator_config_from_yaml(const std::string& text, const GraspLibrary& library,
+                                           const std::string& where = "<yaml>");
+/// The same from a file (FileError if unreadable).
+GeneratorConfig load_generator_config(const std::string& path, const GraspLibrary& library);
 
 /// One tick's output for the six fingers.
 struct TickOutput {
