@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "digitus/trajectory/fingers.hpp"
@@ -19,6 +20,7 @@ namespace digitus::trajectory {
 /// Largest window a TrajectoryWindow carries (idl: set points[<=64]).
 inline constexpr int kMaxWindow = 64;
 
+/// Settings of the generator (YAML: trajectory/config/trajectory.yaml).
 struct GeneratorConfig {
   double ts = 0.01;             ///< sample time, s (architecture: 10 ms default, up to 1 kHz)
   int window = 21;              ///< w(k) + 20 future set points (paper §4.2)

@@ -10,6 +10,7 @@
 
 namespace digitus::trajectory {
 
+/// Shape of a transition (YAML: linear | minimum_jerk).
 enum class Profile { kLinear, kMinimumJerk };
 
 /// "linear" | "minimum_jerk".

@@ -14,12 +14,14 @@
 
 namespace digitus::trajectory {
 
+/// One scripted grasp change: at t_s, go to library grasp `grasp`.
 struct ScriptEvent {
   double t_s = 0.0;
   std::size_t grasp = 0;  ///< library index
   int line = 0;           ///< 1-based source line, for logs
 };
 
+/// Script text format (see the file comment).
 enum class ScriptFormat { kCsv, kYaml };
 
 /// Parses script text; grasp names are checked against `library`.

@@ -6,6 +6,7 @@
 
 namespace digitus::trajectory {
 
+/// Bits of AlignStatus::bits.
 enum class AlignFlag : std::uint32_t {
   kHeldPastEnd = 1u << 0,      ///< some output samples repeat the window's last value
   kStale = 1u << 1,            ///< k - k0 > max_age: the producer is late (values still written)
@@ -13,6 +14,7 @@ enum class AlignFlag : std::uint32_t {
   kInvalidArgument = 1u << 3,  ///< null pointer, empty window, out_len < 1: nothing written
 };
 
+/// Result of align_window(): flags and the window's age in ticks.
 struct [[nodiscard]] AlignStatus {
   std::uint32_t bits = 0;
   std::int64_t age = 0;  ///< k - k0, ticks
