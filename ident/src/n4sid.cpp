@@ -5,6 +5,7 @@
 #include <complex>
 
 #include "digitus/common/error.hpp"
+#include "digitus/controller/poly.hpp"
 #include "digitus/ident/methods.hpp"
 #include "tsqr.hpp"
 
@@ -66,7 +67,7 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
 
   const int nmax = opt.order > 0 ? opt.order : opt.max_order;
   const int i = opt.horizon > 0 ? opt.horizon
-                                : (opt.order > 0 ? std::max(2 * nmax + 2, nmax + 4) : nmax + 2);
+                                : (opt.order > 0 ? std::max(2 * nmax, nmax + 2) : nmax + 2);
   if (i <= nmax) {
     throw ConfigError("n4sid: horizon " + std::to_string(i) + " must exceed the order " +
                       std::to_string(nmax));
@@ -117,43 +118,45 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
                      " is not supported by the data (singular value " + std::to_string(sv[n - 1]) +
                      " relative to " + std::to_string(sv[0]) + "); choose a lower order");
   }
-  // Extended observability matrix Gamma_i = U1 S1^(1/2); A from its shift invariance, C its
-  // first row (book, section 2.3.2 / algorithm 2).
+  // Extended observability matrix Gamma_i = U1 S1^(1/2); A from its shift invariance
+  // (book, section 2.3.2 / algorithm 2).
   const Eigen::MatrixXd gam =
       svd.matrixU().leftCols(n) * sv.head(n).cwiseSqrt().asDiagonal();
   const Eigen::MatrixXd a =
       gam.topRows(i - 1).completeOrthogonalDecomposition().solve(gam.bottomRows(i - 1));
-  const Eigen::RowVectorXd c = gam.row(0);
+  // (C = Gamma's first row is not needed below: only the poles and the data fix B and x0.)
 
-  // B and x0 by linear least squares on the data (y = C A^t x0 + sum C A^(t-1-k) B u(k)):
-  // regressor columns are the output responses to B = e_m and to x0 = e_m, factored with y.
+  // B and x0 by linear least squares on the data. For an observable (A, C) the outputs
+  // y = C (zI - A)^-1 B u + C A^t x0 are, with D(z^-1) = det(I - A z^-1), exactly the span of
+  // z^-k / D u (k = 1..n: the numerator b1..bn) and of the free responses 1/D delta(t - k)
+  // (k = 0..n-1: the initial state), so the regression runs on scalar filters.
+  const Poly den = charpoly(a);
   const Eigen::Index nn = y.size();
-  Eigen::MatrixXd xs = Eigen::MatrixXd::Zero(n, n);      // state responses to B = e_m
-  Eigen::MatrixXd xf = Eigen::MatrixXd::Identity(n, n);  // free responses from x0 = e_m
-  Eigen::MatrixXd tmp(n, n);
+  const Eigen::VectorXd uf = controller::simulate(den, Poly::Ones(1), 1, u);  // z^-1/D u
+  Eigen::MatrixXd freeresp(nn, n);
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd imp = Eigen::VectorXd::Zero(nn);
+    imp[k] = 1.0;
+    freeresp.col(k) = controller::simulate(den, Poly::Ones(1), 0, imp);
+  }
   const Eigen::MatrixXd rb = detail::tsqr_r(
       nn, 2 * n + 1, [&](Eigen::Index first, Eigen::Index rows, auto& blk) {
-        for (Eigen::Index k = 0; k < rows; ++k) {
-          const Eigen::Index t = first + k;
-          blk.block(k, 0, 1, n).noalias() = c * xs;
-          blk.block(k, n, 1, n).noalias() = c * xf;
-          blk(k, 2 * n) = y[t];
-          tmp.noalias() = a * xs;
-          xs = tmp;
-          xs.diagonal().array() += u[t];
-          tmp.noalias() = a * xf;
-          xf = tmp;
+        for (int k = 0; k < n; ++k) {  // uf delayed by k more samples, zero before the start
+          for (Eigen::Index r = 0; r < rows; ++r) {
+            const Eigen::Index t = first + r - k;
+            blk(r, k) = t >= 0 ? uf[t] : 0.0;
+          }
         }
+        blk.middleCols(n, n) = freeresp.middleRows(first, rows);
+        blk.col(2 * n) = y.segment(first, rows);
       });
   const Eigen::MatrixXd r11 = rb.topLeftCorner(2 * n, 2 * n);
   const Eigen::VectorXd bx =
       r11.triangularView<Eigen::Upper>().solve(rb.col(2 * n).head(2 * n));
-  const Eigen::VectorXd bvec = bx.head(n);
 
-  const auto [den, num] = ss_to_tf(a, bvec, c);
   Estimate out;
   out.a = den;
-  out.b = num.tail(n);  // num = [0, n1 .. nn]: the leading zero is the one-sample delay
+  out.b = bx.head(n);  // b1 z^-1 + ... + bn z^-n: nk = 1, plus the input shift
   out.c = Poly::Ones(1);
   out.nk = nk;
   out.singular_values.assign(sv.data(), sv.data() + sv.size());

@@ -71,14 +71,15 @@ Estimate pem_armax(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Str
 struct N4sidOptions {
   int order = 0;      ///< state dimension; 0 = from the largest gap of the singular values
   int max_order = 8;  ///< upper bound for the automatic choice
-  int horizon = 0;    ///< block rows i of the past/future Hankel matrices; 0 = max(2n+2, n+4)
+  int horizon = 0;    ///< block rows i of the past/future Hankel matrices; 0 = max(2n, n+2)
                       ///< (auto order: max_order + 2)
 };
 
 /// Subspace identification: block Hankel matrices of u and y, LQ (QR of the transpose) of
 /// [Uf; Up; Yp; Yf], oblique projection Yf /_Uf Wp, SVD -> extended observability matrix,
-/// (A, C) from its shift invariance, (B, D = 0, x0) by linear least squares on the data, then
-/// the transfer function C (zI - A)^-1 B. nk shifts the input first (nk - 1 extra delays).
+/// A from its shift invariance (the poles: det(I - A z^-1) is the model's A polynomial), then
+/// B and the initial state by linear least squares on the data (D = 0, i.e. the transfer
+/// function C (zI - A)^-1 B in z^-1 form). nk shifts the input first (nk - 1 extra delays).
 Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u, int nk,
                const N4sidOptions& opt = {});
 
