@@ -1,6 +1,8 @@
 // Benchmark of the identification methods (issue 3 targets: ARX(2,2,1) on 100,000 samples
 // under 10 ms, OE and PEM on 10,000 under 200 ms, N4SID order 2 on 10,000 under 10 ms).
 // Prints figures; never asserts on them.
+#include <malloc.h>
+
 #include <iostream>
 #include <random>
 
@@ -65,7 +67,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 10000));
   app.add_option("--scale", scale, "scale the data sizes (e.g. 0.01 for a smoke run)")
       ->check(CLI::Range(0.001, 10.0));
+  bool tune_malloc = false;
+  app.add_flag("--tune-malloc", tune_malloc,
+               "keep freed memory in the process (glibc M_TRIM_THRESHOLD / M_MMAP_THRESHOLD): "
+               "removes the page-fault cost of the methods' large temporaries, which dominates "
+               "on virtual machines with expensive page faults");
   CLI11_PARSE(app, argc, argv);
+  if (tune_malloc) {
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  }
 
   const auto n_arx = static_cast<Eigen::Index>(100000 * scale);
   const auto n_10k = static_cast<Eigen::Index>(10000 * scale);
@@ -95,6 +106,7 @@ int main(int argc, char** argv) {
   out["iv_10k_ms"] = iv.median;
   out["samples"] = {{"arx", big.y.size()}, {"oe_pem_n4sid_iv", small.y.size()}};
   out["repetitions"] = reps;
+  out["malloc_tuned"] = tune_malloc;
   out["iterations"] = {{"oe", oe_iter}, {"pem", pem_iter}};
   out["details_ms"] = {{"arx", digitus::bench::to_json(arx)},
                        {"oe", digitus::bench::to_json(oe)},

@@ -141,7 +141,22 @@ Estimate iv(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
   const Eigen::Index t0 = std::max<Eigen::Index>(s.na, s.nk + s.nb - 1);
   const Eigen::Index n = y.size() - t0;
   const Eigen::Index p = s.na + s.nb;
-  const Eigen::MatrixXd phi = regressor(y, u, s, t0);
+  const double dn = static_cast<double>(n);
+  // Regressor columns are shifted signals: products of two of them are segment dot products,
+  // so the N x p regressor and instrument matrices are never formed (memory bound otherwise).
+  struct Col {
+    const Eigen::VectorXd* v;
+    Eigen::Index lag;
+    double sign;
+  };
+  auto columns = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& uu) {
+    std::vector<Col> c;
+    for (int i = 1; i <= s.na; ++i) c.push_back({&x, i, -1.0});
+    for (int j = 0; j < s.nb; ++j) c.push_back({&uu, s.nk + j, 1.0});
+    return c;
+  };
+  auto seg = [&](const Col& c) { return c.v->segment(t0 - c.lag, n); };
+  const Poly one = Poly::Ones(1);
   for (int it = 0; it < iterations; ++it) {
     if (s.na > 0 && !controller::is_stable(cur.a)) {
       cur.warnings.push_back("iv: the instrument model is unstable; stopped at iteration " +
@@ -152,14 +167,19 @@ Estimate iv(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
     // instruments prefiltered by the current 1/A, instruments from the noise-free simulated
     // output x = B/A u. The prefilter lowers the variance of plain IV considerably.
     const Eigen::VectorXd x = controller::simulate(cur.a, cur.b, s.nk, u);
-    const Poly one = Poly::Ones(1);
     const Eigen::VectorXd yf = controller::simulate(cur.a, one, 0, y);
     const Eigen::VectorXd uf = controller::simulate(cur.a, one, 0, u);
     const Eigen::VectorXd xf = controller::simulate(cur.a, one, 0, x);
-    const Eigen::MatrixXd phif = regressor(yf, uf, s, t0);
-    const Eigen::MatrixXd z = regressor(xf, uf, s, t0);
-    const Eigen::MatrixXd m = z.transpose() * phif / static_cast<double>(n);
-    const Eigen::VectorXd rhs = z.transpose() * yf.tail(n) / static_cast<double>(n);
+    const auto pc = columns(yf, uf), zc = columns(xf, uf);
+    Eigen::MatrixXd m(p, p), zz(p, p);
+    Eigen::VectorXd rhs(p);
+    for (Eigen::Index r = 0; r < p; ++r) {
+      for (Eigen::Index c = 0; c < p; ++c) {
+        m(r, c) = zc[r].sign * pc[c].sign * seg(zc[r]).dot(seg(pc[c])) / dn;
+        zz(r, c) = zc[r].sign * zc[c].sign * seg(zc[r]).dot(seg(zc[c])) / dn;
+      }
+      rhs[r] = zc[r].sign * seg(zc[r]).dot(yf.segment(t0, n)) / dn;
+    }
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(m);
     const Eigen::VectorXd theta = qr.solve(rhs);
     Estimate next = unpack(theta, s);
@@ -171,12 +191,14 @@ Estimate iv(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
     }
     next.condition = std::abs(qr.maxPivot() / qr.matrixR()(p - 1, p - 1));
     next.iterations = it + 1;
-    const Eigen::VectorXd res = y.tail(n) - phi * theta;
-    next.noise_variance = res.squaredNorm() / static_cast<double>(std::max<Eigen::Index>(1, n - p));
+    // Equation error A y - z^-nk B u of the new estimate.
+    const Eigen::VectorXd w = controller::simulate(one, next.a, 0, y) -
+                              controller::simulate(one, next.b, s.nk, u);
+    next.noise_variance =
+        w.tail(n).squaredNorm() / static_cast<double>(std::max<Eigen::Index>(1, n - p));
     // Asymptotic IV covariance sigma^2 M^-1 (Z'Z/N) M^-T / N.
     const Eigen::MatrixXd minv = qr.inverse();
-    next.covariance = next.noise_variance * minv * (z.transpose() * z / static_cast<double>(n)) *
-                      minv.transpose() / static_cast<double>(n);
+    next.covariance = next.noise_variance * minv * zz * minv.transpose() / dn;
     cur = next;
   }
   return cur;
