@@ -9,6 +9,7 @@
 #include "digitus/common/error.hpp"
 #include "digitus/controller/poly.hpp"
 #include "digitus/ident/methods.hpp"
+#include "tsqr.hpp"
 
 namespace digitus::ident {
 namespace {
@@ -79,8 +80,9 @@ struct LmResult {
   Eigen::MatrixXd covariance;
 };
 
-// Levenberg–Marquardt with Marquardt's diagonal scaling; each step solved by QR of the
-// augmented system [J; sqrt(mu) D] d = [-e; 0].
+// Levenberg–Marquardt with Marquardt's diagonal scaling (Ljung 1999, section 10.2). Each
+// iteration factors [J | e] once (blocked QR): J = Q R, and min ||e + J d||^2 + mu ||D d||^2
+// equals min ||R d + Q^T e||^2 + mu ||D d||^2 + const, so every damping trial is a 2p x p QR.
 LmResult levenberg_marquardt(const LmProblem& prob, Eigen::VectorXd theta, const SearchOptions& opt) {
   Eigen::VectorXd e;
   Eigen::MatrixXd jac;
@@ -90,20 +92,30 @@ LmResult levenberg_marquardt(const LmProblem& prob, Eigen::VectorXd theta, const
   double mu = 1e-3;
   const Eigen::Index p = theta.size();
   const Eigen::Index n = e.size();
-  Eigen::MatrixXd aug(n + p, p);
-  Eigen::VectorXd rhs(n + p);
+  auto factor = [&]() {
+    return detail::tsqr_r(n, p + 1, [&](Eigen::Index first, Eigen::Index rows, auto& blk) {
+      blk.leftCols(p) = jac.middleRows(first, rows);
+      blk.col(p) = e.segment(first, rows);
+    });
+  };
+  Eigen::MatrixXd rr = factor();
+  Eigen::MatrixXd small(2 * p, p);
+  Eigen::VectorXd rhs(2 * p);
   Eigen::VectorXd e_try;
   int it = 0;
+  constexpr int kMaxTrials = 12;
   for (; it < opt.max_iterations; ++it) {
-    Eigen::VectorXd d = jac.colwise().norm().transpose();
+    const Eigen::MatrixXd r = rr.topLeftCorner(p, p);
+    const Eigen::VectorXd qte = rr.col(p).head(p);
+    Eigen::VectorXd d = r.colwise().norm().transpose();  // column norms of J
     for (Eigen::Index i = 0; i < p; ++i) d[i] = std::max(d[i], 1e-12);
     bool accepted = false;
-    for (int tries = 0; tries < 30 && !accepted; ++tries) {
-      aug.topRows(n) = jac;
-      aug.bottomRows(p) = (std::sqrt(mu) * d).asDiagonal();
-      rhs.head(n) = -e;
+    for (int tries = 0; tries < kMaxTrials && !accepted; ++tries) {
+      small.topRows(p) = r;
+      small.bottomRows(p) = (std::sqrt(mu) * d).asDiagonal();
+      rhs.head(p) = -qte;
       rhs.tail(p).setZero();
-      const Eigen::VectorXd step = aug.householderQr().solve(rhs);
+      const Eigen::VectorXd step = small.householderQr().solve(rhs);
       const Eigen::VectorXd cand = theta + step;
       if (prob.eval(cand, e_try, nullptr) && e_try.squaredNorm() < cost) {
         const double new_cost = e_try.squaredNorm();
@@ -111,16 +123,15 @@ LmResult levenberg_marquardt(const LmProblem& prob, Eigen::VectorXd theta, const
         theta = cand;
         cost = new_cost;
         prob.eval(theta, e, &jac);
+        rr = factor();
         mu = std::max(mu / 10.0, 1e-12);
         accepted = true;
-        if (rel < opt.tolerance) {
-          out.converged = true;
-        }
+        if (rel < opt.tolerance) out.converged = true;
       } else {
         mu *= 10.0;
       }
     }
-    if (!accepted) {  // no decrease possible: at a (local) minimum
+    if (!accepted) {  // no decrease along any damped step: at a (local) minimum
       out.converged = true;
       break;
     }
@@ -132,8 +143,7 @@ LmResult levenberg_marquardt(const LmProblem& prob, Eigen::VectorXd theta, const
   out.theta = theta;
   out.cost = cost;
   out.iterations = it;
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(jac);
-  const Eigen::MatrixXd r = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd r = rr.topLeftCorner(p, p);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(r);
   const auto& sv = svd.singularValues();
   out.condition = sv[sv.size() - 1] > 0 ? sv[0] / sv[sv.size() - 1]
