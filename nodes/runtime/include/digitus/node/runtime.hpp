@@ -1,0 +1,94 @@
+#pragma once
+// The shared frame of every Digitus node process (Fast DDS examples' run()/stop() pattern):
+//
+//   int main(int argc, char** argv) {
+//     digitus::node::NodeCli cli("digitus-gateway", "the only writer of actuation");
+//     GatewayConfig cfg;  cli.app().add_option("--ts", cfg.ts, ...);
+//     return cli.run(argc, argv, [&](const digitus::node::NodeContext& ctx) {
+//       bus::Participant p(ctx.bus);  Gateway g(p, load_config(ctx.config_path));
+//       return g.run(ctx.stop);          // returns when ctx.stop is set
+//     });
+//   }
+//
+// run() parses the command line (bus flags, --config FILE, --print-config), installs
+// SIGINT/SIGTERM handlers that set the stop flag, calls the body and maps exceptions to a
+// one-line error and exit code 2. Nothing here is on the per-cycle path.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "digitus/bus/cli.hpp"
+#include "digitus/bus/participant.hpp"
+
+namespace digitus::node {
+
+/// Set by SIGINT/SIGTERM (and by tests); bodies poll it or wait on it with a timeout.
+using StopFlag = std::atomic<bool>;
+
+struct NodeContext {
+  bus::ParticipantConfig bus;  ///< vendor, domain, profile from flags/environment
+  std::string config_path;     ///< --config FILE, empty for the embedded defaults
+  const StopFlag& stop;
+};
+
+class NodeCli {
+ public:
+  NodeCli(std::string name, const std::string& description);
+  /// For the node's own flags (add them before run()).
+  CLI::App& app() { return app_; }
+  /// When set, --print-config prints this (the effective YAML config) and exits 0.
+  void set_config_printer(std::function<std::string(const std::string& config_path)> f) {
+    printer_ = std::move(f);
+  }
+  /// Parses, then runs body(ctx) until it returns; returns the process exit code.
+  int run(int argc, char** argv, const std::function<int(const NodeContext&)>& body);
+
+ private:
+  std::string name_;
+  CLI::App app_;
+  bus::BusCli bus_cli_;
+  std::string config_path_;
+  bool print_config_ = false;
+  std::function<std::string(const std::string&)> printer_;
+};
+
+/// The process-wide stop flag the signal handlers set.
+StopFlag& process_stop_flag();
+
+/// Monotonic nanoseconds (CLOCK_MONOTONIC via steady_clock).
+inline std::uint64_t now_ns() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::steady_clock::now().time_since_epoch())
+                                        .count());
+}
+
+/// Step-time statistics over the last N steps, for NodeStatus (median, p99, max in us).
+/// add() is allocation-free; summary() sorts a preallocated copy (call it at status rate).
+class StepStats {
+ public:
+  explicit StepStats(std::size_t window = 1024);
+  void add(double us) noexcept;
+  struct Summary {
+    double median_us = 0, p99_us = 0, max_us = 0;
+    std::uint64_t count = 0;
+  };
+  [[nodiscard]] Summary summary();
+
+ private:
+  std::vector<double> ring_, scratch_;
+  std::size_t next_ = 0;
+  std::uint64_t count_ = 0;
+  double max_ = 0;
+};
+
+/// Loads a YAML config file (FileError naming the path when missing or unparsable); an empty
+/// path gives an empty node (the embedded defaults apply).
+YAML::Node load_yaml(const std::string& path);
+
+}  // namespace digitus::node

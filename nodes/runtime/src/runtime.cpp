@@ -1,0 +1,83 @@
+#include "digitus/node/runtime.hpp"
+
+#include <algorithm>
+#include <csignal>
+#include <iostream>
+
+#include "digitus/common/error.hpp"
+
+namespace digitus::node {
+namespace {
+extern "C" void on_stop_signal(int /*sig*/) { process_stop_flag().store(true); }
+}  // namespace
+
+StopFlag& process_stop_flag() {
+  static StopFlag flag{false};
+  return flag;
+}
+
+NodeCli::NodeCli(std::string name, const std::string& description)
+    : name_(std::move(name)), app_(name_ + ": " + description) {
+  bus::add_bus_options(app_, bus_cli_);
+  app_.add_option("--config", config_path_, "YAML config file (default: embedded defaults)");
+  app_.add_flag("--print-config", print_config_, "print the effective config as YAML and exit");
+}
+
+int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContext&)>& body) {
+  try {
+    app_.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app_.exit(e);
+  }
+  try {
+    if (print_config_ && printer_) {
+      std::cout << printer_(config_path_);
+      return 0;
+    }
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+    const NodeContext ctx{bus_cli_.finish(name_), config_path_, process_stop_flag()};
+    return body(ctx);
+  } catch (const std::exception& e) {
+    std::cerr << name_ << ": error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+StepStats::StepStats(std::size_t window) : ring_(window, 0.0), scratch_(window, 0.0) {}
+
+void StepStats::add(double us) noexcept {
+  ring_[next_] = us;
+  next_ = (next_ + 1) % ring_.size();
+  ++count_;
+  max_ = std::max(max_, us);
+}
+
+StepStats::Summary StepStats::summary() {
+  Summary s;
+  s.count = count_;
+  s.max_us = max_;
+  const std::size_t n = std::min<std::uint64_t>(count_, ring_.size());
+  if (n == 0) return s;
+  std::copy(ring_.begin(), ring_.begin() + static_cast<long>(n), scratch_.begin());
+  auto mid = scratch_.begin() + static_cast<long>(n / 2);
+  std::nth_element(scratch_.begin(), mid, scratch_.begin() + static_cast<long>(n));
+  s.median_us = *mid;
+  auto p99 = scratch_.begin() + static_cast<long>(std::min(n - 1, (n * 99) / 100));
+  std::nth_element(scratch_.begin(), p99, scratch_.begin() + static_cast<long>(n));
+  s.p99_us = *p99;
+  return s;
+}
+
+YAML::Node load_yaml(const std::string& path) {
+  if (path.empty()) return YAML::Node(YAML::NodeType::Map);
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw FileError("cannot open config file " + path);
+  } catch (const YAML::ParserException& e) {
+    throw FileError("config file " + path + " is not valid YAML: " + e.what());
+  }
+}
+
+}  // namespace digitus::node
