@@ -154,7 +154,13 @@ Report identify_all(const Dataset& id, const Dataset& val, const Options& opt) {
   }
   if (opt.select == "best") {
     for (std::size_t k = 1; k < rep.models.size(); ++k) {
-      if (rep.models[k].fit_val > rep.models[rep.selected].fit_val) rep.selected = k;
+      // The control loop acts on positions: for an integrating plant the best model is the one
+      // whose simulated position fits the validation data best (the increment fit rewards
+      // models that only follow the quantization noise, paper fig. 5 compares positions).
+      const auto score = [&](const MethodReport& m) {
+        return opt.integrating ? m.fit_val_position : m.fit_val;
+      };
+      if (score(rep.models[k]) > score(rep.models[rep.selected])) rep.selected = k;
     }
   } else {
     for (std::size_t k = 0; k < rep.models.size(); ++k) {

@@ -1,89 +1,51 @@
 #include "plot.hpp"
 
-#include <cstdlib>
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "digitus/common/error.hpp"
+#include "digitus/plot/plot.hpp"
 
 namespace digitus::tools {
-namespace {
-
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  if (!out) throw FileError("cannot write " + path);
-  out << text;
-  if (!out) throw FileError("error while writing " + path);
-}
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-void run_gnuplot(const std::string& script) {
-  const std::string cmd = "gnuplot " + quote(script);
-  if (std::system(cmd.c_str()) != 0) {
-    throw FileError("gnuplot failed on " + script + " (run it by hand to see why)");
-  }
-}
-
-}  // namespace
 
 void plot_report(const ident::Report& r, const std::string& dir) {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
-    throw FileError("--plot needs gnuplot on the PATH (Debian: apt-get install gnuplot-nox)");
-  }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw FileError("cannot create plot directory " + dir + ": " + ec.message());
   const bool pos = r.options.integrating;
-  // Validation: column 1 time, 2 measured, then one column per method.
-  {
-    std::ofstream d(dir + "/validation.dat");
-    if (!d) throw FileError("cannot write " + dir + "/validation.dat");
-    const Eigen::VectorXd& y = pos ? r.y_val_position : r.y_val;
-    for (Eigen::Index k = 0; k < y.size(); ++k) {
-      d << r.ts * static_cast<double>(k) << " " << y[k];
-      for (const auto& m : r.models) d << " " << (pos ? m.sim_val_position[k] : m.sim_val[k]);
-      d << "\n";
-    }
-  }
-  std::string gp = "set terminal pngcairo size 1200,600\nset output " +
-                   quote(dir + "/validation.png") + "\nset title 'validation: measured vs simulated " +
-                   (pos ? std::string("position") : std::string("output")) +
-                   "'\nset xlabel 't [s]'\nset ylabel " + quote(r.options.output_unit) +
-                   "\nset key outside right\nplot " + quote(dir + "/validation.dat") +
-                   " using 1:2 with lines lw 2 lc 'gray' title 'measured'";
-  for (std::size_t k = 0; k < r.models.size(); ++k) {
-    const auto& m = r.models[k];
-    char fit[64];
-    std::snprintf(fit, sizeof fit, " (%.1f%%)", pos ? m.fit_val_position : m.fit_val);
-    gp += ", '' using 1:" + std::to_string(k + 3) + " with lines title " + quote(m.method + fit);
-  }
-  write_file(dir + "/validation.gp", gp + "\n");
-  run_gnuplot(dir + "/validation.gp");
 
-  {
-    std::ofstream d(dir + "/residuals.dat");
-    if (!d) throw FileError("cannot write " + dir + "/residuals.dat");
-    const int lags = r.models.empty() ? 0 : r.models[0].residuals.max_lag;
-    for (int k = 0; k <= lags; ++k) {
-      d << k;
-      for (const auto& m : r.models) d << " " << m.residuals.autocorr[k];
-      d << "\n";
-    }
+  // Measured vs simulated validation output (positions when integrating, as the paper's fig. 5).
+  const Eigen::VectorXd& y = pos ? r.y_val_position : r.y_val;
+  std::vector<double> t(static_cast<std::size_t>(y.size()));
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = r.ts * static_cast<double>(k);
+  plot::Panel val{std::string("validation: measured vs simulated ") + (pos ? "position" : "output"),
+                  "t [s]", r.options.output_unit, {}};
+  val.series.push_back({"measured", t, {y.data(), y.data() + y.size()}, "lines"});
+  for (const auto& m : r.models) {
+    const Eigen::VectorXd& s = pos ? m.sim_val_position : m.sim_val;
+    char label[96];
+    std::snprintf(label, sizeof label, "%s (%.1f%%)", m.method.c_str(),
+                  pos ? m.fit_val_position : m.fit_val);
+    val.series.push_back({label, t, {s.data(), s.data() + s.size()}, "lines"});
   }
-  const double bound = r.models.empty() ? 0.0 : r.models[0].residuals.bound;
-  std::string gr = "set terminal pngcairo size 1000,500\nset output " +
-                   quote(dir + "/residuals.png") +
-                   "\nset title 'residual autocorrelation (validation, one-step errors), 99% "
-                   "bound'\nset xlabel 'lag [samples]'\nset key outside right\nplot " +
-                   std::to_string(bound) + " with lines dt 2 lc 'black' title 'bound', " +
-                   std::to_string(-bound) + " with lines dt 2 lc 'black' notitle";
-  for (std::size_t k = 0; k < r.models.size(); ++k) {
-    gr += ", " + quote(dir + "/residuals.dat") + " using 1:" + std::to_string(k + 2) +
-          " with linespoints title " + quote(r.models[k].method);
+  plot::render_png(dir + "/validation.png", {val}, 1200, 600);
+
+  // Residual autocorrelation with its confidence bound.
+  if (r.models.empty()) return;
+  const int lags = r.models[0].residuals.max_lag;
+  const double bound = r.models[0].residuals.bound;
+  std::vector<double> lag(static_cast<std::size_t>(lags) + 1);
+  for (std::size_t k = 0; k < lag.size(); ++k) lag[k] = static_cast<double>(k);
+  plot::Panel res{"residual autocorrelation (validation, one-step errors), 99% bound",
+                  "lag [samples]", "autocorrelation", {}};
+  res.series.push_back({"bound", lag, std::vector<double>(lag.size(), bound), "lines"});
+  res.series.push_back({"-bound", lag, std::vector<double>(lag.size(), -bound), "lines"});
+  for (const auto& m : r.models) {
+    res.series.push_back({m.method, lag,
+                          {m.residuals.autocorr.data(), m.residuals.autocorr.data() + lags + 1},
+                          "linespoints"});
   }
-  write_file(dir + "/residuals.gp", gr + "\n");
-  run_gnuplot(dir + "/residuals.gp");
+  plot::render_png(dir + "/residuals.png", {res}, 1000, 500);
 }
 
 }  // namespace digitus::tools

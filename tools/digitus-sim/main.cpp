@@ -12,6 +12,7 @@
 #include "digitus/plant_sim/params.hpp"
 #include "digitus/sim/closed_loop.hpp"
 #include "digitus/sim/identify.hpp"
+#include "plot.hpp"  // identification figures, shared with digitus-ident
 
 namespace {
 
@@ -118,6 +119,10 @@ int run_identify(const Options& o, const plant_sim::FingerParams& fp) {
     }
   }
   if (!o.json_path.empty()) write_json(o.json_path, ident::to_json(r.report));
+  if (!o.plot_dir.empty()) {
+    tools::plot_report(r.report, o.plot_dir);
+    std::cout << "wrote " << o.plot_dir << "/{validation,residuals}.png\n";
+  }
   if (!o.model_out.empty()) {
     controller::save_model(r.model, o.model_out);
     std::cout << "wrote " << o.model_out << "\n";

@@ -28,7 +28,7 @@ struct Options {
   int nc = 1;                  ///< PEM: order of C in ARMAX
   int n4sid_order = 0;         ///< 0: na (the same number of poles as the other methods)
   int max_lag = 25;            ///< residual tests
-  std::string select = "best"; ///< "best" (highest fit_val) or a method name
+  std::string select = "best";  ///< "best" (highest fit_val; fit_val_position when integrating) or a method name
   std::string input_unit = "%";
   std::string output_unit = "deg";
   void validate() const;       ///< ConfigError naming the field
