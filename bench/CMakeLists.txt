@@ -5,6 +5,8 @@ target_include_directories(digitus_bench_harness INTERFACE ${CMAKE_CURRENT_SOURC
 target_link_libraries(digitus_bench_harness INTERFACE nlohmann_json::nlohmann_json)
 
 add_subdirectory(control)
+add_subdirectory(plant)
+add_subdirectory(trajectory)
 add_subdirectory(ident)
 add_subdirectory(bus)
 add_subdirectory(intent)

@@ -29,16 +29,3 @@ target_link_libraries(digitus_trajectory
 install(TARGETS digitus_trajectory EXPORT digitusTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES config/grasps.yaml config/trajectory.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus)
-
-if(DIGITUS_BUILD_BENCH)
-  # Times window(), a generator tick, request() and align_window() (prints figures, never
-  # asserts). The harness target is defined later in bench/; names resolve at generate time.
-  add_executable(digitus_bench_trajectory bench/bench_window.cpp)
-  target_link_libraries(digitus_bench_trajectory PRIVATE digitus_trajectory
-    digitus_bench_harness digitus::warnings)
-endif()
-
-# Example: a grasp script through the generator offline (CSV + gnuplot PNG).
-add_executable(digitus_trajectory_demo examples/trajectory_demo.cpp)
-target_link_libraries(digitus_trajectory_demo PRIVATE digitus_trajectory CLI11::CLI11
-  digitus::warnings)

@@ -2,41 +2,20 @@
 // per tick as CSV (t, thumb, ..., thumb_abduction) and, with --png, a gnuplot figure. Also
 // shows one preview window: with --window-at T, the 21-sample window at time T.
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "digitus/common/error.hpp"
+#include "digitus/plot/plot.hpp"
 #include "digitus/trajectory/generator.hpp"
 
 using namespace digitus::trajectory;
 
-namespace {
-void write_plot(const std::string& csv, const std::string& png) {
-  const std::string gp = png + ".gp";
-  std::ofstream g(gp);
-  if (!g) {
-    throw digitus::FileError(gp + ": cannot write");
-  }
-  g << "set terminal pngcairo size 1100,600 noenhanced\nset output '" << png << "'\n"
-    << "set datafile separator ','\nset key outside right\nset grid\n"
-    << "set xlabel 't (s)'\nset ylabel 'set point (deg)'\n"
-    << "set title 'Digitus trajectory: per-finger set points'\nplot";
-  for (std::size_t f = 0; f < kFingerCount; ++f) {
-    g << (f ? "," : "") << " '" << csv << "' using 1:" << f + 2 << " with lines lw 2 title '"
-      << kFingerNames[f] << "'";
-  }
-  g << "\n";
-  g.close();
-  const std::string cmd = "gnuplot '" + gp + "'";
-  if (std::system(cmd.c_str()) != 0) {
-    throw digitus::FileError("gnuplot failed on " + gp);
-  }
-}
-}  // namespace
+
 
 int main(int argc, char** argv) {
   CLI::App app{"Offline run of the trajectory generator on a grasp script; CSV (+ PNG) out"};
@@ -52,7 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--window", window, "set points per window (w(k) + future)");
   app.add_option("--window-at", window_at, "print the window of every finger at this time, s");
   app.add_option("--out", out, "CSV output");
-  app.add_option("--png", png, "also plot to this PNG with gnuplot");
+  app.add_option("--png", png, "also plot to this PNG (gnuplot)");
   CLI11_PARSE(app, argc, argv);
   try {
     const GraspLibrary lib =
@@ -78,11 +57,15 @@ int main(int argc, char** argv) {
     const auto ticks = static_cast<std::int64_t>(std::llround(seconds / ts));
     const auto window_tick = static_cast<std::int64_t>(std::llround(window_at / ts));
     TickOutput o;
+    std::vector<digitus::plot::Series> series(kFingerCount);
+    for (std::size_t f = 0; f < kFingerCount; ++f) series[f].label = std::string(kFingerNames[f]);
     for (std::int64_t k = 0; k <= ticks; ++k) {
       (void)gen.tick(k, o);
       csv << static_cast<double>(k) * ts;
       for (std::size_t f = 0; f < kFingerCount; ++f) {
         csv << "," << o.w[f][0];
+        series[f].x.push_back(static_cast<double>(k) * ts);
+        series[f].y.push_back(o.w[f][0]);
       }
       csv << "\n";
       if (window_at >= 0 && k == window_tick) {
@@ -98,7 +81,9 @@ int main(int argc, char** argv) {
     csv.close();
     std::cerr << "wrote " << out << " (" << ticks + 1 << " ticks)\n";
     if (!png.empty()) {
-      write_plot(out, png);
+      digitus::plot::render_png(
+          png, {{"Digitus trajectory: per-finger set points", "t [s]", "set point [deg]", series}},
+          1100, 600);
       std::cerr << "wrote " << png << "\n";
     }
   } catch (const std::exception& e) {  // digitus::Error and I/O failures alike
