@@ -1,5 +1,7 @@
 include(${PROJECT_SOURCE_DIR}/cmake/DigitusTesting.cmake)
 
+add_subdirectory(support)
+
 add_subdirectory(controller)
 add_subdirectory(plant_sim)
 add_subdirectory(trajectory)

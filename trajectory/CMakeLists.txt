@@ -10,7 +10,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DIGITUS_GRASPS_
 configure_file(src/default_grasps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp @ONLY)
 
 add_library(digitus_trajectory
-  src/fingers.cpp
   src/profile.cpp
   src/grasp_library.cpp
   src/planner.cpp

@@ -1,5 +1,6 @@
 #include "digitus/controller/qp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -25,7 +26,40 @@ DenseQp::DenseQp(const Eigen::MatrixXd& h, const Eigen::MatrixXd& a, int max_ite
   rhs_.resize(n);
   ax_.resize(m);
   ap_.resize(m);
-  ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(n);
+  chol_.resize(n, n);
+}
+
+bool DenseQp::factor_working_set(int w) {
+  // Cholesky-Banachiewicz on the leading w x w block; the relative pivot bound detects a
+  // working set whose rows are (nearly) linearly dependent.
+  double max_diag = 0.0;
+  for (int i = 0; i < w; ++i) max_diag = std::max(max_diag, s_(i, i));
+  for (int i = 0; i < w; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      double v = s_(i, j);
+      for (int k = 0; k < j; ++k) v -= chol_(i, k) * chol_(j, k);
+      if (i == j) {
+        if (!(v > 1e-10 * max_diag)) return false;
+        chol_(i, i) = std::sqrt(v);
+      } else {
+        chol_(i, j) = v / chol_(j, j);
+      }
+    }
+  }
+  return true;
+}
+
+void DenseQp::solve_working_set(int w) {
+  for (int i = 0; i < w; ++i) {  // L z = rhs
+    double v = rhs_[i];
+    for (int k = 0; k < i; ++k) v -= chol_(i, k) * mu_[k];
+    mu_[i] = v / chol_(i, i);
+  }
+  for (int i = w - 1; i >= 0; --i) {  // L' mu = z
+    double v = mu_[i];
+    for (int k = i + 1; k < w; ++k) v -= chol_(k, i) * mu_[k];
+    mu_[i] = v / chol_(i, i);
+  }
 }
 
 void DenseQp::add_to_working_set(int i, int& w) {
@@ -70,11 +104,7 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eige
     if (std::abs(a_.row(i).dot(x) - b[i]) > 1e-9 * (1.0 + std::abs(b[i]))) continue;
     add_to_working_set(i, w);
     // Keep the working set linearly independent: S must stay positive definite.
-    ldlt_.compute(s_.topLeftCorner(w, w));
-    const double dmax = ldlt_.vectorD().cwiseAbs().maxCoeff();
-    if (ldlt_.info() != Eigen::Success || ldlt_.vectorD().minCoeff() <= 1e-10 * dmax) {
-      drop_from_working_set(w - 1, w);
-    }
+    if (!factor_working_set(w)) drop_from_working_set(w - 1, w);
   }
   for (res.iterations = 0; res.iterations < max_iterations_; ++res.iterations) {
     q_.noalias() = h_ * x;
@@ -85,8 +115,8 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eige
       p_.noalias() = -h_inv_ * q_;
     } else {
       rhs_.head(w).noalias() = -hinv_at_.leftCols(w).transpose() * q_;
-      ldlt_.compute(s_.topLeftCorner(w, w));
-      mu_.head(w) = ldlt_.solve(rhs_.head(w));
+      (void)factor_working_set(w);  // independent by construction (blocking rows, warm check)
+      solve_working_set(w);
       p_.noalias() = -h_inv_ * q_;
       p_.noalias() -= hinv_at_.leftCols(w) * mu_.head(w);
     }

@@ -288,16 +288,6 @@ Motion parse_motion(std::string_view name) {
   throw ConfigError("motion '" + std::string(name) + "' is unknown; allowed: flexion, abduction");
 }
 
-std::size_t finger_id(std::string_view name) {
-  for (std::size_t i = 0; i < kNumFingers; ++i) {
-    if (kFingerNames[i] == name) {
-      return i;
-    }
-  }
-  throw ConfigError("finger '" + std::string(name) +
-                    "' is unknown; allowed: thumb, index, middle, ring, little, thumb_abduction");
-}
-
 void FingerParams::validate() const { validate_finger(*this, "FingerParams."); }
 
 void HandParams::validate() const {

@@ -6,7 +6,7 @@ target_link_libraries(digitus-bus-probe PRIVATE digitus::bus digitus::warnings)
 
 digitus_add_catch_test(test_bus
   SOURCES test_bus_fake.cpp test_bus_json.cpp test_bus_config.cpp test_bus_alloc.cpp
-  LIBS digitus::bus
+  LIBS digitus_test_alloc digitus::bus
   LABELS unit)
 target_include_directories(test_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/probe)
 

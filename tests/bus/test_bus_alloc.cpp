@@ -1,26 +1,15 @@
 // The per-cycle path of the bus API allocates nothing: write(), the DDS-side hand-off and
 // the loop-side take_new()/latest()/take() (on the fake backend; the vendors' internals are
-// outside this guarantee, see docs/bus.md). Counts every operator new in this test binary.
+// outside this guarantee, see docs/bus.md). Counts every allocation in this test binary (tests/support).
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
 #include <new>
+
+#include "alloc_counter.hpp"
 
 #include "digitus/bus/participant.hpp"
 #include "samples.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace digitus::bus;
 
@@ -39,10 +28,10 @@ TEST_CASE("write, hand-off and take allocate nothing per cycle", "[bus][alloc]")
   Reader<TrajectoryWindow> r(p, o);
   auto msg = testing::make_sample<TrajectoryWindow>(2, 1);
   TrajectoryWindow got;
-  const long probe = g_allocations.load();
+  const long probe = digitus::testing::allocations();
   ::operator delete(::operator new(8));  // the counter itself works (so this test can fail)
-  REQUIRE(g_allocations.load() == probe + 1);
-  const long before = g_allocations.load();
+  REQUIRE(digitus::testing::allocations() == probe + 1);
+  const long before = digitus::testing::allocations();
   for (std::uint64_t k = 1; k <= 1000; ++k) {
     msg.tick = k;
     REQUIRE(w.write(msg) == WriteStatus::kOk);
@@ -50,7 +39,7 @@ TEST_CASE("write, hand-off and take allocate nothing per cycle", "[bus][alloc]")
     REQUIRE(r.take(got));
     REQUIRE(trigger.wait_for(std::chrono::milliseconds(1), [&] { return got.tick == k; }));
   }
-  const long after = g_allocations.load();
+  const long after = digitus::testing::allocations();
   CHECK(after - before == 0);
   CHECK(seen == 1000);
   CHECK(got.setpoints_deg.size == kMaxWindow);

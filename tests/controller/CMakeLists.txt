@@ -6,5 +6,5 @@ digitus_add_catch_test(test_controller
 # Its own executable: it replaces the global operator new to count allocations.
 digitus_add_catch_test(test_controller_no_alloc
   SOURCES test_no_alloc.cpp
-  LIBS digitus::controller
+  LIBS digitus_test_alloc digitus::controller
   LABELS unit)

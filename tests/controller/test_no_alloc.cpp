@@ -1,32 +1,14 @@
 // Counts heap allocations during 10,000 controller steps; the per-cycle path must make none.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
+#include <vector>
+
+#include "alloc_counter.hpp"
 
 #include "digitus/controller/gpc.hpp"
 #include "digitus/controller/pid.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace digitus::controller;
 
@@ -44,7 +26,7 @@ TEST_CASE("10,000 controller steps allocate nothing", "[alloc]") {
   cgpc.reset(0, 0);
   std::vector<double> window(21);
   double y = 0, u = 0, acc = 0;
-  const long before = g_allocations.load();
+  const long before = digitus::testing::allocations();
   for (int k = 0; k < 10000; ++k) {
     for (int i = 0; i < 21; ++i) window[i] = (k + i) % 400 < 200 ? 100.0 : 0.0;
     y = 0.9 * y + 0.01 * u;
@@ -55,7 +37,9 @@ TEST_CASE("10,000 controller steps allocate nothing", "[alloc]") {
     (void)pid.step(window[0], y, u);
     acc += u;
   }
-  const long after = g_allocations.load();
+  const long after = digitus::testing::allocations();
+  digitus::testing::allocate_once();  // the counter sees allocations, so this test can fail
+  CHECK(digitus::testing::allocations() - after == 1);
   CHECK(after - before == 0);
   CHECK(std::isfinite(acc));
 }

@@ -43,7 +43,7 @@ endif()
 # Replaces global operator new to count allocations: its own executable.
 digitus_add_catch_test(test_intent_alloc
   SOURCES test_no_alloc.cpp
-  LIBS digitus::intent
+  LIBS digitus_test_alloc digitus::intent
   LABELS unit)
 
 # digitus-train on CSV written by its own synthetic generator: train, test, unknown labels.

@@ -2,24 +2,11 @@
 // streaming samples through IntentPipeline for every classifier.
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "alloc_counter.hpp"
 
 #include "digitus/intent/pipeline.hpp"
 #include "synthetic_data.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-// glibc: every allocation (operator new and Eigen's aligned_malloc alike) ends in malloc.
-extern "C" void* __libc_malloc(std::size_t n);
-extern "C" void* malloc(std::size_t n) {
-  if (g_counting) ++g_allocs;
-  return __libc_malloc(n);
-}
 
 using namespace digitus::intent;
 
@@ -37,22 +24,18 @@ TEST_CASE("push() and classify_window() never allocate", "[pipeline][alloc]") {
     Window w = stream.samples.topRows(200);
     Decision d;
     int decisions = 0;
-    g_allocs = 0;
-    g_counting = true;
+    const long before = digitus::testing::allocations();
     for (Eigen::Index t = 0; t < rows.cols(); ++t) {
       decisions += p.push(rows.col(t).data(), 8, d) == PipelineStatus::kDecision;
     }
     const int c = p.classify_window(w);
-    g_counting = false;
+    const long after = digitus::testing::allocations();
+    // The counter works: one allocation is seen.
+    digitus::testing::allocate_once();
+    const long probed = digitus::testing::allocations() - after;
     INFO(name);
-    CHECK(g_allocs == 0);
-    // The counter works: an Eigen allocation inside the region is seen.
-    g_counting = true;
-    Eigen::VectorXd probe(64);
-    g_counting = false;
-    CHECK(g_allocs == 1);
-    g_allocs = 0;
-    probe.setZero();
+    CHECK(after - before == 0);
+    CHECK(probed == 1);
     CHECK(decisions > 0);
     CHECK(c >= 0);
   }

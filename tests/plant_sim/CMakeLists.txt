@@ -5,5 +5,5 @@ digitus_add_catch_test(test_plant_sim
 # Own executable: it replaces the global operator new to count allocations.
 digitus_add_catch_test(test_plant_sim_realtime
   SOURCES test_no_alloc.cpp
-  LIBS digitus::plant_sim
+  LIBS digitus_test_alloc digitus::plant_sim
   LABELS unit)

@@ -7,7 +7,7 @@ digitus_add_catch_test(test_trajectory
 # Own executable: it replaces the global operator new to count allocations.
 digitus_add_catch_test(test_trajectory_no_alloc
   SOURCES test_no_alloc.cpp
-  LIBS digitus::trajectory
+  LIBS digitus_test_alloc digitus::trajectory
   LABELS unit)
 
 # Windows from the planner into the GPC of digitus::controller (the paper's preview).

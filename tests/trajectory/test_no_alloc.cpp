@@ -1,8 +1,6 @@
 // The per-cycle path (window, align, request, scripted advance, generator tick) allocates
-// nothing. Counts with a replaced global operator new (not under AddressSanitizer, whose
-// allocator cannot be mixed with a replacement).
-#pragma GCC diagnostic ignored \
-    "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
+// nothing.
+// Counts every allocation with tests/support/alloc_counter (off under AddressSanitizer).
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -10,34 +8,13 @@
 #include <cstdlib>
 #include <new>
 
+#include "alloc_counter.hpp"
+
 #include "digitus/trajectory/generator.hpp"
 #include "digitus/trajectory/planner.hpp"
 #include "digitus/trajectory/script.hpp"
 #include "digitus/trajectory/window_align.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-#if defined(__SANITIZE_ADDRESS__)
-#define DIGITUS_COUNT_ALLOCATIONS 0
-#else
-#define DIGITUS_COUNT_ALLOCATIONS 1
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#endif
 
 using namespace digitus::trajectory;
 
@@ -50,7 +27,7 @@ TEST_CASE("10,000 ticks of windows, alignment and requests allocate nothing", "[
   FingerArray measured{};
   double w[21], aligned[21];
   double acc = 0.0;
-  const long before = g_allocations.load();
+  const long before = digitus::testing::allocations();
   for (int k = 0; k < 10000; ++k) {
     const double t = k * 0.01;
     (void)script.advance(t, planner, measured);
@@ -65,8 +42,8 @@ TEST_CASE("10,000 ticks of windows, alignment and requests allocate nothing", "[
       acc += st.ok() ? aligned[20] : 0.0;
     }
   }
-  if (DIGITUS_COUNT_ALLOCATIONS) {
-    CHECK(g_allocations.load() - before == 0);
+  if (digitus::testing::allocation_counting_available()) {
+    CHECK(digitus::testing::allocations() - before == 0);
   } else {
     WARN("allocation counting is off under AddressSanitizer");
   }
@@ -79,14 +56,14 @@ TEST_CASE("10,000 generator ticks allocate nothing", "[alloc]") {
                           parse_script("0.5,power\n2.0,open\n", ScriptFormat::kCsv, lib));
   TickOutput out;
   double acc = 0.0;
-  const long before = g_allocations.load();
+  const long before = digitus::testing::allocations();
   for (int k = 0; k < 10000; ++k) {
     if (k % 300 == 0) gen.on_intent((k / 300) % 8, 0.9);
     for (std::size_t f = 0; f < kFingerCount; ++f) gen.on_state(f, out.w[f][0]);
     acc += gen.tick(k, out) == TickStatus::kOk ? out.w[1][0] : 0.0;
   }
-  if (DIGITUS_COUNT_ALLOCATIONS) {
-    CHECK(g_allocations.load() - before == 0);
+  if (digitus::testing::allocation_counting_available()) {
+    CHECK(digitus::testing::allocations() - before == 0);
   } else {
     WARN("allocation counting is off under AddressSanitizer");
   }

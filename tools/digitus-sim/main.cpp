@@ -30,15 +30,6 @@ struct Options {
   std::uint64_t seed = 1;
 };
 
-std::size_t finger_index(const std::string& name) {
-  const char* names[] = {"thumb", "index", "middle", "ring", "little", "thumb_abduction"};
-  for (std::size_t i = 0; i < 6; ++i) {
-    if (name == names[i]) return i;
-  }
-  throw ConfigError("unknown finger \"" + name +
-                    "\"; allowed: thumb, index, middle, ring, little, thumb_abduction");
-}
-
 void write_csv(const std::string& path, const std::vector<sim::RunResult>& runs) {
   std::ofstream out(path);
   if (!out) throw FileError("cannot write " + path);
@@ -133,7 +124,7 @@ int run_identify(const Options& o, const plant_sim::FingerParams& fp) {
 int run(const Options& o) {
   const plant_sim::HandParams hand =
       o.hand_path.empty() ? plant_sim::default_hand_params() : plant_sim::load_hand_params(o.hand_path);
-  const plant_sim::FingerParams& fp = hand.fingers.at(finger_index(o.finger));
+  const plant_sim::FingerParams& fp = hand.fingers.at(digitus::finger_id(o.finger));
   if (o.scenario == "identify") return run_identify(o, fp);
   const sim::Scenario sc = sim::make_scenario(o.scenario);
   // The model the controllers are designed on, never the scenario's changed plant:

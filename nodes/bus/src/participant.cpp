@@ -8,12 +8,6 @@
 
 namespace digitus::bus {
 
-std::string_view finger_name(std::uint8_t finger) {
-  static constexpr std::string_view kNames[] = {"thumb", "index",  "middle",
-                                                "ring",  "little", "thumb_abduction"};
-  return finger < kFingerCount ? kNames[finger] : "?";
-}
-
 Vendor parse_vendor(std::string_view name) {
   if (name == "fastdds") return Vendor::kFastDds;
   if (name == "cyclonedds") return Vendor::kCycloneDds;

@@ -47,8 +47,13 @@ class DenseQp {
   Eigen::VectorXi in_working_;     // 1 if constraint i is in the working set
   Eigen::MatrixXd hinv_at_;        // H^-1 A_W', kept in step with the working set
   Eigen::MatrixXd s_;              // A_W H^-1 A_W', likewise
+  Eigen::MatrixXd chol_;           // Cholesky factor of S (lower), in place, no allocation
   Eigen::VectorXd q_, p_, mu_, rhs_, ax_, ap_;
-  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+  /// Factors the leading w x w block of S into chol_; false when S is not (numerically)
+  /// positive definite, i.e. the working set is linearly dependent.
+  bool factor_working_set(int w);
+  /// mu = S^-1 rhs for the leading w entries (chol_ must hold the factor).
+  void solve_working_set(int w);
 };
 
 }  // namespace digitus::controller

@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "digitus/common/fingers.hpp"
+
 namespace digitus::plant_sim {
 
 /// Hand orientation: the paper's three identification postures (section 3).
@@ -69,12 +71,10 @@ struct FingerParams {
 bool operator==(const FingerParams& a, const FingerParams& b);
 inline bool operator!=(const FingerParams& a, const FingerParams& b) { return !(a == b); }
 
-inline constexpr std::size_t kNumFingers = 6;
-/// DoF names by id: thumb 0, index 1, middle 2, ring 3, little 4, thumb_abduction 5.
-inline constexpr std::array<std::string_view, kNumFingers> kFingerNames = {
-    "thumb", "index", "middle", "ring", "little", "thumb_abduction"};
-/// Id of a DoF name; throws ConfigError listing the names.
-std::size_t finger_id(std::string_view name);
+/// DoF ids and names: the common table (digitus/common/fingers.hpp).
+inline constexpr std::size_t kNumFingers = kFingerCount;
+using digitus::finger_id;
+using digitus::kFingerNames;
 
 /// Six DoF sharing one supply. Hand-wide values override the fingers' supply and step fields.
 struct HandParams {

@@ -5,10 +5,13 @@
 #include <optional>
 #include <string_view>
 
+#include "digitus/common/fingers.hpp"
+
 namespace digitus::trajectory {
 
-/// Number of DoF: five flexions + thumb abduction. Ids are the DDS keys of the finger topics.
-inline constexpr std::size_t kFingerCount = 6;
+/// Number of DoF, names and ids: the common table (digitus/common/fingers.hpp).
+using digitus::kFingerCount;
+using digitus::kFingerNames;
 
 /// Finger ids as on the bus (docs/architecture.md, "Data flow").
 enum class Finger : std::size_t {
@@ -20,15 +23,13 @@ enum class Finger : std::size_t {
   kThumbAbduction = 5,
 };
 
-/// "thumb", "index", "middle", "ring", "little", "thumb_abduction" by id.
-inline constexpr std::array<std::string_view, kFingerCount> kFingerNames = {
-    "thumb", "index", "middle", "ring", "little", "thumb_abduction"};
-
 /// The id of a finger name, or nullopt for an unknown name.
-std::optional<std::size_t> finger_index(std::string_view name) noexcept;
+constexpr std::optional<std::size_t> finger_index(std::string_view name) noexcept {
+  return digitus::find_finger(name);
+}
 
 /// "thumb, index, middle, ring, little, thumb_abduction" (for error messages).
-const char* finger_name_list() noexcept;
+constexpr const char* finger_name_list() noexcept { return digitus::kFingerNameList; }
 
 /// Joint range in degrees (0 = open); set points never leave [min_deg, max_deg].
 struct JointLimits {

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <string_view>
 
+#include "digitus/common/fingers.hpp"
+
 namespace digitus::bus {
 
 /// Finger ids, the key of the per-finger topics (ARCHITECTURE.md section 2).
@@ -20,14 +22,14 @@ enum class Finger : std::uint8_t {
   kLittle = 4,
   kThumbAbduction = 5
 };
-inline constexpr std::size_t kFingerCount = 6;
+using digitus::kFingerCount;  // digitus/common/fingers.hpp
 inline constexpr std::size_t kMaxWindow = 64;
 inline constexpr std::size_t kMaxEmgChannels = 8;
 inline constexpr std::size_t kMaxEmgSamples = 64;
 inline constexpr std::size_t kMaxEmgValues = kMaxEmgChannels * kMaxEmgSamples;
 
 /// Name of a finger ("thumb", ..., "thumb_abduction"); "?" when out of range.
-std::string_view finger_name(std::uint8_t finger);
+using digitus::finger_name;
 
 /// A bounded sequence: capacity N fixed at compile time, length `size`. A length above N is
 /// representable on purpose, so that writing it is a reported error, never a truncation.
