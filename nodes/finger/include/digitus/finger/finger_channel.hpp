@@ -1,0 +1,87 @@
+#pragma once
+// One finger's control channel of the `digitus-finger` node, as plain logic (no bus, no clock):
+// a measured state for tick k and the newest trajectory window in, the duty u(k) out.
+// ARCHITECTURE.md section 3: the window is aligned to the state's tick (shift by its age, hold
+// the last value past its end); with no usable window or no state the channel commands a safe
+// hold (duty 0) and records why; a channel that was holding, or that skipped ticks, restarts
+// its controller bumplessly from the measured position and duty 0 (the gateway's SAFE duty).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string_view>
+
+#include "digitus/bus/messages.hpp"
+#include "digitus/controller/finger_controller.hpp"
+#include "digitus/trajectory/window_align.hpp"
+
+namespace digitus::finger {
+
+/// Why a channel commands a safe hold instead of its control law.
+enum class HoldReason : std::uint8_t {
+  kNone = 0,       ///< the law is running
+  kNotStarted,     ///< nothing received yet
+  kNoState,        ///< no FingerState within the state timeout
+  kNoWindow,       ///< no TrajectoryWindow received yet for this finger
+  kStaleWindow,    ///< the newest window is older than max_window_age ticks
+  kInvalidWindow,  ///< empty window, wrong dt, or set points not finite
+  kInvalidState,   ///< position not finite
+};
+std::string_view to_string(HoldReason r) noexcept;
+
+/// Settings of a channel (part of the node's YAML config).
+struct ChannelConfig {
+  double ts = 0.01;            ///< sample time, s; a window's dt must match it (1e-9 rel.)
+  int preview = 20;            ///< future set points after w(k) handed to the controller
+  int max_window_age = 5;      ///< a window older than this many ticks is stale: hold
+  int max_tick_gap = 2;        ///< more ticks skipped than this: bumpless restart
+};
+
+/// Outcome of one tick of a channel. Never thrown: this is the per-cycle path.
+struct [[nodiscard]] ChannelStep {
+  double duty = 0.0;                     ///< the command to publish, %
+  HoldReason hold = HoldReason::kNone;   ///< != kNone: duty is the safe hold 0
+  trajectory::AlignStatus align{};       ///< how the window was aligned (when one was used)
+  controller::StepStatus step = controller::StepStatus::kOk;
+  bool restarted = false;                ///< the controller was reset(y, 0) before this step
+  bool skipped = false;                  ///< duplicate or old tick: nothing to publish
+};
+
+/// Counters of a channel since construction.
+struct ChannelCounters {
+  std::uint64_t commands = 0, holds = 0, restarts = 0, held_past_end = 0, saturated = 0,
+                duplicates = 0, state_timeouts = 0;
+};
+
+/// The control channel of one finger. on_state() never throws nor allocates.
+class FingerChannel {
+ public:
+  /// `ctl` is the finger's controller (design time); config is validated by the node.
+  FingerChannel(std::uint8_t finger, std::unique_ptr<controller::FingerController> ctl,
+                const ChannelConfig& config);
+
+  /// Tick k = state.tick: aligns `window` (nullptr when none) to k, runs the law, or holds.
+  ChannelStep on_state(const bus::FingerState& state, const bus::TrajectoryWindow* window) noexcept;
+  /// No state arrived in time: the next command is a hold; the law restarts on the next state.
+  void on_state_timeout() noexcept;
+
+  [[nodiscard]] std::uint8_t finger() const noexcept { return finger_; }
+  [[nodiscard]] HoldReason hold_reason() const noexcept { return hold_; }
+  /// Last tick handled (-1 before the first).
+  [[nodiscard]] std::int64_t last_tick() const noexcept { return last_tick_; }
+  [[nodiscard]] const ChannelCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const controller::FingerController& controller() const noexcept { return *ctl_; }
+
+ private:
+  ChannelStep hold(HoldReason r) noexcept;
+
+  std::uint8_t finger_;
+  std::unique_ptr<controller::FingerController> ctl_;
+  ChannelConfig config_;
+  std::array<double, bus::kMaxWindow> aligned_{};
+  std::int64_t last_tick_ = -1;
+  bool running_ = false;  // the law ran at last_tick_
+  HoldReason hold_ = HoldReason::kNotStarted;
+  ChannelCounters counters_;
+};
+
+}  // namespace digitus::finger

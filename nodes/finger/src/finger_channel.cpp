@@ -1,0 +1,95 @@
+#include "digitus/finger/finger_channel.hpp"
+
+#include <cmath>
+
+namespace digitus::finger {
+
+std::string_view to_string(HoldReason r) noexcept {
+  switch (r) {
+    case HoldReason::kNone: return "running";
+    case HoldReason::kNotStarted: return "not started";
+    case HoldReason::kNoState: return "no fresh finger state";
+    case HoldReason::kNoWindow: return "no trajectory window";
+    case HoldReason::kStaleWindow: return "stale trajectory window";
+    case HoldReason::kInvalidWindow: return "invalid trajectory window";
+    case HoldReason::kInvalidState: return "invalid finger state";
+  }
+  return "?";
+}
+
+FingerChannel::FingerChannel(std::uint8_t finger,
+                             std::unique_ptr<controller::FingerController> ctl,
+                             const ChannelConfig& config)
+    : finger_(finger), ctl_(std::move(ctl)), config_(config) {}
+
+ChannelStep FingerChannel::hold(HoldReason r) noexcept {
+  ChannelStep s;
+  s.hold = r;
+  s.duty = 0.0;  // the safe state: the finger is a type-1 plant and holds at zero duty
+  hold_ = r;
+  running_ = false;
+  ++counters_.holds;
+  ++counters_.commands;
+  return s;
+}
+
+void FingerChannel::on_state_timeout() noexcept {
+  hold_ = HoldReason::kNoState;
+  running_ = false;
+  ++counters_.state_timeouts;
+}
+
+ChannelStep FingerChannel::on_state(const bus::FingerState& state,
+                                    const bus::TrajectoryWindow* window) noexcept {
+  const auto k = static_cast<std::int64_t>(state.tick);
+  if (k <= last_tick_) {
+    ++counters_.duplicates;
+    ChannelStep s;
+    s.skipped = true;
+    s.hold = hold_;
+    return s;
+  }
+  const std::int64_t gap = last_tick_ < 0 ? 0 : k - last_tick_ - 1;
+  last_tick_ = k;
+  if (!std::isfinite(state.position_deg)) return hold(HoldReason::kInvalidState);
+  if (window == nullptr) return hold(HoldReason::kNoWindow);
+  const int wn = static_cast<int>(window->setpoints_deg.size);
+  bool finite = wn >= 1 && wn <= static_cast<int>(bus::kMaxWindow);
+  for (int i = 0; finite && i < wn; ++i) finite = std::isfinite(window->setpoints_deg[i]);
+  if (!finite || std::fabs(window->dt - config_.ts) > 1e-9 * config_.ts)
+    return hold(HoldReason::kInvalidWindow);
+
+  // Align the window computed for tick k0 to our tick k (ARCHITECTURE.md section 3).
+  const int n = config_.preview + 1;
+  ChannelStep s;
+  s.align = trajectory::align_window(window->setpoints_deg.data.data(), wn,
+                                     static_cast<std::int64_t>(window->tick), k, aligned_.data(),
+                                     n, config_.max_window_age);
+  if (!s.align.ok()) {
+    const ChannelStep h = hold(s.align.has(trajectory::AlignFlag::kStale)
+                                   ? HoldReason::kStaleWindow
+                                   : HoldReason::kInvalidWindow);
+    ChannelStep out = h;
+    out.align = s.align;
+    return out;
+  }
+  if (s.align.has(trajectory::AlignFlag::kHeldPastEnd) && wn < n) ++counters_.held_past_end;
+
+  // Bumpless (re)start: from rest at the measured position with the SAFE duty 0, which is what
+  // the gateway applied while we were holding (or before the first command).
+  if (!running_ || gap > config_.max_tick_gap) {
+    ctl_->reset(state.position_deg, 0.0);
+    s.restarted = true;
+    ++counters_.restarts;
+  }
+  s.step = ctl_->step(state.position_deg, aligned_.data(), n, s.duty);
+  if (s.step == controller::StepStatus::kInvalidInput) return hold(HoldReason::kInvalidState);
+  if (s.step == controller::StepStatus::kSaturated || s.step == controller::StepStatus::kConstrained)
+    ++counters_.saturated;
+  running_ = true;
+  hold_ = HoldReason::kNone;
+  ++counters_.commands;
+  return s;
+}
+
+}  // namespace digitus::finger

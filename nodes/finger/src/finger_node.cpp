@@ -1,0 +1,384 @@
+#include "digitus/finger/finger_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "digitus/common/error.hpp"
+
+namespace digitus::finger {
+namespace {
+
+using Clock = bus::Trigger::Clock;
+
+Clock::time_point to_time_point(std::uint64_t ns) {
+  return Clock::time_point(std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(ns)));
+}
+
+std::uint64_t seconds_to_ns(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
+
+void require(bool ok, const std::string& field, const std::string& allowed) {
+  if (!ok) throw ConfigError("finger node config: '" + field + "' must be " + allowed);
+}
+
+std::string where(const std::string& path, const YAML::Node& n, const std::string& key) {
+  return path + ":" + std::to_string(n.Mark().line + 1) + ": key '" + key + "'";
+}
+
+template <class T>
+T get(const YAML::Node& n, const std::string& path, const std::string& key) {
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(where(path, n, key) + ": not a valid value");
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- config
+
+std::vector<std::uint8_t> parse_fingers(const std::string& list) {
+  std::vector<std::uint8_t> out;
+  if (list == "all") {
+    for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) out.push_back(f);
+    return out;
+  }
+  std::stringstream ss(list);
+  std::string name;
+  while (std::getline(ss, name, ',')) {
+    bool found = false;
+    for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
+      if (bus::finger_name(f) == name) {
+        if (std::find(out.begin(), out.end(), f) != out.end())
+          throw ConfigError("finger '" + name + "' listed twice in '" + list + "'");
+        out.push_back(f);
+        found = true;
+      }
+    }
+    if (!found)
+      throw ConfigError("unknown finger '" + name +
+                        "'; allowed: thumb, index, middle, ring, little, thumb_abduction, all");
+  }
+  if (out.empty()) throw ConfigError("no finger given (e.g. --finger index or --fingers a,b)");
+  return out;
+}
+
+void FingerNodeConfig::validate() const {
+  require(!fingers.empty(), "fingers", "a non-empty list of finger names");
+  std::set<std::uint8_t> seen;
+  for (auto f : fingers) {
+    require(f < bus::kFingerCount, "fingers", "finger ids 0..5");
+    require(seen.insert(f).second, "fingers", "distinct");
+  }
+  require(std::isfinite(channel.ts) && channel.ts > 0 && channel.ts <= 1.0, "ts",
+          "in (0, 1] s");
+  require(channel.preview >= 0 && channel.preview < static_cast<int>(bus::kMaxWindow), "preview",
+          "in 0..63");
+  require(channel.max_window_age >= 0, "max_window_age", ">= 0 ticks");
+  require(channel.max_tick_gap >= 0, "max_tick_gap", ">= 0 ticks");
+  require(std::isfinite(window_wait_s) && window_wait_s <= 1.0, "window_wait_s",
+          "<= 1 s (< 0: ts/2)");
+  require(std::isfinite(lockstep_wait_s) && lockstep_wait_s >= 0 && lockstep_wait_s <= 60,
+          "lockstep_wait_s", "in 0..60 s");
+  require(std::isfinite(state_timeout_s) && state_timeout_s <= 10.0, "state_timeout_s",
+          "<= 10 s (< 0: 2 ts)");
+  require(std::isfinite(status_period_s) && status_period_s > 0 && status_period_s <= 60,
+          "status_period_s", "in (0, 60] s");
+  require(controller.u_min < controller.u_max && controller.u_min >= -100 &&
+              controller.u_max <= 100,
+          "u_min/u_max", "-100 <= u_min < u_max <= 100");
+  require(node_name.size() <= 31, "node_name", "at most 31 characters");
+}
+
+double FingerNodeConfig::effective_window_wait() const {
+  if (lockstep) return lockstep_wait_s;
+  return window_wait_s < 0 ? channel.ts / 2 : window_wait_s;
+}
+
+double FingerNodeConfig::effective_state_timeout() const {
+  return state_timeout_s < 0 ? 2 * channel.ts : state_timeout_s;
+}
+
+FingerNodeConfig finger_config_from_yaml(const std::string& path) {
+  FingerNodeConfig c;
+  const YAML::Node root = node::load_yaml(path);
+  if (!root.IsMap()) throw ConfigError(path + ": the config must be a YAML map");
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "fingers") {
+      if (v.IsSequence()) {
+        std::string list;
+        for (const auto& e : v) list += (list.empty() ? "" : ",") + get<std::string>(e, path, key);
+        c.fingers = parse_fingers(list);
+      } else {
+        c.fingers = parse_fingers(get<std::string>(v, path, key));
+      }
+    } else if (key == "controller") {
+      c.kind = controller::parse_controller_kind(get<std::string>(v, path, key));
+    } else if (key == "ts") {
+      c.channel.ts = get<double>(v, path, key);
+    } else if (key == "preview") {
+      c.channel.preview = get<int>(v, path, key);
+    } else if (key == "max_window_age") {
+      c.channel.max_window_age = get<int>(v, path, key);
+    } else if (key == "max_tick_gap") {
+      c.channel.max_tick_gap = get<int>(v, path, key);
+    } else if (key == "window_wait_s") {
+      c.window_wait_s = get<double>(v, path, key);
+    } else if (key == "lockstep") {
+      c.lockstep = get<bool>(v, path, key);
+    } else if (key == "lockstep_wait_s") {
+      c.lockstep_wait_s = get<double>(v, path, key);
+    } else if (key == "state_timeout_s") {
+      c.state_timeout_s = get<double>(v, path, key);
+    } else if (key == "status_period_s") {
+      c.status_period_s = get<double>(v, path, key);
+    } else if (key == "controller_id") {
+      c.controller_id = get<std::uint32_t>(v, path, key);
+    } else if (key == "node_name") {
+      c.node_name = get<std::string>(v, path, key);
+    } else if (key == "u_min") {
+      c.controller.u_min = get<double>(v, path, key);
+    } else if (key == "u_max") {
+      c.controller.u_max = get<double>(v, path, key);
+    } else if (key == "gpc") {
+      for (const auto& g : v) {
+        const std::string gk = g.first.as<std::string>();
+        auto& p = c.controller.gpc;
+        if (gk == "n1") p.n1 = get<int>(g.second, path, "gpc." + gk);
+        else if (gk == "n2") p.n2 = get<int>(g.second, path, "gpc." + gk);
+        else if (gk == "nu") p.nu = get<int>(g.second, path, "gpc." + gk);
+        else if (gk == "alpha") p.alpha = get<double>(g.second, path, "gpc." + gk);
+        else if (gk == "lambda") p.lambda = get<double>(g.second, path, "gpc." + gk);
+        else
+          throw ConfigError(where(path, g.first, "gpc." + gk) +
+                            ": unknown; allowed: n1, n2, nu, alpha, lambda");
+      }
+    } else if (key == "t_filter") {
+      c.controller.t_filter = get<std::vector<double>>(v, path, key);
+    } else {
+      throw ConfigError(where(path, kv.first, key) +
+                        ": unknown; allowed: fingers, controller, ts, preview, max_window_age, "
+                        "max_tick_gap, window_wait_s, lockstep, lockstep_wait_s, "
+                        "state_timeout_s, status_period_s, controller_id, node_name, u_min, "
+                        "u_max, gpc, t_filter");
+    }
+  }
+  return c;
+}
+
+std::string to_yaml(const FingerNodeConfig& c) {
+  std::ostringstream o;
+  o << "fingers: [";
+  for (std::size_t i = 0; i < c.fingers.size(); ++i)
+    o << (i ? ", " : "") << bus::finger_name(c.fingers[i]);
+  o << "]\ncontroller: " << controller::to_string(c.kind) << "\nts: " << c.channel.ts
+    << "\npreview: " << c.channel.preview << "\nmax_window_age: " << c.channel.max_window_age
+    << "\nmax_tick_gap: " << c.channel.max_tick_gap << "\nwindow_wait_s: " << c.window_wait_s
+    << "\nlockstep: " << (c.lockstep ? "true" : "false")
+    << "\nlockstep_wait_s: " << c.lockstep_wait_s << "\nstate_timeout_s: " << c.state_timeout_s
+    << "\nstatus_period_s: " << c.status_period_s << "\ncontroller_id: " << c.controller_id
+    << "\nnode_name: \"" << c.node_name << "\"\nu_min: " << c.controller.u_min
+    << "\nu_max: " << c.controller.u_max << "\ngpc: {n1: " << c.controller.gpc.n1
+    << ", n2: " << c.controller.gpc.n2 << ", nu: " << c.controller.gpc.nu
+    << ", alpha: " << c.controller.gpc.alpha << ", lambda: " << c.controller.gpc.lambda
+    << "}\nt_filter: [";
+  for (std::size_t i = 0; i < c.controller.t_filter.size(); ++i)
+    o << (i ? ", " : "") << c.controller.t_filter[i];
+  o << "]\n";
+  return o.str();
+}
+
+// ---------------------------------------------------------------- node
+
+FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model,
+                       FingerNodeConfig config)
+    : config_(std::move(config)), command_writer_(p), status_writer_(p) {
+  config_.validate();
+  if (std::fabs(model.ts - config_.channel.ts) > 1e-9 * config_.channel.ts)
+    throw ConfigError("model sample time " + std::to_string(model.ts) +
+                      " s differs from the node's ts " + std::to_string(config_.channel.ts) +
+                      " s (set 'ts' in the config to the model's)");
+  if (config_.node_name.empty()) {
+    std::string n = "finger";
+    for (auto f : config_.fingers) n += "_" + std::string(bus::finger_name(f));
+    config_.node_name = n.substr(0, 31);
+  }
+  slot_of_.fill(-1);
+  channels_.reserve(config_.fingers.size());
+  for (auto f : config_.fingers) {
+    Slot s;
+    s.ch = std::make_unique<FingerChannel>(
+        f, controller::make_controller(config_.kind, model, config_.controller), config_.channel);
+    slot_of_[f] = static_cast<int>(channels_.size());
+    channels_.push_back(std::move(s));
+  }
+  // DDS threads route samples by key into per-finger latest-value buffers, then wake the loop.
+  bus::ReaderOptions<bus::FingerState> so;
+  so.on_sample = [this](const bus::FingerState& m) {
+    if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0) state_in_[m.finger].publish(m);
+  };
+  so.trigger = &wake_;
+  state_reader_ = std::make_unique<bus::Reader<bus::FingerState>>(p, so);
+  bus::ReaderOptions<bus::TrajectoryWindow> wo;
+  wo.on_sample = [this](const bus::TrajectoryWindow& m) {
+    if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0) window_in_[m.finger].publish(m);
+  };
+  wo.trigger = &wake_;
+  window_reader_ = std::make_unique<bus::Reader<bus::TrajectoryWindow>>(p, wo);
+  start_ns_ = node::now_ns();
+}
+
+FingerNode::~FingerNode() {
+  state_reader_.reset();  // no callback into this object after here
+  window_reader_.reset();
+}
+
+void FingerNode::collect() noexcept {
+  const std::uint64_t now = node::now_ns();
+  for (auto& s : channels_) {
+    const std::uint8_t f = s.ch->finger();
+    bus::FingerState st;
+    if (state_in_[f].take_new(st) && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
+        (!s.have_pending || st.tick > s.pending.tick)) {
+      if (!s.have_pending) s.pending_since_ns = now;
+      s.pending = st;
+      s.have_pending = true;
+    }
+    bus::TrajectoryWindow w;
+    if (window_in_[f].take_new(w)) {
+      s.window = w;
+      s.have_window = true;
+    }
+  }
+}
+
+bool FingerNode::ready(const Slot& s, std::uint64_t now) const noexcept {
+  if (!s.have_pending) return false;
+  if (s.have_window && s.window.tick >= s.pending.tick) return true;
+  return now - s.pending_since_ns >= seconds_to_ns(config_.effective_window_wait());
+}
+
+bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
+  s.have_pending = false;
+  const ChannelStep r = s.ch->on_state(s.pending, s.have_window ? &s.window : nullptr);
+  if (r.skipped) return false;
+  bus::MotorCommand cmd;
+  cmd.finger = s.ch->finger();
+  cmd.tick = s.pending.tick;
+  cmd.seq = ++s.seq;
+  cmd.duty_pct = r.duty;
+  cmd.controller_id = config_.controller_id;
+  cmd.stamp_ns = node::now_ns();
+  if (command_writer_.write(cmd) != bus::WriteStatus::kOk) ++write_errors_;
+  const std::uint64_t done = node::now_ns();
+  // Step time: from the state's arrival (or the end of the window wait) to the command sent.
+  step_stats_.add(static_cast<double>(done - now) * 1e-3);
+  if (done - s.pending_since_ns > seconds_to_ns(config_.channel.ts)) ++deadline_misses_;
+  s.last_state_ns = done;
+  return true;
+}
+
+void FingerNode::check_timeouts(std::uint64_t now) noexcept {
+  const std::uint64_t timeout = seconds_to_ns(config_.effective_state_timeout());
+  for (auto& s : channels_) {
+    if (s.ch->last_tick() < 0 || s.have_pending) continue;  // not started / about to run
+    if (now - s.last_state_ns < timeout) continue;
+    // No fresh state: command the safe hold for the tick the plant should be at by now, and
+    // restart bumplessly when states resume.
+    s.ch->on_state_timeout();
+    ++deadline_misses_;
+    bus::MotorCommand cmd;
+    cmd.finger = s.ch->finger();
+    const auto elapsed = static_cast<std::uint64_t>(
+        static_cast<double>(now - s.last_state_ns) * 1e-9 / config_.channel.ts);
+    cmd.tick = static_cast<std::uint64_t>(s.ch->last_tick()) + elapsed;
+    cmd.seq = ++s.seq;
+    cmd.duty_pct = 0.0;
+    cmd.controller_id = config_.controller_id;
+    cmd.stamp_ns = now;
+    if (command_writer_.write(cmd) != bus::WriteStatus::kOk) ++write_errors_;
+    s.last_state_ns = now;  // re-arm: one hold command per timeout period
+  }
+}
+
+int FingerNode::spin_once(Clock::time_point deadline) {
+  collect();
+  Clock::time_point wake = deadline;
+  const std::uint64_t wait_ns = seconds_to_ns(config_.effective_window_wait());
+  for (const auto& s : channels_)
+    if (s.have_pending) wake = std::min(wake, to_time_point(s.pending_since_ns + wait_ns));
+  (void)wake_.wait_until(wake, [&] {
+    collect();
+    const std::uint64_t now = node::now_ns();
+    return std::any_of(channels_.begin(), channels_.end(),
+                       [&](const Slot& s) { return ready(s, now); });
+  });
+  const std::uint64_t now = node::now_ns();
+  int n = 0;
+  for (auto& s : channels_)
+    if (ready(s, now) && handle(s, now)) ++n;
+  check_timeouts(node::now_ns());
+  return n;
+}
+
+bus::NodeStatus FingerNode::make_status() {
+  bus::NodeStatus st;
+  (void)st.node.assign(config_.node_name);
+  st.stamp_ns = node::now_ns();
+  st.seq = ++status_seq_;
+  const auto sum = step_stats_.summary();
+  st.step_median_us = sum.median_us;
+  st.step_p99_us = sum.p99_us;
+  st.step_max_us = sum.max_us;
+  st.deadline_misses = deadline_misses_;
+  bool all_running = true, none_started = true;
+  char text[256];
+  std::size_t len = 0;
+  text[0] = '\0';
+  for (const auto& s : channels_) {
+    const HoldReason r = s.ch->hold_reason();
+    all_running = all_running && r == HoldReason::kNone;
+    none_started = none_started && r == HoldReason::kNotStarted;
+    const int w = std::snprintf(text + len, sizeof(text) - len, "%s%s: %s",
+                                len ? "; " : "", bus::finger_name(s.ch->finger()).data(),
+                                r == HoldReason::kNone ? "running"
+                                                       : ("hold, " + std::string(to_string(r))).c_str());
+    if (w < 0) break;
+    len = std::min(sizeof(text) - 1, len + static_cast<std::size_t>(w));
+  }
+  st.mode = all_running ? bus::NodeStatus::kRunning
+                        : (none_started ? bus::NodeStatus::kInit : bus::NodeStatus::kDegraded);
+  (void)st.text.assign(std::string_view(text, std::min<std::size_t>(len, 127)));
+  return st;
+}
+
+void FingerNode::publish_status() {
+  const bus::NodeStatus st = make_status();
+  if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
+}
+
+int FingerNode::run(const node::StopFlag& stop) {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.status_period_s));
+  const auto slice = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(std::min(config_.effective_state_timeout(), 0.05)));
+  auto next_status = Clock::now();
+  while (!stop.load()) {
+    (void)spin_once(std::min(next_status, Clock::now() + slice));
+    (void)command_writer_.assert_liveliness();
+    if (Clock::now() >= next_status) {
+      publish_status();
+      next_status += period;
+      if (next_status < Clock::now()) next_status = Clock::now() + period;
+    }
+  }
+  publish_status();
+  return 0;
+}
+
+}  // namespace digitus::finger

@@ -1,0 +1,49 @@
+// digitus-finger: the per-finger controller node (docs/finger-node.md).
+#include <iostream>
+
+#include "digitus/common/error.hpp"
+#include "digitus/finger/finger_node.hpp"
+
+namespace {
+struct Flags {
+  std::string finger, fingers, model, controller;
+  bool lockstep = false;
+};
+
+digitus::finger::FingerNodeConfig effective(const Flags& fl, const std::string& config_path) {
+  using namespace digitus;
+  finger::FingerNodeConfig c = finger::finger_config_from_yaml(config_path);
+  if (!fl.finger.empty() && !fl.fingers.empty())
+    throw ConfigError("give --finger NAME or --fingers a,b, not both");
+  if (!fl.finger.empty()) c.fingers = finger::parse_fingers(fl.finger);
+  if (!fl.fingers.empty()) c.fingers = finger::parse_fingers(fl.fingers);
+  if (!fl.controller.empty()) c.kind = controller::parse_controller_kind(fl.controller);
+  if (fl.lockstep) c.lockstep = true;
+  return c;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace digitus;
+  node::NodeCli cli("digitus-finger", "per-finger controller (GPC with preview, GPC, PID, PI)");
+  Flags fl;
+  cli.app().add_option("--finger", fl.finger, "the finger to control (thumb, index, ...)");
+  cli.app().add_option("--fingers", fl.fingers, "several fingers: a,b,c or all");
+  cli.app().add_option("--model", fl.model, "CARIMA model file (docs/model-file.md)");
+  cli.app().add_option("--controller", fl.controller, "gpc_preview | gpc | pid | pi");
+  cli.app().add_flag("--lockstep", fl.lockstep, "wait for the window of each tick (lockstep plant)");
+  cli.set_config_printer([&](const std::string& path) { return finger::to_yaml(effective(fl, path)); });
+  return cli.run(argc, argv, [&](const node::NodeContext& ctx) {
+    finger::FingerNodeConfig c = effective(fl, ctx.config_path);
+    if (fl.model.empty()) throw ConfigError("--model MODEL.json is required");
+    const controller::CarimaModel model = controller::load_model(fl.model);
+    // The model's sample time unless the config file sets ts (then the node checks they agree).
+    if (!node::load_yaml(ctx.config_path)["ts"].IsDefined()) c.channel.ts = model.ts;
+    bus::Participant p(ctx.bus);
+    finger::FingerNode node(p, model, c);
+    std::cerr << "digitus-finger: " << node.config().node_name << " up ("
+              << controller::to_string(c.kind) << ", ts " << c.channel.ts << " s, domain "
+              << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
+    return node.run(ctx.stop);
+  });
+}

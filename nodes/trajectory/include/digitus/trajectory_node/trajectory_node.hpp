@@ -1,0 +1,68 @@
+#pragma once
+// The `digitus-trajectory` node's behaviour (docs/trajectory-node.md): on every SimClock{k}
+// of the plant it runs trajectory::TrajectoryGenerator for tick k and publishes, per finger, a
+// TrajectoryWindow{tick k, dt, w(k) .. w(k+n-1)}. GraspIntent (latest) and FingerState (per
+// finger, for replanning from the measured state) are fed in before the tick. Unit-tested over
+// the fake bus.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "digitus/bus/participant.hpp"
+#include "digitus/node/runtime.hpp"
+#include "digitus/trajectory/generator.hpp"
+
+namespace digitus::trajectory_node {
+
+/// Node settings (command line; the generator has its own YAML, trajectory.yaml).
+struct TrajectoryNodeConfig {
+  std::vector<std::uint8_t> fingers = {0, 1, 2, 3, 4, 5};  ///< windows published for these
+  double status_period_s = 0.5;
+  std::string node_name = "trajectory";
+  void validate() const;  ///< throws ConfigError naming the field
+};
+
+/// The node. Construct, then spin_once() (tests) or run() (main).
+class TrajectoryNode {
+ public:
+  /// `library` must outlive the node.
+  TrajectoryNode(bus::Participant& p, const trajectory::GraspLibrary& library,
+                 const trajectory::GeneratorConfig& generator,
+                 std::vector<trajectory::ScriptEvent> script, TrajectoryNodeConfig config = {});
+  ~TrajectoryNode();
+  TrajectoryNode(const TrajectoryNode&) = delete;
+  TrajectoryNode& operator=(const TrajectoryNode&) = delete;
+
+  /// Waits for a new SimClock tick (or `deadline`); publishes that tick's windows. Returns the
+  /// number of windows published.
+  int spin_once(bus::Trigger::Clock::time_point deadline);
+  int run(const node::StopFlag& stop);
+  void publish_status();
+  [[nodiscard]] bus::NodeStatus make_status();
+
+  [[nodiscard]] std::int64_t last_tick() const { return last_tick_; }
+  [[nodiscard]] const trajectory::TrajectoryGenerator& generator() const { return generator_; }
+  /// Status of the last tick (intent ignored, unknown grasp, ...).
+  [[nodiscard]] trajectory::TickStatus last_status() const { return last_status_; }
+
+ private:
+  TrajectoryNodeConfig config_;
+  trajectory::TrajectoryGenerator generator_;
+  trajectory::TickOutput out_{};
+  std::array<bus::LatestValue<bus::FingerState>, bus::kFingerCount> state_in_;
+  bus::Trigger wake_;
+  std::unique_ptr<bus::Reader<bus::SimClock>> clock_reader_;
+  std::unique_ptr<bus::Reader<bus::GraspIntent>> intent_reader_;
+  std::unique_ptr<bus::Reader<bus::FingerState>> state_reader_;
+  bus::Writer<bus::TrajectoryWindow> window_writer_;
+  bus::Writer<bus::NodeStatus> status_writer_;
+  node::StepStats step_stats_;
+  std::int64_t last_tick_ = -1;
+  trajectory::TickStatus last_status_ = trajectory::TickStatus::kOk;
+  std::uint64_t seq_ = 0, status_seq_ = 0, write_errors_ = 0, skipped_ticks_ = 0,
+                intents_ = 0, bad_intents_ = 0;
+};
+
+}  // namespace digitus::trajectory_node

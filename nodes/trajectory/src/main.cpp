@@ -1,0 +1,59 @@
+// digitus-trajectory: set-point windows with lookahead for every finger (docs/trajectory-node.md).
+#include <iostream>
+#include <sstream>
+
+#include "digitus/common/error.hpp"
+#include "digitus/trajectory_node/trajectory_node.hpp"
+
+int main(int argc, char** argv) {
+  using namespace digitus;
+  node::NodeCli cli("digitus-trajectory", "grasp trajectories with lookahead, per finger");
+  std::string library_path, script_path, fingers;
+  double status_period = 0.5;
+  cli.app().add_option("--library", library_path, "grasp library YAML (default: embedded)");
+  cli.app().add_option("--script", script_path, "scripted grasp sequence (.csv or .yaml)");
+  cli.app().add_option("--fingers", fingers, "publish windows for these fingers (a,b; default all)");
+  cli.app().add_option("--status-period", status_period, "NodeStatus period, s");
+  auto library = [&] {
+    return library_path.empty() ? trajectory::GraspLibrary::defaults()
+                                : trajectory::GraspLibrary::load_file(library_path);
+  };
+  auto generator_config = [&](const trajectory::GraspLibrary& lib, const std::string& path) {
+    return path.empty() ? trajectory::make_generator_config(lib)
+                        : trajectory::load_generator_config(path, lib);
+  };
+  cli.set_config_printer([&](const std::string& path) {
+    const auto lib = library();
+    const auto g = generator_config(lib, path);
+    std::ostringstream o;
+    o << "ts: " << g.ts << "\nwindow: " << g.window << "\nmin_confidence: " << g.min_confidence
+      << "\nscript_lookahead_s: " << g.script_lookahead_s << "\n";
+    return o.str();
+  });
+  return cli.run(argc, argv, [&](const node::NodeContext& ctx) {
+    const trajectory::GraspLibrary lib = library();
+    const trajectory::GeneratorConfig g = generator_config(lib, ctx.config_path);
+    std::vector<trajectory::ScriptEvent> script;
+    if (!script_path.empty()) script = trajectory::load_script(script_path, lib);
+    trajectory_node::TrajectoryNodeConfig c;
+    c.status_period_s = status_period;
+    if (!fingers.empty()) {
+      c.fingers.clear();
+      std::stringstream ss(fingers);
+      std::string name;
+      while (std::getline(ss, name, ',')) {
+        const auto id = trajectory::finger_index(name);
+        if (!id)
+          throw ConfigError("--fingers: unknown finger '" + name + "'; allowed: " +
+                            trajectory::finger_name_list());
+        c.fingers.push_back(static_cast<std::uint8_t>(*id));
+      }
+    }
+    bus::Participant p(ctx.bus);
+    trajectory_node::TrajectoryNode node(p, lib, g, std::move(script), c);
+    std::cerr << "digitus-trajectory: up (ts " << g.ts << " s, window " << g.window << ", "
+              << (script_path.empty() ? "no script" : script_path) << ", domain "
+              << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
+    return node.run(ctx.stop);
+  });
+}

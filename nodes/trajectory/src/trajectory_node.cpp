@@ -1,0 +1,136 @@
+#include "digitus/trajectory_node/trajectory_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <set>
+
+#include "digitus/common/error.hpp"
+
+namespace digitus::trajectory_node {
+
+using Clock = bus::Trigger::Clock;
+
+void TrajectoryNodeConfig::validate() const {
+  if (fingers.empty()) throw ConfigError("trajectory node: 'fingers' must not be empty");
+  std::set<std::uint8_t> seen;
+  for (auto f : fingers)
+    if (f >= bus::kFingerCount || !seen.insert(f).second)
+      throw ConfigError("trajectory node: 'fingers' must be distinct ids 0..5");
+  if (!(status_period_s > 0 && status_period_s <= 60))
+    throw ConfigError("trajectory node: 'status_period_s' must be in (0, 60] s");
+  if (node_name.empty() || node_name.size() > 31)
+    throw ConfigError("trajectory node: 'node_name' must have 1..31 characters");
+}
+
+TrajectoryNode::TrajectoryNode(bus::Participant& p, const trajectory::GraspLibrary& library,
+                               const trajectory::GeneratorConfig& generator,
+                               std::vector<trajectory::ScriptEvent> script,
+                               TrajectoryNodeConfig config)
+    : config_(std::move(config)),
+      generator_(library, generator, std::move(script)),
+      window_writer_(p),
+      status_writer_(p) {
+  config_.validate();
+  bus::ReaderOptions<bus::SimClock> co;
+  co.trigger = &wake_;
+  clock_reader_ = std::make_unique<bus::Reader<bus::SimClock>>(p, co);
+  intent_reader_ = std::make_unique<bus::Reader<bus::GraspIntent>>(p);
+  bus::ReaderOptions<bus::FingerState> so;
+  so.on_sample = [this](const bus::FingerState& m) {
+    if (m.finger < bus::kFingerCount) state_in_[m.finger].publish(m);
+  };
+  state_reader_ = std::make_unique<bus::Reader<bus::FingerState>>(p, so);
+}
+
+TrajectoryNode::~TrajectoryNode() {
+  clock_reader_.reset();
+  intent_reader_.reset();
+  state_reader_.reset();
+}
+
+int TrajectoryNode::spin_once(Clock::time_point deadline) {
+  bus::SimClock clk;
+  const bool got = wake_.wait_until(deadline, [&] {
+    return clock_reader_->take_new(clk) && static_cast<std::int64_t>(clk.tick) > last_tick_;
+  });
+  if (!got) return 0;
+  const std::uint64_t t0 = node::now_ns();
+  const auto k = static_cast<std::int64_t>(clk.tick);
+  if (last_tick_ >= 0 && k > last_tick_ + 1) skipped_ticks_ += static_cast<std::uint64_t>(k - last_tick_ - 1);
+  last_tick_ = k;
+  // Inputs first (latest values), then the tick: the generator replans from measured angles.
+  bus::GraspIntent intent;
+  if (intent_reader_->take_new(intent)) {
+    ++intents_;
+    generator_.on_intent(static_cast<int>(intent.grasp_id), static_cast<double>(intent.confidence));
+  }
+  for (std::size_t f = 0; f < bus::kFingerCount; ++f) {
+    bus::FingerState st;
+    if (state_in_[f].take_new(st) && std::isfinite(st.position_deg))
+      generator_.on_state(f, st.position_deg);
+  }
+  last_status_ = generator_.tick(k, out_);
+  if (last_status_ == trajectory::TickStatus::kUnknownGrasp ||
+      last_status_ == trajectory::TickStatus::kIntentIgnored)
+    ++bad_intents_;
+  int n = 0;
+  bus::TrajectoryWindow w;
+  for (auto f : config_.fingers) {
+    w.finger = f;
+    w.tick = static_cast<std::uint64_t>(k);
+    w.dt = out_.dt;
+    w.seq = ++seq_;
+    w.setpoints_deg.size = static_cast<std::uint32_t>(std::min<int>(out_.n, bus::kMaxWindow));
+    std::copy_n(out_.w[f].begin(), w.setpoints_deg.size, w.setpoints_deg.data.begin());
+    w.stamp_ns = node::now_ns();
+    if (window_writer_.write(w) == bus::WriteStatus::kOk) ++n;
+    else ++write_errors_;
+  }
+  step_stats_.add(static_cast<double>(node::now_ns() - t0) * 1e-3);
+  return n;
+}
+
+bus::NodeStatus TrajectoryNode::make_status() {
+  bus::NodeStatus st;
+  (void)st.node.assign(config_.node_name);
+  st.stamp_ns = node::now_ns();
+  st.seq = ++status_seq_;
+  const auto s = step_stats_.summary();
+  st.step_median_us = s.median_us;
+  st.step_p99_us = s.p99_us;
+  st.step_max_us = s.max_us;
+  st.deadline_misses = skipped_ticks_;
+  st.mode = last_tick_ < 0 ? bus::NodeStatus::kInit
+            : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);
+  char text[128];
+  std::snprintf(text, sizeof(text), "tick %lld, intents %llu (rejected %llu), script %s, last %s",
+                static_cast<long long>(last_tick_), static_cast<unsigned long long>(intents_),
+                static_cast<unsigned long long>(bad_intents_),
+                generator_.script_finished() ? "done" : "running",
+                trajectory::to_string(last_status_).data());
+  (void)st.text.assign(std::string_view(text, std::min<std::size_t>(std::strlen(text), 127)));
+  return st;
+}
+
+void TrajectoryNode::publish_status() {
+  if (status_writer_.write(make_status()) != bus::WriteStatus::kOk) ++write_errors_;
+}
+
+int TrajectoryNode::run(const node::StopFlag& stop) {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.status_period_s));
+  auto next_status = Clock::now();
+  while (!stop.load()) {
+    (void)spin_once(std::min(next_status, Clock::now() + std::chrono::milliseconds(50)));
+    if (Clock::now() >= next_status) {
+      publish_status();
+      next_status = Clock::now() + period;
+    }
+  }
+  publish_status();
+  return 0;
+}
+
+}  // namespace digitus::trajectory_node

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# run_stack.sh DOMAIN CTL_VENDOR HAND_VENDOR — digitus-trajectory (--script) + digitus-finger
+# (--fingers all --lockstep) + the stand-in hand (digitus-test-hand), real processes, hermetic:
+# own domain id, loopback-only bus defaults, a private network namespace when root (unshare -n),
+# a scratch directory, every child stopped, new Fast DDS /dev/shm files removed.
+# Needs FINGER, TRAJECTORY, HAND (executables) in the environment.
+set -uo pipefail
+if [[ "${1:-}" != "--inside" ]]; then
+  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
+    exec unshare -n -- bash "$0" --inside "$@"
+  fi
+  echo "note: not root, or no unshare/ip: running without a private network namespace"
+  exec bash "$0" --inside "$@"
+fi
+shift
+DOMAIN=$1 VCTL=$2 VHAND=$3
+[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
+unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
+export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
+WORK=$(mktemp -d /tmp/digitus-ctl-test.XXXXXX)
+cd "$WORK" || exit 1
+SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
+PIDS=()
+cleanup() {
+  local rc=$?
+  set +e
+  for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  sleep 0.5
+  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
+  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
+    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
+  if [[ $rc -ne 0 ]]; then
+    for l in *.log; do echo "--- $l"; tail -20 "$l"; done
+  fi
+  rm -rf "$WORK"
+  exit $rc
+}
+trap cleanup EXIT
+
+"$HAND" --write-model model.json || exit 2
+# Two grasps, every finger moving: power (linear ramps) at 0.2 s, spherical (minimum jerk) at
+# 2.0 s; the final angles are the spherical targets of trajectory/config/grasps.yaml.
+printf 'time_s,grasp\n0.2,power\n2.0,spherical\n' >script.csv
+
+"$TRAJECTORY" --dds "$VCTL" --script script.csv >trajectory.log 2>&1 &
+PIDS+=($!)
+"$FINGER" --dds "$VCTL" --fingers all --model model.json --controller gpc_preview --lockstep \
+  >finger.log 2>&1 &
+PIDS+=($!)
+"$HAND" --dds "$VHAND" --fingers thumb,index,middle,ring,little,thumb_abduction --ticks 420 \
+  --csv hand.csv --tolerance 3 --max-rmse 6 \
+  --expect thumb=50,index=60,middle=60,ring=60,little=55,thumb_abduction=70
+rc=$?
+[[ $rc -ne 0 ]] && { echo "FAIL: stand-in hand exited $rc"; exit 1; }
+# Every node stops cleanly on SIGTERM (exit 0).
+for p in "${PIDS[@]}"; do kill -TERM "$p"; done
+for p in "${PIDS[@]}"; do
+  wait "$p"; prc=$?
+  [[ $prc -ne 0 ]] && { echo "FAIL: node $p exited $prc on SIGTERM"; exit 1; }
+done
+PIDS=()
+grep -q "up (" finger.log && grep -q "up (" trajectory.log || { echo "FAIL: no start-up lines"; exit 1; }
+echo "PASS"

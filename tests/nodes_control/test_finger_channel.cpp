@@ -1,0 +1,169 @@
+// FingerChannel: alignment, safe holds and their reasons, bumpless restart. The reference is a
+// second controller of the same design driven by hand with windows aligned in the test.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "digitus/finger/finger_channel.hpp"
+
+using namespace digitus;
+using finger::ChannelConfig;
+using finger::FingerChannel;
+using finger::HoldReason;
+
+namespace {
+constexpr double kTs = 0.01;
+
+controller::CarimaModel model() { return controller::zoh_integrator_lag(3.0, 0.03, kTs); }
+
+std::unique_ptr<controller::FingerController> make(controller::ControllerKind k) {
+  return controller::make_controller(k, model());
+}
+
+bus::FingerState state(std::uint64_t tick, double y) {
+  bus::FingerState s;
+  s.finger = 1;
+  s.tick = tick;
+  s.position_deg = y;
+  return s;
+}
+
+// A window for tick k0 whose set point for tick j is f(j).
+template <class F>
+bus::TrajectoryWindow window(std::uint64_t k0, int n, F f) {
+  bus::TrajectoryWindow w;
+  w.finger = 1;
+  w.tick = k0;
+  w.dt = kTs;
+  for (int i = 0; i < n; ++i) (void)w.setpoints_deg.push_back(f(static_cast<double>(k0 + i)));
+  return w;
+}
+double ramp(double j) { return std::min(100.0, 0.5 * j); }
+}  // namespace
+
+TEST_CASE("a window of the current tick drives the controller as the offline loop does",
+          "[finger_channel]") {
+  FingerChannel ch(1, make(controller::ControllerKind::kGpcPreview), ChannelConfig{});
+  auto ref = make(controller::ControllerKind::kGpcPreview);
+  ref->reset(5.0, 0.0);  // the offline loop's start: reset at the measured position, duty 0
+  double y = 5.0;
+  for (std::uint64_t k = 0; k < 50; ++k) {
+    const auto w = window(k, 21, ramp);
+    const auto r = ch.on_state(state(k, y), &w);
+    std::vector<double> wr(21);
+    for (int i = 0; i < 21; ++i) wr[i] = ramp(static_cast<double>(k + i));
+    double u_ref = 0;
+    (void)ref->step(y, wr.data(), 21, u_ref);
+    REQUIRE(r.hold == HoldReason::kNone);
+    REQUIRE(r.restarted == (k == 0));
+    REQUIRE(r.duty == Approx(u_ref).margin(1e-12));
+    y += 0.01 * u_ref;  // any plausible measured trajectory will do
+  }
+  CHECK(ch.counters().restarts == 1);
+}
+
+TEST_CASE("an older window is shifted by its age and its last value held past the end",
+          "[finger_channel]") {
+  ChannelConfig cfg;
+  cfg.max_window_age = 5;
+  FingerChannel ch(1, make(controller::ControllerKind::kGpcPreview), cfg);
+  auto ref = make(controller::ControllerKind::kGpcPreview);
+  // Window computed for tick 7, used at tick 10: age 3; it holds 21 values (ticks 7..27), the
+  // controller wants ticks 10..30, so 28, 29, 30 repeat the value for tick 27.
+  const auto w = window(7, 21, ramp);
+  const auto r = ch.on_state(state(10, 2.0), &w);
+  REQUIRE(r.hold == HoldReason::kNone);
+  CHECK(r.align.age == 3);
+  CHECK(r.align.has(trajectory::AlignFlag::kHeldPastEnd));
+  std::vector<double> wr(21);
+  for (int i = 0; i < 21; ++i) wr[i] = ramp(static_cast<double>(std::min(10 + i, 27)));
+  ref->reset(2.0, 0.0);
+  double u_ref = 0;
+  (void)ref->step(2.0, wr.data(), 21, u_ref);
+  CHECK(r.duty == Approx(u_ref).margin(1e-12));
+  CHECK(ch.counters().held_past_end == 1);
+}
+
+TEST_CASE("no window, a stale or invalid window, or a bad state: safe hold with the reason",
+          "[finger_channel]") {
+  ChannelConfig cfg;
+  cfg.max_window_age = 5;
+  FingerChannel ch(1, make(controller::ControllerKind::kPid), cfg);
+  CHECK(ch.hold_reason() == HoldReason::kNotStarted);
+
+  auto r = ch.on_state(state(1, 10.0), nullptr);
+  CHECK(r.hold == HoldReason::kNoWindow);
+  CHECK(r.duty == 0.0);
+
+  const auto old = window(0, 21, [](double) { return 50.0; });
+  r = ch.on_state(state(6, 10.0), &old);  // age 6 > 5
+  CHECK(r.hold == HoldReason::kStaleWindow);
+  CHECK(r.duty == 0.0);
+  CHECK(ch.hold_reason() == HoldReason::kStaleWindow);
+
+  auto bad = window(7, 21, [](double) { return 50.0; });
+  bad.setpoints_deg[3] = std::numeric_limits<double>::quiet_NaN();
+  r = ch.on_state(state(7, 10.0), &bad);
+  CHECK(r.hold == HoldReason::kInvalidWindow);
+
+  auto wrong_dt = window(8, 21, [](double) { return 50.0; });
+  wrong_dt.dt = 0.001;
+  CHECK(ch.on_state(state(8, 10.0), &wrong_dt).hold == HoldReason::kInvalidWindow);
+
+  const auto good = window(9, 21, [](double) { return 50.0; });
+  r = ch.on_state(state(9, std::numeric_limits<double>::infinity()), &good);
+  CHECK(r.hold == HoldReason::kInvalidState);
+
+  r = ch.on_state(state(10, 10.0), &good);  // age 1: fine, the law runs (PID: closes)
+  CHECK(r.hold == HoldReason::kNone);
+  CHECK(r.duty > 0.0);
+  CHECK(ch.counters().holds == 5);
+  // A duplicate tick publishes nothing.
+  CHECK(ch.on_state(state(10, 10.0), &good).skipped);
+}
+
+TEST_CASE("after a hold, or a gap of ticks, the controller restarts bumplessly from y and 0",
+          "[finger_channel]") {
+  for (auto kind : {controller::ControllerKind::kGpcPreview, controller::ControllerKind::kGpc,
+                    controller::ControllerKind::kPid, controller::ControllerKind::kPi}) {
+    ChannelConfig cfg;
+    cfg.max_tick_gap = 2;
+    FingerChannel ch(1, make(kind), cfg);
+    double y = 0.0;
+    std::uint64_t k = 0;
+    for (; k < 30; ++k) {  // run on a ramp so the controller has a history
+      const auto w = window(k, 21, ramp);
+      const auto r = ch.on_state(state(k, y), &w);
+      y += 0.02 * r.duty;
+    }
+    auto check_restart_matches_fresh = [&](std::uint64_t tick) {
+      const auto w = window(tick, 21, ramp);
+      const auto r = ch.on_state(state(tick, y), &w);
+      REQUIRE(r.restarted);
+      auto fresh = make(kind);
+      fresh->reset(y, 0.0);
+      std::vector<double> wr(21);
+      for (int i = 0; i < 21; ++i) wr[i] = ramp(static_cast<double>(tick + i));
+      double u_ref = 0;
+      (void)fresh->step(y, wr.data(), 21, u_ref);
+      CHECK(r.duty == Approx(u_ref).margin(1e-12));
+    };
+    // 1) a hold (no window), then the window is back
+    CHECK(ch.on_state(state(k++, y), nullptr).hold == HoldReason::kNoWindow);
+    check_restart_matches_fresh(k++);
+    // 2) a gap of 5 ticks (> max_tick_gap) without any hold
+    k += 5;
+    check_restart_matches_fresh(k++);
+    // 3) a state timeout reported by the node
+    ch.on_state_timeout();
+    CHECK(ch.hold_reason() == HoldReason::kNoState);
+    check_restart_matches_fresh(k++);
+    // 4) a gap within max_tick_gap does not restart
+    k += 2;
+    const auto w = window(k, 21, ramp);
+    CHECK_FALSE(ch.on_state(state(k, y), &w).restarted);
+  }
+}

@@ -1,0 +1,234 @@
+// FingerNode over the in-process fake bus: commands per finger, holds and their reasons in
+// NodeStatus, step statistics, the lockstep wait for the window of the tick.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "digitus/common/error.hpp"
+#include "digitus/finger/finger_node.hpp"
+
+using namespace digitus;
+using Clock = bus::Trigger::Clock;
+
+namespace {
+constexpr double kTs = 0.01;
+int g_domain = 130;  // fake domains, one per test case
+
+controller::CarimaModel model() { return controller::zoh_integrator_lag(3.0, 0.03, kTs); }
+
+bus::ParticipantConfig fake_config() {
+  bus::ParticipantConfig c;
+  c.vendor = bus::Vendor::kFake;
+  c.domain_id = g_domain++;
+  return c;
+}
+
+struct Harness {
+  bus::Participant p{fake_config()};
+  bus::Writer<bus::FingerState> state{p};
+  bus::Writer<bus::TrajectoryWindow> window{p};
+  bus::Reader<bus::MotorCommand> commands{p, [] {
+                                            bus::ReaderOptions<bus::MotorCommand> o;
+                                            o.queue_depth = 256;
+                                            return o;
+                                          }()};
+  bus::Reader<bus::NodeStatus> status{p};
+
+  void send_state(std::uint8_t f, std::uint64_t k, double y) {
+    bus::FingerState s;
+    s.finger = f;
+    s.tick = k;
+    s.position_deg = y;
+    REQUIRE(state.write(s) == bus::WriteStatus::kOk);
+  }
+  void send_window(std::uint8_t f, std::uint64_t k0, double base) {
+    bus::TrajectoryWindow w;
+    w.finger = f;
+    w.tick = k0;
+    w.dt = kTs;
+    for (int i = 0; i < 21; ++i) (void)w.setpoints_deg.push_back(base + static_cast<double>(k0 + i));
+    REQUIRE(window.write(w) == bus::WriteStatus::kOk);
+  }
+  std::vector<bus::MotorCommand> drain() {
+    std::vector<bus::MotorCommand> out;
+    bus::MotorCommand c;
+    while (commands.take(c)) out.push_back(c);
+    return out;
+  }
+};
+
+finger::FingerNodeConfig config(std::vector<std::uint8_t> fingers) {
+  finger::FingerNodeConfig c;
+  c.fingers = std::move(fingers);
+  c.channel.ts = kTs;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("--fingers: one command per finger and tick, duties of an independent controller",
+          "[finger_node]") {
+  Harness h;
+  finger::FingerNode node(h.p, model(), config({1, 2}));
+  auto ref_index = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
+  auto ref_middle = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
+  ref_index->reset(0.0, 0.0);
+  ref_middle->reset(20.0, 0.0);
+  std::vector<double> w(21);
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    h.send_window(1, k, 0.0);
+    h.send_window(2, k, 40.0);
+    h.send_window(3, k, 0.0);  // not ours: ignored
+    h.send_state(1, k, 0.0);
+    h.send_state(2, k, 20.0);
+    REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 2);
+    const auto cmds = h.drain();
+    REQUIRE(cmds.size() == 2);
+    for (const auto& c : cmds) {
+      CHECK(c.tick == k);
+      CHECK(c.seq == k + 1);  // strictly increasing per finger
+      const double base = c.finger == 1 ? 0.0 : 40.0;
+      for (int i = 0; i < 21; ++i) w[i] = base + static_cast<double>(k + i);
+      double u_ref = 0;
+      (void)(c.finger == 1 ? ref_index : ref_middle)
+          ->step(c.finger == 1 ? 0.0 : 20.0, w.data(), 21, u_ref);
+      REQUIRE((c.finger == 1 || c.finger == 2));
+      CHECK(c.duty_pct == Approx(u_ref).margin(1e-12));
+    }
+  }
+  const auto st = node.make_status();
+  CHECK(st.mode == bus::NodeStatus::kRunning);
+  CHECK(std::string(st.node.view()) == "finger_index_middle");
+  CHECK(std::string(st.text.view()).find("index: running") != std::string::npos);
+  CHECK(st.step_median_us > 0.0);
+  CHECK(st.step_p99_us >= st.step_median_us);
+  CHECK(st.step_max_us >= st.step_p99_us);
+}
+
+TEST_CASE("no window: a safe hold (duty 0) and NodeStatus says why", "[finger_node]") {
+  Harness h;
+  auto cfg = config({1});
+  cfg.window_wait_s = 0.005;
+  finger::FingerNode node(h.p, model(), cfg);
+  h.send_state(1, 0, 10.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  const auto cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].duty_pct == 0.0);
+  node.publish_status();
+  bus::NodeStatus st;
+  REQUIRE(h.status.latest(st));
+  CHECK(st.mode == bus::NodeStatus::kDegraded);
+  CHECK(std::string(st.text.view()) == "index: hold, no trajectory window");
+}
+
+TEST_CASE("no fresh state: a hold command for the expected tick, reason in NodeStatus",
+          "[finger_node]") {
+  Harness h;
+  auto cfg = config({4});
+  cfg.state_timeout_s = 0.02;
+  finger::FingerNode node(h.p, model(), cfg);
+  h.send_window(4, 5, 30.0);
+  h.send_state(4, 5, 10.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  auto cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].duty_pct != 0.0);
+  // No more states: within a few timeouts a hold command appears.
+  const auto until = Clock::now() + std::chrono::milliseconds(500);
+  while (cmds.empty() && Clock::now() < until) {
+    (void)node.spin_once(Clock::now() + std::chrono::milliseconds(10));
+    cmds = h.drain();
+  }
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].duty_pct == 0.0);
+  CHECK(cmds[0].tick >= 5);
+  CHECK(cmds[0].seq == 2);
+  const auto st = node.make_status();
+  CHECK(st.mode == bus::NodeStatus::kDegraded);
+  CHECK(std::string(st.text.view()) == "little: hold, no fresh finger state");
+  CHECK(st.deadline_misses >= 1);
+  // States resume: the law restarts bumplessly (reset at y, duty 0) and runs.
+  h.send_window(4, 60, 30.0);
+  h.send_state(4, 60, 12.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  auto fresh = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
+  fresh->reset(12.0, 0.0);
+  std::vector<double> w(21);
+  for (int i = 0; i < 21; ++i) w[i] = 30.0 + 60 + i;
+  double u_ref = 0;
+  (void)fresh->step(12.0, w.data(), 21, u_ref);
+  CHECK(cmds[0].duty_pct == Approx(u_ref).margin(1e-12));
+  CHECK(node.make_status().mode == bus::NodeStatus::kRunning);
+}
+
+TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_node]") {
+  Harness h;
+  auto cfg = config({1});
+  cfg.lockstep = true;
+  cfg.lockstep_wait_s = 2.0;
+  finger::FingerNode node(h.p, model(), cfg);
+  h.send_window(1, 0, 0.0);
+  h.send_state(1, 0, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
+  (void)h.drain();
+  // Tick 1: the state comes first; the window of tick 1 (a different ramp) 30 ms later.
+  h.send_state(1, 1, 0.0);
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    h.send_window(1, 1, 50.0);
+  });
+  int n = 0;
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  while (n == 0 && Clock::now() < until) n = node.spin_once(until);
+  late.join();
+  REQUIRE(n == 1);
+  const auto cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  auto ref = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
+  ref->reset(0.0, 0.0);
+  std::vector<double> w(21);
+  for (int i = 0; i < 21; ++i) w[i] = static_cast<double>(i);
+  double u = 0;
+  (void)ref->step(0.0, w.data(), 21, u);
+  for (int i = 0; i < 21; ++i) w[i] = 50.0 + 1 + i;
+  (void)ref->step(0.0, w.data(), 21, u);
+  CHECK(cmds[0].duty_pct == Approx(u).margin(1e-12));
+}
+
+TEST_CASE("config: YAML keys, unknown keys and bad values named", "[finger_node]") {
+  CHECK(finger::parse_fingers("index,thumb_abduction") == std::vector<std::uint8_t>{1, 5});
+  CHECK(finger::parse_fingers("all").size() == 6);
+  CHECK_THROWS_WITH(finger::parse_fingers("index,pinky"), Catch::Contains("unknown finger 'pinky'"));
+  CHECK_THROWS_WITH(finger::parse_fingers("index,index"), Catch::Contains("twice"));
+  const std::string dir = DIGITUS_BINARY_DIR "/tests/nodes_control";
+  const std::string good = dir + "/finger_good.yaml", bad = dir + "/finger_bad.yaml";
+  {
+    std::FILE* f = std::fopen(good.c_str(), "w");
+    std::fputs("fingers: [ring, little]\ncontroller: pi\npreview: 10\nlockstep: true\n", f);
+    std::fclose(f);
+    f = std::fopen(bad.c_str(), "w");
+    std::fputs("fingers: ring\n\npreveiw: 10\n", f);
+    std::fclose(f);
+  }
+  const auto c = finger::finger_config_from_yaml(good);
+  CHECK(c.fingers == std::vector<std::uint8_t>{3, 4});
+  CHECK(c.kind == controller::ControllerKind::kPi);
+  CHECK(c.channel.preview == 10);
+  CHECK(c.lockstep);
+  CHECK_THROWS_WITH(finger::finger_config_from_yaml(bad),
+                    Catch::Contains("finger_bad.yaml:3: key 'preveiw': unknown"));
+  auto v = config({1});
+  v.channel.preview = 64;
+  CHECK_THROWS_WITH(v.validate(), Catch::Contains("'preview' must be in 0..63"));
+  bus::Participant p(fake_config());
+  auto m = model();
+  m.ts = 0.001;
+  CHECK_THROWS_AS(finger::FingerNode(p, m, config({1})), ConfigError);
+}
