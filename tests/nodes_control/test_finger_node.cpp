@@ -70,7 +70,7 @@ finger::FingerNodeConfig config(std::vector<std::uint8_t> fingers) {
 }
 }  // namespace
 
-TEST_CASE("--fingers: one command per finger and tick, duties of an independent controller",
+TEST_CASE("multi-finger node: one command per finger and tick, duties of an independent controller",
           "[finger_node]") {
   Harness h;
   finger::FingerNode node(h.p, model(), config({1, 2}));
@@ -139,6 +139,7 @@ TEST_CASE("no fresh state: a hold command for the expected tick, reason in NodeS
   REQUIRE(cmds.size() == 1);
   CHECK(cmds[0].duty_pct != 0.0);
   // No more states: within a few timeouts a hold command appears.
+  cmds.clear();
   const auto until = Clock::now() + std::chrono::milliseconds(500);
   while (cmds.empty() && Clock::now() < until) {
     (void)node.spin_once(Clock::now() + std::chrono::milliseconds(10));

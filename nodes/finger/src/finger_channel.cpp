@@ -73,7 +73,7 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
     out.align = s.align;
     return out;
   }
-  if (s.align.has(trajectory::AlignFlag::kHeldPastEnd) && wn < n) ++counters_.held_past_end;
+  if (s.align.has(trajectory::AlignFlag::kHeldPastEnd)) ++counters_.held_past_end;
 
   // Bumpless (re)start: from rest at the measured position with the SAFE duty 0, which is what
   // the gateway applied while we were holding (or before the first command).
