@@ -5,6 +5,11 @@ digitus_add_catch_test(test_nodes_control
   SOURCES test_finger_channel.cpp test_finger_node.cpp test_trajectory_node.cpp
   LIBS digitus::finger digitus::trajectory_node
   LABELS unit)
+# Own executable: it replaces the global operator new to count allocations.
+digitus_add_catch_test(test_nodes_control_no_alloc
+  SOURCES test_no_alloc.cpp
+  LIBS digitus::finger digitus::trajectory_node
+  LABELS unit)
 
 add_executable(digitus-test-hand stand_in_hand.cpp)
 target_link_libraries(digitus-test-hand PRIVATE

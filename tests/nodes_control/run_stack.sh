@@ -44,11 +44,11 @@ printf 'time_s,grasp\n0.2,power\n2.0,spherical\n' >script.csv
 
 "$TRAJECTORY" --dds "$VCTL" --script script.csv >trajectory.log 2>&1 &
 PIDS+=($!)
-"$FINGER" --dds "$VCTL" --fingers all --model model.json --controller gpc_preview --lockstep \
+"$FINGER" --dds "$VCTL" --fingers all --model model.json --controller "${CONTROLLER:-gpc_preview}" --lockstep \
   >finger.log 2>&1 &
 PIDS+=($!)
 "$HAND" --dds "$VHAND" --fingers thumb,index,middle,ring,little,thumb_abduction --ticks 420 \
-  --csv hand.csv --tolerance 3 --max-rmse 6 \
+  --csv hand.csv --tolerance 3 --max-rmse 6 --max-missing 0 --equivalence model.json \
   --expect thumb=50,index=60,middle=60,ring=60,little=55,thumb_abduction=70
 rc=$?
 [[ $rc -ne 0 ]] && { echo "FAIL: stand-in hand exited $rc"; exit 1; }

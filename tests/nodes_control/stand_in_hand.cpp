@@ -11,11 +11,13 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
 #include "digitus/common/error.hpp"
 #include "digitus/controller/carima.hpp"
+#include "digitus/controller/finger_controller.hpp"
 #include "digitus/node/runtime.hpp"
 #include "digitus/plant_sim/finger.hpp"
 #include "digitus/plant_sim/params.hpp"
@@ -27,6 +29,7 @@ namespace {
 struct Options {
   std::string fingers = "index", csv, write_model, expects;
   int ticks = 300;
+  std::string model;  ///< --equivalence MODEL.json: recompute every duty in-process
   double tick_timeout_s = 1.0, start_timeout_s = 20.0, tolerance = 3.0;
   double max_rmse = 0;  ///< > 0: per-finger RMSE of w - y must stay below
   int max_missing = 3;  ///< commands that may be missing (start-up) before the test fails
@@ -99,6 +102,19 @@ int run(const node::NodeContext& ctx, const Options& o) {
   double worst_err = 0.0;
   std::array<bus::TrajectoryWindow, bus::kFingerCount> win{};
   std::array<bool, bus::kFingerCount> have_win{};
+  // Equivalence: the duty of every tick recomputed here by a controller of the same design
+  // (defaults of the finger node), from the same y(k) and the window of tick k, as
+  // sim::run_closed_loop does offline. The transport must not change the control.
+  std::array<std::unique_ptr<controller::FingerController>, bus::kFingerCount> twin;
+  if (!o.model.empty()) {
+    const auto m = controller::load_model(o.model);
+    for (std::size_t i = 0; i < fingers.size(); ++i) {
+      twin[fingers[i]] = controller::make_controller(controller::ControllerKind::kGpcPreview, m);
+      twin[fingers[i]]->reset(plant[i].measured_deg(), 0.0);
+    }
+  }
+  double worst_duty_diff = 0.0;
+  int not_equal = 0;
   std::array<double, bus::kFingerCount> sq_err{};
   std::array<int, bus::kFingerCount> n_err{};
   for (int k = 0; k < o.ticks && !ctx.stop.load(); ++k) {
@@ -132,6 +148,10 @@ int run(const node::NodeContext& ctx, const Options& o) {
           got[f] = true;
           duty[f] = m.duty_pct;
         }
+        if (twin[f]) {  // also wait for the window of tick k (it travels on another path)
+          bus::TrajectoryWindow w;
+          all = all && win_in[f].latest(w) && w.tick == tick;
+        }
         all = all && got[f];
       }
       return all;
@@ -145,6 +165,22 @@ int run(const node::NodeContext& ctx, const Options& o) {
       if (have_win[f] && win[f].tick <= tick && tick - win[f].tick < win[f].setpoints_deg.size)
         sp = win[f].setpoints_deg[tick - win[f].tick];
       const double y = plant[i].measured_deg();
+      if (twin[f]) {
+        double u_ref = 0.0;
+        const bool exact = have_win[f] && win[f].tick == tick;
+        if (exact) {
+          std::array<double, bus::kMaxWindow> wr{};
+          const int n = 21;  // w(k) + 20 future set points, the node's preview
+          for (int j = 0; j < n; ++j)
+            wr[static_cast<std::size_t>(j)] =
+                win[f].setpoints_deg[std::min<std::uint32_t>(static_cast<std::uint32_t>(j),
+                                                            win[f].setpoints_deg.size - 1)];
+          (void)twin[f]->step(y, wr.data(), n, u_ref);
+        }
+        const double diff = std::fabs(u_ref - duty[f]);
+        worst_duty_diff = std::max(worst_duty_diff, exact ? diff : INFINITY);
+        if (!exact || !got[f] || diff > 1e-9) ++not_equal;
+      }
       if (csv) {
         csv << k * ts << ',' << bus::finger_name(f) << ',' << sp << ',' << y << ',' << duty[f]
             << ',' << plant[i].current_a() << ',' << plant[i].energy_j() << '\n';
@@ -182,6 +218,11 @@ int run(const node::NodeContext& ctx, const Options& o) {
                 bus::finger_name(f).data(), rmse, n_err[f], o.max_rmse, ok ? "ok" : "FAIL");
     if (!ok) ++failures;
   }
+  if (!o.model.empty()) {
+    std::printf("equivalence: %d of %d duties differ by > 1e-9 (worst %.3g)\n", not_equal,
+                o.ticks * static_cast<int>(fingers.size()), worst_duty_diff);
+    if (not_equal > 0) ++failures;
+  }
   std::printf("ticks %d, missing commands %d (allowed %d), worst |w - y| %.2f deg\n", o.ticks,
               missing, o.max_missing, worst_err);
   if (missing > o.max_missing) ++failures;
@@ -197,6 +238,8 @@ int main(int argc, char** argv) {
   cli.app().add_option("--csv", o.csv, "log file");
   cli.app().add_option("--write-model", o.write_model, "write the finger model file and exit");
   cli.app().add_option("--expect", o.expects, "finger=deg,... final positions");
+  cli.app().add_option("--equivalence", o.model,
+                       "MODEL.json: recompute each duty in-process (gpc_preview), equal to 1e-9");
   cli.app().add_option("--tolerance", o.tolerance, "deg");
   cli.app().add_option("--tick-timeout", o.tick_timeout_s, "s to wait for a tick's commands");
   cli.app().add_option("--max-rmse", o.max_rmse, "deg, per finger (0: no check)");

@@ -203,7 +203,9 @@ FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model
     throw ConfigError("model sample time " + std::to_string(model.ts) +
                       " s differs from the node's ts " + std::to_string(config_.channel.ts) +
                       " s (set 'ts' in the config to the model's)");
-  if (config_.node_name.empty()) {
+  if (config_.node_name.empty() && config_.fingers.size() == bus::kFingerCount) {
+    config_.node_name = "finger_all";
+  } else if (config_.node_name.empty()) {
     std::string n = "finger";
     for (auto f : config_.fingers) n += "_" + std::string(bus::finger_name(f));
     config_.node_name = n.substr(0, 31);
@@ -377,7 +379,14 @@ int FingerNode::run(const node::StopFlag& stop) {
       if (next_status < Clock::now()) next_status = Clock::now() + period;
     }
   }
-  publish_status();
+  const bus::NodeStatus st = make_status();
+  if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
+  std::fprintf(stderr,
+               "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us over %llu commands, "
+               "deadline misses %llu; %s\n",
+               config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
+               static_cast<unsigned long long>(step_stats_.summary().count),
+               static_cast<unsigned long long>(deadline_misses_), st.text.c_str());
   return 0;
 }
 

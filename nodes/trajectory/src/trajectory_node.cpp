@@ -129,7 +129,11 @@ int TrajectoryNode::run(const node::StopFlag& stop) {
       next_status = Clock::now() + period;
     }
   }
-  publish_status();
+  const bus::NodeStatus st = make_status();
+  if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
+  std::fprintf(stderr, "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us; %s\n",
+               config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
+               st.text.c_str());
   return 0;
 }
 
