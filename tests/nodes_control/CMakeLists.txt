@@ -29,3 +29,8 @@ endfunction()
 digitus_ctl_stack_test(nodes_control_script_cyclonedds 131 cyclonedds cyclonedds)
 digitus_ctl_stack_test(nodes_control_script_fastdds 132 fastdds fastdds)
 digitus_ctl_stack_test(nodes_control_script_mixed 133 fastdds cyclonedds)
+# Kill -9 of the trajectory node in wall mode: the controllers hold and flag, no motion spike.
+add_test(NAME nodes_control_kill_trajectory
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_kill_trajectory.sh 140 cyclonedds)
+set_tests_properties(nodes_control_kill_trajectory PROPERTIES
+                     LABELS "integration" TIMEOUT 90 ENVIRONMENT "${_env}")

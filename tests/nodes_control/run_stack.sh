@@ -60,4 +60,5 @@ for p in "${PIDS[@]}"; do
 done
 PIDS=()
 grep -q "up (" finger.log && grep -q "up (" trajectory.log || { echo "FAIL: no start-up lines"; exit 1; }
+grep -h "stopped" finger.log trajectory.log
 echo "PASS"

@@ -7,7 +7,9 @@
 //   --expect finger=deg   final position within --tolerance of deg (from the grasp library)
 //   --max-rmse deg        per-finger RMSE of setpoint - position stays below
 // Exit 0: all checks pass; 1: a check failed; 2: setup error.
+#include <csignal>
 #include <cmath>
+#include <signal.h>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -32,7 +34,11 @@ struct Options {
   std::string model;  ///< --equivalence MODEL.json: recompute every duty in-process
   double tick_timeout_s = 1.0, start_timeout_s = 20.0, tolerance = 3.0;
   double max_rmse = 0;  ///< > 0: per-finger RMSE of w - y must stay below
-  int max_missing = 3;  ///< commands that may be missing (start-up) before the test fails
+  int max_missing = 3;
+  bool wall = false;      ///< real time: tick every Ts, commands for k (or k-1) by 0.8 Ts
+  int kill_pid = 0;       ///< SIGKILL this process at kill_at_s (the trajectory node) ...
+  double kill_at_s = -1;  ///< ... and check that every finger then holds without a spike
+  double hold_tol = 2.0;  ///< deg: allowed drift after the kill (from kill + 0.1 s to the end)  ///< commands that may be missing (start-up) before the test fails
 };
 
 std::vector<std::uint8_t> parse_list(const std::string& s) {
@@ -117,8 +123,18 @@ int run(const node::NodeContext& ctx, const Options& o) {
   int not_equal = 0;
   std::array<double, bus::kFingerCount> sq_err{};
   std::array<int, bus::kFingerCount> n_err{};
+  const int kill_tick = o.kill_at_s >= 0 ? static_cast<int>(std::lround(o.kill_at_s / ts)) : -1;
+  std::array<double, bus::kFingerCount> y_after_kill{}, max_drift{}, max_step{}, y_prev{};
+  const auto t0 = Clock::now();
+  const auto ts_dur = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
   for (int k = 0; k < o.ticks && !ctx.stop.load(); ++k) {
     const auto tick = static_cast<std::uint64_t>(k);
+    const auto tick_start = t0 + k * ts_dur;
+    if (o.wall) std::this_thread::sleep_until(tick_start);
+    if (k == kill_tick && o.kill_pid > 0) {
+      ::kill(o.kill_pid, SIGKILL);
+      std::printf("tick %d: SIGKILL to pid %d\n", k, o.kill_pid);
+    }
     bus::SimClock c;
     c.tick = tick;
     c.seq = tick + 1;
@@ -138,13 +154,15 @@ int run(const node::NodeContext& ctx, const Options& o) {
     }
     std::array<double, bus::kFingerCount> duty{};
     std::array<bool, bus::kFingerCount> got{};
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                             std::chrono::duration<double>(o.tick_timeout_s));
+    const auto deadline =
+        o.wall ? tick_start + std::chrono::duration_cast<Clock::duration>(0.8 * ts_dur)
+               : Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(o.tick_timeout_s));
     (void)wake.wait_until(deadline, [&] {
       bool all = true;
       for (auto f : fingers) {
         bus::MotorCommand m;
-        if (cmd_in[f].latest(m) && m.tick == tick) {
+        if (cmd_in[f].latest(m) && (m.tick == tick || (o.wall && m.tick + 1 == tick))) {
           got[f] = true;
           duty[f] = m.duty_pct;
         }
@@ -190,11 +208,26 @@ int run(const node::NodeContext& ctx, const Options& o) {
         sq_err[f] += (sp - y) * (sp - y);
         ++n_err[f];
       }
+      if (kill_tick >= 0 && k >= kill_tick) {
+        if (k > kill_tick) max_step[f] = std::max(max_step[f], std::fabs(y - y_prev[f]));
+        if (k == kill_tick + 10) y_after_kill[f] = y;
+        if (k > kill_tick + 10) max_drift[f] = std::max(max_drift[f], std::fabs(y - y_after_kill[f]));
+      }
+      y_prev[f] = y;
       (void)plant[i].step(duty[f], ts);  // zero-order hold of u(k) over [k, k+1)
     }
   }
   // Final checks.
   int failures = 0;
+  if (kill_tick >= 0) {
+    for (auto f : fingers) {
+      const bool ok = max_drift[f] <= o.hold_tol && max_step[f] <= o.hold_tol;
+      std::printf("%s after the kill: drift %.2f deg, largest step %.2f deg (max %.2f): %s\n",
+                  bus::finger_name(f).data(), max_drift[f], max_step[f], o.hold_tol,
+                  ok ? "ok" : "FAIL");
+      if (!ok) ++failures;
+    }
+  }
   std::stringstream ss(o.expects);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -240,6 +273,10 @@ int main(int argc, char** argv) {
   cli.app().add_option("--expect", o.expects, "finger=deg,... final positions");
   cli.app().add_option("--equivalence", o.model,
                        "MODEL.json: recompute each duty in-process (gpc_preview), equal to 1e-9");
+  cli.app().add_flag("--wall", o.wall, "real time at Ts instead of lockstep");
+  cli.app().add_option("--kill-pid", o.kill_pid, "SIGKILL this pid at --kill-at-s");
+  cli.app().add_option("--kill-at-s", o.kill_at_s, "s; then check that the fingers hold");
+  cli.app().add_option("--hold-tolerance", o.hold_tol, "deg");
   cli.app().add_option("--tolerance", o.tolerance, "deg");
   cli.app().add_option("--tick-timeout", o.tick_timeout_s, "s to wait for a tick's commands");
   cli.app().add_option("--max-rmse", o.max_rmse, "deg, per finger (0: no check)");

@@ -370,11 +370,18 @@ int FingerNode::run(const node::StopFlag& stop) {
   const auto slice = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(std::min(config_.effective_state_timeout(), 0.05)));
   auto next_status = Clock::now();
+  std::string last_logged;
   while (!stop.load()) {
     (void)spin_once(std::min(next_status, Clock::now() + slice));
     (void)command_writer_.assert_liveliness();
     if (Clock::now() >= next_status) {
-      publish_status();
+      // Status rate, not per cycle: publish, and log the text when it changes.
+      const bus::NodeStatus st = make_status();
+      if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
+      if (last_logged != st.text.view()) {
+        last_logged = std::string(st.text.view());
+        std::fprintf(stderr, "%s: %s\n", config_.node_name.c_str(), last_logged.c_str());
+      }
       next_status += period;
       if (next_status < Clock::now()) next_status = Clock::now() + period;
     }
