@@ -203,6 +203,26 @@ TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_n
   CHECK(cmds[0].duty_pct == Approx(u).margin(1e-12));
 }
 
+TEST_CASE("lockstep: a late state is no fault (no hold, no restart)", "[finger_node]") {
+  Harness h;
+  auto cfg = config({1});
+  cfg.lockstep = true;
+  cfg.state_timeout_s = 0.01;
+  finger::FingerNode node(h.p, model(), cfg);
+  h.send_window(1, 0, 0.0);
+  h.send_state(1, 0, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
+  (void)h.drain();
+  const auto until = Clock::now() + std::chrono::milliseconds(100);  // 10 state timeouts
+  while (Clock::now() < until) (void)node.spin_once(until);
+  CHECK(h.drain().empty());
+  CHECK(node.channel(0).hold_reason() == finger::HoldReason::kNone);
+  h.send_window(1, 1, 0.0);
+  h.send_state(1, 1, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
+  CHECK(node.channel(0).counters().restarts == 1);  // only the first start
+}
+
 TEST_CASE("config: YAML keys, unknown keys and bad values named", "[finger_node]") {
   CHECK(finger::parse_fingers("index,thumb_abduction") == std::vector<std::uint8_t>{1, 5});
   CHECK(finger::parse_fingers("all").size() == 6);

@@ -286,6 +286,10 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
 }
 
 void FingerNode::check_timeouts(std::uint64_t now) noexcept {
+  // Lockstep: the plant's clock waits for the slowest node, so time between ticks says nothing
+  // about the plant's health; no state means no tick and nothing to command. (A tick gap still
+  // restarts the law, FingerChannel.)
+  if (config_.lockstep) return;
   const std::uint64_t timeout = seconds_to_ns(config_.effective_state_timeout());
   for (auto& s : channels_) {
     if (s.ch->last_tick() < 0 || s.have_pending) continue;  // not started / about to run
