@@ -7,9 +7,9 @@
 //   --expect finger=deg   final position within --tolerance of deg (from the grasp library)
 //   --max-rmse deg        per-finger RMSE of setpoint - position stays below
 // Exit 0: all checks pass; 1: a check failed; 2: setup error.
-#include <csignal>
-#include <cmath>
 #include <signal.h>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -38,7 +38,8 @@ struct Options {
   bool wall = false;      ///< real time: tick every Ts, commands for k (or k-1) by 0.8 Ts
   int kill_pid = 0;       ///< SIGKILL this process at kill_at_s (the trajectory node) ...
   double kill_at_s = -1;  ///< ... and check that every finger then holds without a spike
-  double hold_tol = 2.0;  ///< deg: allowed drift after the kill (from kill + 0.1 s to the end)  ///< commands that may be missing (start-up) before the test fails
+  double hold_tol = 2.0;  ///< deg: allowed drift after the kill (from kill + 0.1 s to the end) ///<
+                          ///< commands that may be missing (start-up) before the test fails
 };
 
 std::vector<std::uint8_t> parse_list(const std::string& s) {
@@ -48,7 +49,10 @@ std::vector<std::uint8_t> parse_list(const std::string& s) {
   while (std::getline(ss, n, ',')) {
     bool ok = false;
     for (std::uint8_t f = 0; f < bus::kFingerCount; ++f)
-      if (bus::finger_name(f) == n) { out.push_back(f); ok = true; }
+      if (bus::finger_name(f) == n) {
+        out.push_back(f);
+        ok = true;
+      }
     if (!ok) throw ConfigError("unknown finger '" + n + "'");
   }
   return out;
@@ -60,8 +64,8 @@ int run(const node::NodeContext& ctx, const Options& o) {
   if (!o.write_model.empty()) {  // the model the test designs the controllers on
     const plant_sim::Finger f(hp.fingers[1]);
     const auto la = f.linear_approx();
-    controller::save_model(controller::zoh_integrator_lag(la.gain_deg_per_s_per_pct, la.tau_s, 0.01),
-                           o.write_model);
+    controller::save_model(
+        controller::zoh_integrator_lag(la.gain_deg_per_s_per_pct, la.tau_s, 0.01), o.write_model);
     return 0;
   }
   const double ts = 0.01;
@@ -126,7 +130,8 @@ int run(const node::NodeContext& ctx, const Options& o) {
   const int kill_tick = o.kill_at_s >= 0 ? static_cast<int>(std::lround(o.kill_at_s / ts)) : -1;
   std::array<double, bus::kFingerCount> y_after_kill{}, max_drift{}, max_step{}, y_prev{};
   const auto t0 = Clock::now();
-  const auto ts_dur = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
+  const auto ts_dur =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
   for (int k = 0; k < o.ticks && !ctx.stop.load(); ++k) {
     const auto tick = static_cast<std::uint64_t>(k);
     const auto tick_start = t0 + k * ts_dur;
@@ -178,7 +183,10 @@ int run(const node::NodeContext& ctx, const Options& o) {
       const auto f = fingers[i];
       if (!got[f]) ++missing;
       bus::TrajectoryWindow w;
-      if (win_in[f].latest(w)) { win[f] = w; have_win[f] = true; }
+      if (win_in[f].latest(w)) {
+        win[f] = w;
+        have_win[f] = true;
+      }
       double sp = std::nan("");
       if (have_win[f] && win[f].tick <= tick && tick - win[f].tick < win[f].setpoints_deg.size)
         sp = win[f].setpoints_deg[tick - win[f].tick];
@@ -190,9 +198,8 @@ int run(const node::NodeContext& ctx, const Options& o) {
           std::array<double, bus::kMaxWindow> wr{};
           const int n = 21;  // w(k) + 20 future set points, the node's preview
           for (int j = 0; j < n; ++j)
-            wr[static_cast<std::size_t>(j)] =
-                win[f].setpoints_deg[std::min<std::uint32_t>(static_cast<std::uint32_t>(j),
-                                                            win[f].setpoints_deg.size - 1)];
+            wr[static_cast<std::size_t>(j)] = win[f].setpoints_deg[std::min<std::uint32_t>(
+                static_cast<std::uint32_t>(j), win[f].setpoints_deg.size - 1)];
           (void)twin[f]->step(y, wr.data(), n, u_ref);
         }
         const double diff = std::fabs(u_ref - duty[f]);
@@ -211,7 +218,8 @@ int run(const node::NodeContext& ctx, const Options& o) {
       if (kill_tick >= 0 && k >= kill_tick) {
         if (k > kill_tick) max_step[f] = std::max(max_step[f], std::fabs(y - y_prev[f]));
         if (k == kill_tick + 10) y_after_kill[f] = y;
-        if (k > kill_tick + 10) max_drift[f] = std::max(max_drift[f], std::fabs(y - y_after_kill[f]));
+        if (k > kill_tick + 10)
+          max_drift[f] = std::max(max_drift[f], std::fabs(y - y_after_kill[f]));
       }
       y_prev[f] = y;
       (void)plant[i].step(duty[f], ts);  // zero-order hold of u(k) over [k, k+1)

@@ -51,7 +51,8 @@ struct Harness {
     w.finger = f;
     w.tick = k0;
     w.dt = kTs;
-    for (int i = 0; i < 21; ++i) (void)w.setpoints_deg.push_back(base + static_cast<double>(k0 + i));
+    for (int i = 0; i < 21; ++i)
+      (void)w.setpoints_deg.push_back(base + static_cast<double>(k0 + i));
     REQUIRE(window.write(w) == bus::WriteStatus::kOk);
   }
   std::vector<bus::MotorCommand> drain() {
@@ -226,7 +227,8 @@ TEST_CASE("lockstep: a late state is no fault (no hold, no restart)", "[finger_n
 TEST_CASE("config: YAML keys, unknown keys and bad values named", "[finger_node]") {
   CHECK(finger::parse_fingers("index,thumb_abduction") == std::vector<std::uint8_t>{1, 5});
   CHECK(finger::parse_fingers("all").size() == 6);
-  CHECK_THROWS_WITH(finger::parse_fingers("index,pinky"), Catch::Contains("unknown finger 'pinky'"));
+  CHECK_THROWS_WITH(finger::parse_fingers("index,pinky"),
+                    Catch::Contains("unknown finger 'pinky'"));
   CHECK_THROWS_WITH(finger::parse_fingers("index,index"), Catch::Contains("twice"));
   const std::string dir = DIGITUS_BINARY_DIR "/tests/nodes_control";
   const std::string good = dir + "/finger_good.yaml", bad = dir + "/finger_bad.yaml";
@@ -248,6 +250,13 @@ TEST_CASE("config: YAML keys, unknown keys and bad values named", "[finger_node]
   auto v = config({1});
   v.channel.preview = 64;
   CHECK_THROWS_WITH(v.validate(), Catch::Contains("'preview' must be in 0..63"));
+  // The shipped example file spells out the embedded defaults.
+  auto shipped =
+      finger::finger_config_from_yaml(DIGITUS_SOURCE_DIR "/nodes/finger/config/finger.yaml");
+  shipped.validate();
+  finger::FingerNodeConfig defaults;
+  defaults.fingers = {1};
+  CHECK(finger::to_yaml(shipped) == finger::to_yaml(defaults));
   bus::Participant p(fake_config());
   auto m = model();
   m.ts = 0.001;

@@ -6,19 +6,25 @@ namespace digitus::finger {
 
 std::string_view to_string(HoldReason r) noexcept {
   switch (r) {
-    case HoldReason::kNone: return "running";
-    case HoldReason::kNotStarted: return "not started";
-    case HoldReason::kNoState: return "no fresh finger state";
-    case HoldReason::kNoWindow: return "no trajectory window";
-    case HoldReason::kStaleWindow: return "stale trajectory window";
-    case HoldReason::kInvalidWindow: return "invalid trajectory window";
-    case HoldReason::kInvalidState: return "invalid finger state";
+    case HoldReason::kNone:
+      return "running";
+    case HoldReason::kNotStarted:
+      return "not started";
+    case HoldReason::kNoState:
+      return "no fresh finger state";
+    case HoldReason::kNoWindow:
+      return "no trajectory window";
+    case HoldReason::kStaleWindow:
+      return "stale trajectory window";
+    case HoldReason::kInvalidWindow:
+      return "invalid trajectory window";
+    case HoldReason::kInvalidState:
+      return "invalid finger state";
   }
   return "?";
 }
 
-FingerChannel::FingerChannel(std::uint8_t finger,
-                             std::unique_ptr<controller::FingerController> ctl,
+FingerChannel::FingerChannel(std::uint8_t finger, std::unique_ptr<controller::FingerController> ctl,
                              const ChannelConfig& config)
     : finger_(finger), ctl_(std::move(ctl)), config_(config) {}
 
@@ -63,12 +69,12 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
   const int n = config_.preview + 1;
   ChannelStep s;
   s.align = trajectory::align_window(window->setpoints_deg.data.data(), wn,
-                                     static_cast<std::int64_t>(window->tick), k, aligned_.data(),
-                                     n, config_.max_window_age);
+                                     static_cast<std::int64_t>(window->tick), k, aligned_.data(), n,
+                                     config_.max_window_age);
   if (!s.align.ok()) {
-    const ChannelStep h = hold(s.align.has(trajectory::AlignFlag::kStale)
-                                   ? HoldReason::kStaleWindow
-                                   : HoldReason::kInvalidWindow);
+    const ChannelStep h =
+        hold(s.align.has(trajectory::AlignFlag::kStale) ? HoldReason::kStaleWindow
+                                                        : HoldReason::kInvalidWindow);
     ChannelStep out = h;
     out.align = s.align;
     return out;
@@ -84,7 +90,8 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
   }
   s.step = ctl_->step(state.position_deg, aligned_.data(), n, s.duty);
   if (s.step == controller::StepStatus::kInvalidInput) return hold(HoldReason::kInvalidState);
-  if (s.step == controller::StepStatus::kSaturated || s.step == controller::StepStatus::kConstrained)
+  if (s.step == controller::StepStatus::kSaturated ||
+      s.step == controller::StepStatus::kConstrained)
     ++counters_.saturated;
   running_ = true;
   hold_ = HoldReason::kNone;

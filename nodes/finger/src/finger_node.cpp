@@ -14,7 +14,8 @@ namespace {
 using Clock = bus::Trigger::Clock;
 
 Clock::time_point to_time_point(std::uint64_t ns) {
-  return Clock::time_point(std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(ns)));
+  return Clock::time_point(
+      std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(ns)));
 }
 
 std::uint64_t seconds_to_ns(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
@@ -73,8 +74,7 @@ void FingerNodeConfig::validate() const {
     require(f < bus::kFingerCount, "fingers", "finger ids 0..5");
     require(seen.insert(f).second, "fingers", "distinct");
   }
-  require(std::isfinite(channel.ts) && channel.ts > 0 && channel.ts <= 1.0, "ts",
-          "in (0, 1] s");
+  require(std::isfinite(channel.ts) && channel.ts > 0 && channel.ts <= 1.0, "ts", "in (0, 1] s");
   require(channel.preview >= 0 && channel.preview < static_cast<int>(bus::kMaxWindow), "preview",
           "in 0..63");
   require(channel.max_window_age >= 0, "max_window_age", ">= 0 ticks");
@@ -87,9 +87,9 @@ void FingerNodeConfig::validate() const {
           "<= 10 s (< 0: 2 ts)");
   require(std::isfinite(status_period_s) && status_period_s > 0 && status_period_s <= 60,
           "status_period_s", "in (0, 60] s");
-  require(controller.u_min < controller.u_max && controller.u_min >= -100 &&
-              controller.u_max <= 100,
-          "u_min/u_max", "-100 <= u_min < u_max <= 100");
+  require(
+      controller.u_min < controller.u_max && controller.u_min >= -100 && controller.u_max <= 100,
+      "u_min/u_max", "-100 <= u_min < u_max <= 100");
   require(node_name.size() <= 31, "node_name", "at most 31 characters");
 }
 
@@ -149,11 +149,16 @@ FingerNodeConfig finger_config_from_yaml(const std::string& path) {
       for (const auto& g : v) {
         const std::string gk = g.first.as<std::string>();
         auto& p = c.controller.gpc;
-        if (gk == "n1") p.n1 = get<int>(g.second, path, "gpc." + gk);
-        else if (gk == "n2") p.n2 = get<int>(g.second, path, "gpc." + gk);
-        else if (gk == "nu") p.nu = get<int>(g.second, path, "gpc." + gk);
-        else if (gk == "alpha") p.alpha = get<double>(g.second, path, "gpc." + gk);
-        else if (gk == "lambda") p.lambda = get<double>(g.second, path, "gpc." + gk);
+        if (gk == "n1")
+          p.n1 = get<int>(g.second, path, "gpc." + gk);
+        else if (gk == "n2")
+          p.n2 = get<int>(g.second, path, "gpc." + gk);
+        else if (gk == "nu")
+          p.nu = get<int>(g.second, path, "gpc." + gk);
+        else if (gk == "alpha")
+          p.alpha = get<double>(g.second, path, "gpc." + gk);
+        else if (gk == "lambda")
+          p.lambda = get<double>(g.second, path, "gpc." + gk);
         else
           throw ConfigError(where(path, g.first, "gpc." + gk) +
                             ": unknown; allowed: n1, n2, nu, alpha, lambda");
@@ -300,8 +305,8 @@ void FingerNode::check_timeouts(std::uint64_t now) noexcept {
     ++deadline_misses_;
     bus::MotorCommand cmd;
     cmd.finger = s.ch->finger();
-    const auto elapsed = static_cast<std::uint64_t>(
-        static_cast<double>(now - s.last_state_ns) * 1e-9 / config_.channel.ts);
+    const auto elapsed = static_cast<std::uint64_t>(static_cast<double>(now - s.last_state_ns) *
+                                                    1e-9 / config_.channel.ts);
     cmd.tick = static_cast<std::uint64_t>(s.ch->last_tick()) + elapsed;
     cmd.seq = ++s.seq;
     cmd.duty_pct = 0.0;
@@ -350,10 +355,10 @@ bus::NodeStatus FingerNode::make_status() {
     const HoldReason r = s.ch->hold_reason();
     all_running = all_running && r == HoldReason::kNone;
     none_started = none_started && r == HoldReason::kNotStarted;
-    const int w = std::snprintf(text + len, sizeof(text) - len, "%s%s: %s",
-                                len ? "; " : "", bus::finger_name(s.ch->finger()).data(),
-                                r == HoldReason::kNone ? "running"
-                                                       : ("hold, " + std::string(to_string(r))).c_str());
+    const int w = std::snprintf(
+        text + len, sizeof(text) - len, "%s%s: %s", len ? "; " : "",
+        bus::finger_name(s.ch->finger()).data(),
+        r == HoldReason::kNone ? "running" : ("hold, " + std::string(to_string(r))).c_str());
     if (w < 0) break;
     len = std::min(sizeof(text) - 1, len + static_cast<std::size_t>(w));
   }

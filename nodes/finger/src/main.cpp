@@ -31,8 +31,10 @@ int main(int argc, char** argv) {
   cli.app().add_option("--fingers", fl.fingers, "several fingers: a,b,c or all");
   cli.app().add_option("--model", fl.model, "CARIMA model file (docs/model-file.md)");
   cli.app().add_option("--controller", fl.controller, "gpc_preview | gpc | pid | pi");
-  cli.app().add_flag("--lockstep", fl.lockstep, "wait for the window of each tick (lockstep plant)");
-  cli.set_config_printer([&](const std::string& path) { return finger::to_yaml(effective(fl, path)); });
+  cli.app().add_flag("--lockstep", fl.lockstep,
+                     "wait for the window of each tick (lockstep plant)");
+  cli.set_config_printer(
+      [&](const std::string& path) { return finger::to_yaml(effective(fl, path)); });
   return cli.run(argc, argv, [&](const node::NodeContext& ctx) {
     finger::FingerNodeConfig c = effective(fl, ctx.config_path);
     if (fl.model.empty()) throw ConfigError("--model MODEL.json is required");

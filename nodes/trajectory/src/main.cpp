@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   double status_period = 0.5;
   cli.app().add_option("--library", library_path, "grasp library YAML (default: embedded)");
   cli.app().add_option("--script", script_path, "scripted grasp sequence (.csv or .yaml)");
-  cli.app().add_option("--fingers", fingers, "publish windows for these fingers (a,b; default all)");
+  cli.app().add_option("--fingers", fingers,
+                       "publish windows for these fingers (a,b; default all)");
   cli.app().add_option("--status-period", status_period, "NodeStatus period, s");
   auto library = [&] {
     return library_path.empty() ? trajectory::GraspLibrary::defaults()
@@ -44,16 +45,16 @@ int main(int argc, char** argv) {
       while (std::getline(ss, name, ',')) {
         const auto id = trajectory::finger_index(name);
         if (!id)
-          throw ConfigError("--fingers: unknown finger '" + name + "'; allowed: " +
-                            trajectory::finger_name_list());
+          throw ConfigError("--fingers: unknown finger '" + name +
+                            "'; allowed: " + trajectory::finger_name_list());
         c.fingers.push_back(static_cast<std::uint8_t>(*id));
       }
     }
     bus::Participant p(ctx.bus);
     trajectory_node::TrajectoryNode node(p, lib, g, std::move(script), c);
     std::cerr << "digitus-trajectory: up (ts " << g.ts << " s, window " << g.window << ", "
-              << (script_path.empty() ? "no script" : script_path) << ", domain "
-              << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
+              << (script_path.empty() ? "no script" : script_path) << ", domain " << p.domain_id()
+              << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
     return node.run(ctx.stop);
   });
 }

@@ -58,7 +58,8 @@ int TrajectoryNode::spin_once(Clock::time_point deadline) {
   if (!got) return 0;
   const std::uint64_t t0 = node::now_ns();
   const auto k = static_cast<std::int64_t>(clk.tick);
-  if (last_tick_ >= 0 && k > last_tick_ + 1) skipped_ticks_ += static_cast<std::uint64_t>(k - last_tick_ - 1);
+  if (last_tick_ >= 0 && k > last_tick_ + 1)
+    skipped_ticks_ += static_cast<std::uint64_t>(k - last_tick_ - 1);
   last_tick_ = k;
   // Inputs first (latest values), then the tick: the generator replans from measured angles.
   bus::GraspIntent intent;
@@ -85,8 +86,10 @@ int TrajectoryNode::spin_once(Clock::time_point deadline) {
     w.setpoints_deg.size = static_cast<std::uint32_t>(std::min<int>(out_.n, bus::kMaxWindow));
     std::copy_n(out_.w[f].begin(), w.setpoints_deg.size, w.setpoints_deg.data.begin());
     w.stamp_ns = node::now_ns();
-    if (window_writer_.write(w) == bus::WriteStatus::kOk) ++n;
-    else ++write_errors_;
+    if (window_writer_.write(w) == bus::WriteStatus::kOk)
+      ++n;
+    else
+      ++write_errors_;
   }
   step_stats_.add(static_cast<double>(node::now_ns() - t0) * 1e-3);
   return n;
@@ -102,8 +105,9 @@ bus::NodeStatus TrajectoryNode::make_status() {
   st.step_p99_us = s.p99_us;
   st.step_max_us = s.max_us;
   st.deadline_misses = skipped_ticks_;
-  st.mode = last_tick_ < 0 ? bus::NodeStatus::kInit
-            : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);
+  st.mode = last_tick_ < 0
+                ? bus::NodeStatus::kInit
+                : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);
   char text[128];
   std::snprintf(text, sizeof(text), "tick %lld, intents %llu (rejected %llu), script %s, last %s",
                 static_cast<long long>(last_tick_), static_cast<unsigned long long>(intents_),

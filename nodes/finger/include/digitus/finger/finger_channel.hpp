@@ -30,20 +30,20 @@ std::string_view to_string(HoldReason r) noexcept;
 
 /// Settings of a channel (part of the node's YAML config).
 struct ChannelConfig {
-  double ts = 0.01;            ///< sample time, s; a window's dt must match it (1e-9 rel.)
-  int preview = 20;            ///< future set points after w(k) handed to the controller
-  int max_window_age = 5;      ///< a window older than this many ticks is stale: hold
-  int max_tick_gap = 2;        ///< more ticks skipped than this: bumpless restart
+  double ts = 0.01;        ///< sample time, s; a window's dt must match it (1e-9 rel.)
+  int preview = 20;        ///< future set points after w(k) handed to the controller
+  int max_window_age = 5;  ///< a window older than this many ticks is stale: hold
+  int max_tick_gap = 2;    ///< more ticks skipped than this: bumpless restart
 };
 
 /// Outcome of one tick of a channel. Never thrown: this is the per-cycle path.
 struct [[nodiscard]] ChannelStep {
-  double duty = 0.0;                     ///< the command to publish, %
-  HoldReason hold = HoldReason::kNone;   ///< != kNone: duty is the safe hold 0
-  trajectory::AlignStatus align{};       ///< how the window was aligned (when one was used)
+  double duty = 0.0;                    ///< the command to publish, %
+  HoldReason hold = HoldReason::kNone;  ///< != kNone: duty is the safe hold 0
+  trajectory::AlignStatus align{};      ///< how the window was aligned (when one was used)
   controller::StepStatus step = controller::StepStatus::kOk;
-  bool restarted = false;                ///< the controller was reset(y, 0) before this step
-  bool skipped = false;                  ///< duplicate or old tick: nothing to publish
+  bool restarted = false;  ///< the controller was reset(y, 0) before this step
+  bool skipped = false;    ///< duplicate or old tick: nothing to publish
 };
 
 /// Counters of a channel since construction.

@@ -78,10 +78,10 @@ class FingerNode {
  private:
   struct Slot {
     std::unique_ptr<FingerChannel> ch;
-    bus::FingerState pending{};       // newest state not yet handled
+    bus::FingerState pending{};  // newest state not yet handled
     bool have_pending = false;
     std::uint64_t pending_since_ns = 0;  // when we saw it
-    bus::TrajectoryWindow window{};   // newest window
+    bus::TrajectoryWindow window{};      // newest window
     bool have_window = false;
     std::uint64_t last_state_ns = 0;  // receipt time of the last handled state
     std::uint64_t seq = 0;

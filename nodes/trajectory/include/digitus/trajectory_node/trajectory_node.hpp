@@ -61,8 +61,8 @@ class TrajectoryNode {
   node::StepStats step_stats_;
   std::int64_t last_tick_ = -1;
   trajectory::TickStatus last_status_ = trajectory::TickStatus::kOk;
-  std::uint64_t seq_ = 0, status_seq_ = 0, write_errors_ = 0, skipped_ticks_ = 0,
-                intents_ = 0, bad_intents_ = 0;
+  std::uint64_t seq_ = 0, status_seq_ = 0, write_errors_ = 0, skipped_ticks_ = 0, intents_ = 0,
+                bad_intents_ = 0;
 };
 
 }  // namespace digitus::trajectory_node
