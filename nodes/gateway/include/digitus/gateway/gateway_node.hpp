@@ -1,0 +1,91 @@
+#pragma once
+// The gateway process's behaviour over the bus: a plant backend (simulated hand over
+// plant/encoder + plant/actuation now, a hardware driver later), the command, e-stop and
+// liveliness inputs, FingerState / Actuation / GatewayStatus / NodeStatus outputs.
+// docs/gateway.md.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "digitus/bus/participant.hpp"
+#include "digitus/gateway/gateway_core.hpp"
+#include "digitus/node/runtime.hpp"
+
+namespace digitus::gateway {
+
+/// The gateway's plant side (ros2_control's hardware interface idea): the simulated hand and
+/// a motor driver implement the same two calls.
+class PlantBackend {
+ public:
+  virtual ~PlantBackend() = default;
+  /// Newest encoder sample since the last call; false when none.
+  [[nodiscard]] virtual bool take_encoder(bus::EncoderSample& out) noexcept = 0;
+  /// Applies validated duties. Never throws.
+  [[nodiscard]] virtual bus::WriteStatus send(const bus::Actuation& a) noexcept = 0;
+  /// Samples received so far (wakes the gateway loop).
+  [[nodiscard]] virtual std::uint64_t received() const noexcept = 0;
+};
+
+/// Backend for the simulated hand (digitus-plant) over plant/encoder and plant/actuation.
+std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, bus::Trigger* trigger);
+
+/// Node options besides the core's config.
+struct GatewayNodeOptions {
+  std::string name = "gateway";
+  double status_period_s = 0.1;
+  bool verbose = true;  ///< log SAFE transitions and the first rejections to stderr
+};
+
+/// Config file (YAML) -> core config + node options. Unknown keys and bad values throw
+/// ConfigError naming file, line and key. Empty path: the embedded defaults.
+void load_gateway_config(const std::string& path, GatewayConfig& core, GatewayNodeOptions& node);
+/// The effective configuration as YAML (--print-config).
+std::string to_yaml(const GatewayConfig& core, const GatewayNodeOptions& node);
+
+/// Wires a GatewayCore to the bus. One thread (run) does everything; DDS threads only hand
+/// samples over and notify the trigger.
+class GatewayNode {
+ public:
+  /// backend = nullptr: the simulated-hand backend on p.
+  GatewayNode(bus::Participant& p, const GatewayConfig& config, GatewayNodeOptions options,
+              std::unique_ptr<PlantBackend> backend = nullptr);
+  ~GatewayNode();
+  GatewayNode(const GatewayNode&) = delete;
+  GatewayNode& operator=(const GatewayNode&) = delete;
+
+  /// Runs until stop is set; returns 0.
+  int run(const node::StopFlag& stop);
+  /// One pass of the loop at now_ns (tests call it directly after writing samples over fake).
+  void spin_once(std::uint64_t now_ns) noexcept;
+
+  const GatewayCore& core() const { return core_; }
+  std::uint64_t actuations_sent() const { return actuations_sent_; }
+
+ private:
+  void publish_status(std::uint64_t now_ns) noexcept;
+  void send_actuation(std::uint64_t now_ns) noexcept;
+  std::uint64_t inputs_received() const noexcept;
+
+  GatewayCore core_;
+  GatewayNodeOptions options_;
+  bus::Trigger trigger_;
+  std::unique_ptr<PlantBackend> backend_;
+  bus::Reader<bus::MotorCommand> commands_;
+  bus::Reader<bus::EmergencyStop> estop_;
+  bus::Writer<bus::FingerState> states_;
+  bus::Writer<bus::GatewayStatus> gw_status_;
+  bus::Writer<bus::NodeStatus> node_status_;
+  std::atomic<bool> liveliness_drop_{false};
+  std::array<bus::FingerState, kFingers> state_buf_{};
+  std::array<FingerMode, kFingers> last_mode_{};
+  node::StepStats stats_;
+  bool sent_for_tick_ = false;
+  std::uint64_t actuation_seq_ = 0;
+  std::uint64_t actuations_sent_ = 0;
+  std::uint64_t status_seq_ = 0;
+  std::uint64_t next_status_ns_ = 0;
+  std::uint64_t rejections_logged_ = 0;
+};
+
+}  // namespace digitus::gateway

@@ -1,0 +1,280 @@
+#include "digitus/gateway/gateway_core.hpp"
+
+#include <cmath>
+
+#include "digitus/common/error.hpp"
+
+namespace digitus::gateway {
+
+ClockMode parse_clock_mode(const std::string& s) {
+  if (s == "wall") return ClockMode::kWall;
+  if (s == "lockstep") return ClockMode::kLockstep;
+  throw ConfigError("clock mode '" + s + "' is unknown; allowed: wall, lockstep");
+}
+const char* to_string(ClockMode m) { return m == ClockMode::kWall ? "wall" : "lockstep"; }
+
+const char* to_string(SafeCause c) {
+  switch (c) {
+    case SafeCause::kNone: return "none";
+    case SafeCause::kDeadline: return "deadline";
+    case SafeCause::kLiveliness: return "liveliness";
+    case SafeCause::kEmergencyStop: return "estop";
+  }
+  return "?";
+}
+
+const char* to_string(Verdict v) {
+  switch (v) {
+    case Verdict::kAccepted: return "accepted";
+    case Verdict::kAcceptedSafe: return "accepted_safe";
+    case Verdict::kUnknownFinger: return "unknown_finger";
+    case Verdict::kNotFinite: return "not_finite";
+    case Verdict::kOutOfRange: return "out_of_range";
+    case Verdict::kStale: return "stale";
+    case Verdict::kFuture: return "future";
+    case Verdict::kOutOfSequence: return "out_of_sequence";
+    case Verdict::kWrongOwner: return "wrong_owner";
+    case Verdict::kNoState: return "no_state";
+  }
+  return "?";
+}
+
+GatewayConfig::GatewayConfig() {
+  deg_per_count.fill(360.0 / 250.0);  // paper fig. 3: 250 counts per output turn
+  min_deg.fill(0.0);
+  max_deg.fill(110.0);
+}
+
+void GatewayConfig::validate() const {
+  auto need = [](bool ok, const std::string& field, const std::string& allowed) {
+    if (!ok) throw ConfigError("gateway config: '" + field + "' out of range; allowed: " + allowed);
+  };
+  need(std::isfinite(ts_s) && ts_s >= 1e-4 && ts_s <= 1.0, "ts", "0.0001..1 s");
+  need(std::isfinite(duty_limit_pct) && duty_limit_pct > 0 && duty_limit_pct <= 100,
+       "duty_limit_pct", "(0, 100]");
+  need(std::isfinite(rate_limit_pct_per_tick) && rate_limit_pct_per_tick > 0 &&
+           rate_limit_pct_per_tick <= 200,
+       "rate_limit_pct_per_tick", "(0, 200]");
+  need(std::isfinite(deadline_ts) && deadline_ts >= 1 && deadline_ts <= 100, "deadline_ts",
+       "1..100 sample periods");
+  need(std::isfinite(startup_grace_s) && startup_grace_s >= 0 && startup_grace_s <= 600,
+       "startup_grace_s", "0..600 s");
+  need(recover_count >= 1 && recover_count <= 10000, "recover_count", "1..10000");
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    const std::string name(bus::finger_name(static_cast<std::uint8_t>(f)));
+    need(std::isfinite(deg_per_count[f]) && deg_per_count[f] != 0.0,
+         "fingers." + name + ".deg_per_count", "finite, non-zero");
+    need(std::isfinite(min_deg[f]) && std::isfinite(max_deg[f]) && min_deg[f] < max_deg[f],
+         "fingers." + name + ".min_deg/max_deg", "finite, min < max");
+  }
+}
+
+GatewayCore::GatewayCore(const GatewayConfig& config) : config_(config) { config_.validate(); }
+
+bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
+                             std::array<bus::FingerState, kFingers>& out) noexcept {
+  if (!started_) {
+    started_ = true;
+    start_ns_ = now_ns;
+  }
+  if (has_tick_ && s.tick < tick_) return false;
+  const bool first = !has_tick_;
+  has_tick_ = true;
+  tick_ = s.tick;
+  tick_start_ns_ = now_ns;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    FingerSlot& slot = fingers_[f];
+    const double pos = static_cast<double>(s.counts[f]) * config_.deg_per_count[f];
+    bus::FingerState& st = out[f];
+    st.finger = static_cast<std::uint8_t>(f);
+    st.stamp_ns = now_ns;
+    st.seq = s.tick;
+    st.tick = s.tick;
+    st.position_deg = pos;
+    st.velocity_deg_s = first ? 0.0 : (pos - slot.position_deg) / config_.ts_s;
+    st.current_a = s.current_a[f];
+    slot.position_deg = pos;
+  }
+  (void)check_deadlines(now_ns);
+  return true;
+}
+
+Verdict GatewayCore::reject(FingerSlot& s, Verdict v) noexcept {
+  switch (v) {
+    case Verdict::kStale: ++s.n.stale; break;
+    case Verdict::kOutOfSequence: ++s.n.out_of_sequence; ++s.n.invalid; break;
+    case Verdict::kWrongOwner: ++s.n.wrong_owner; ++s.n.invalid; break;
+    default: ++s.n.invalid; break;
+  }
+  s.valid_streak = 0;  // recovery needs *consecutive* valid commands
+  return v;
+}
+
+Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns) noexcept {
+  if (!started_) {
+    started_ = true;
+    start_ns_ = now_ns;
+  }
+  if (c.finger >= kFingers || !config_.active[c.finger]) {
+    ++invalid_unknown_finger_;
+    return Verdict::kUnknownFinger;
+  }
+  FingerSlot& s = fingers_[c.finger];
+  if (!has_tick_) return reject(s, Verdict::kNoState);
+  if (!std::isfinite(c.duty_pct)) return reject(s, Verdict::kNotFinite);
+  if (std::fabs(c.duty_pct) > 100.0) return reject(s, Verdict::kOutOfRange);
+  if (c.tick > tick_) return reject(s, Verdict::kFuture);
+  // Fresh: the command for the plant's tick k (wall mode also k-1, which the plant still
+  // holds over [k, k+1) when it arrives late); never older, never twice for the same tick.
+  const std::uint64_t oldest =
+      config_.mode == ClockMode::kWall && tick_ > 0 ? tick_ - 1 : tick_;
+  if (c.tick < oldest) return reject(s, Verdict::kStale);
+  // Owner: the first writer of the finger; a new controller takes over only once the old
+  // one is not live (the finger is not ACTIVE: SAFE after deadline/liveliness, or OFF).
+  bool new_owner = !s.has_owner;
+  if (s.has_owner && c.controller_id != s.owner) {
+    if (s.mode == FingerMode::kActive) return reject(s, Verdict::kWrongOwner);
+    new_owner = true;
+  }
+  if (!new_owner) {
+    if (s.has_seq && c.seq <= s.last_seq) return reject(s, Verdict::kOutOfSequence);
+    if (s.has_tick && c.tick <= s.last_tick) return reject(s, Verdict::kStale);
+  }
+  s.has_owner = true;
+  s.owner = c.controller_id;
+  s.has_seq = true;
+  s.last_seq = c.seq;
+  s.has_tick = true;
+  s.last_tick = c.tick;
+  s.last_valid_ns = now_ns;
+  s.ever_commanded = true;
+  ++s.n.accepted;
+  if (s.mode == FingerMode::kOff) {
+    if (estop_) {
+      s.mode = FingerMode::kSafe;
+      s.cause = SafeCause::kEmergencyStop;
+      s.valid_streak = 0;
+      return Verdict::kAcceptedSafe;
+    }
+    s.mode = FingerMode::kActive;
+  } else if (s.mode == FingerMode::kSafe) {
+    if (estop_) return Verdict::kAcceptedSafe;
+    if (++s.valid_streak < config_.recover_count) return Verdict::kAcceptedSafe;
+    s.mode = FingerMode::kActive;  // hysteresis passed: resume from duty 0, rate-limited
+    s.cause = SafeCause::kNone;
+    s.valid_streak = 0;
+  }
+  s.duty = shape_duty(c.finger, c.duty_pct);
+  return Verdict::kAccepted;
+}
+
+double GatewayCore::shape_duty(std::size_t f, double duty) noexcept {
+  FingerSlot& s = fingers_[f];
+  const double lim = config_.duty_limit_pct;
+  if (duty > lim || duty < -lim) {
+    duty = duty > lim ? lim : -lim;
+    ++s.n.clamped;
+  }
+  const double r = config_.rate_limit_pct_per_tick;
+  if (duty > s.duty + r || duty < s.duty - r) {
+    duty = duty > s.duty + r ? s.duty + r : s.duty - r;
+    ++s.n.rate_limited;
+  }
+  if (config_.joint_guard && ((s.position_deg >= config_.max_deg[f] && duty > 0.0) ||
+                              (s.position_deg <= config_.min_deg[f] && duty < 0.0))) {
+    duty = 0.0;  // never drive further into a joint limit
+    ++s.n.joint_guarded;
+  }
+  return duty;
+}
+
+void GatewayCore::go_safe(FingerSlot& s, SafeCause cause) noexcept {
+  if (s.mode != FingerMode::kSafe) ++s.n.safe_transitions;
+  s.mode = FingerMode::kSafe;
+  s.cause = cause;
+  s.duty = 0.0;  // type-1 plant: zero duty holds the position
+  s.valid_streak = 0;
+}
+
+void GatewayCore::on_liveliness_lost(std::size_t finger) noexcept {
+  if (finger >= kFingers || !config_.active[finger]) return;
+  FingerSlot& s = fingers_[finger];
+  ++s.n.liveliness_losses;
+  if (s.mode == FingerMode::kActive) go_safe(s, SafeCause::kLiveliness);
+}
+
+void GatewayCore::on_estop(bool engaged) noexcept {
+  estop_ = engaged;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    FingerSlot& s = fingers_[f];
+    if (!config_.active[f]) continue;
+    if (engaged && s.mode != FingerMode::kOff) go_safe(s, SafeCause::kEmergencyStop);
+    if (!engaged) s.valid_streak = 0;  // recovery counts only commands after the release
+  }
+}
+
+int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
+  if (!started_) return 0;
+  const auto deadline = static_cast<std::uint64_t>(config_.deadline_ts * config_.ts_s * 1e9);
+  const auto grace = static_cast<std::uint64_t>(config_.startup_grace_s * 1e9);
+  int n = 0;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    FingerSlot& s = fingers_[f];
+    if (!config_.active[f]) continue;
+    if (s.mode == FingerMode::kActive && now_ns > s.last_valid_ns + deadline) {
+      ++s.n.deadline_misses;
+      go_safe(s, SafeCause::kDeadline);
+      ++n;
+    } else if (s.mode == FingerMode::kOff && !s.ever_commanded && now_ns > start_ns_ + grace) {
+      ++s.n.deadline_misses;  // no controller showed up within the start-up grace
+      go_safe(s, SafeCause::kDeadline);
+      ++n;
+    }
+  }
+  return n;
+}
+
+bool GatewayCore::ready(std::uint64_t now_ns) const noexcept {
+  if (!has_tick_) return false;
+  const auto deadline = static_cast<std::uint64_t>(config_.deadline_ts * config_.ts_s * 1e9);
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    const FingerSlot& s = fingers_[f];
+    if (!config_.active[f]) continue;
+    if (s.has_tick && s.last_tick == tick_) continue;
+    if (s.mode == FingerMode::kActive) return false;  // check_deadlines decides
+    if (s.mode == FingerMode::kOff) return false;     // start-up grace, then SAFE
+    // SAFE: wait up to one deadline per tick for a (recovering) controller.
+    if (now_ns < tick_start_ns_ + deadline) return false;
+  }
+  return true;
+}
+
+void GatewayCore::actuation(bus::Actuation& out) const noexcept {
+  out.tick = tick_;
+  out.flags = config_.mode == ClockMode::kLockstep ? bus::Actuation::kFlagLockstep : 0U;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    const FingerSlot& s = fingers_[f];
+    const bool on = config_.active[f] && s.mode == FingerMode::kActive;
+    out.duty_pct[f] = on ? s.duty : 0.0;
+    if (config_.active[f] && s.mode == FingerMode::kSafe) out.flags |= bus::Actuation::kFlagSafeState;
+  }
+}
+
+void GatewayCore::status(bus::GatewayStatus& out) const noexcept {
+  out.stale_commands = 0;
+  out.invalid_commands = invalid_unknown_finger_;
+  out.deadline_misses = 0;
+  out.liveliness_losses = 0;
+  out.clamped_commands = 0;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    const FingerSlot& s = fingers_[f];
+    out.mode[f] = static_cast<std::uint8_t>(config_.active[f] ? s.mode : FingerMode::kOff);
+    out.stale_commands += s.n.stale;
+    out.invalid_commands += s.n.invalid;
+    out.deadline_misses += s.n.deadline_misses;
+    out.liveliness_losses += s.n.liveliness_losses;
+    out.clamped_commands += s.n.clamped;
+  }
+}
+
+}  // namespace digitus::gateway

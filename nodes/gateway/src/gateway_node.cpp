@@ -1,0 +1,300 @@
+#include "digitus/gateway/gateway_node.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "digitus/common/error.hpp"
+
+namespace digitus::gateway {
+namespace {
+
+class SimBackend final : public PlantBackend {
+ public:
+  SimBackend(bus::Participant& p, bus::Trigger* trigger)
+      : encoder_(p, make_opts(trigger)), actuation_(p) {}
+  bool take_encoder(bus::EncoderSample& out) noexcept override { return encoder_.take_new(out); }
+  bus::WriteStatus send(const bus::Actuation& a) noexcept override { return actuation_.write(a); }
+  std::uint64_t received() const noexcept override { return encoder_.received(); }
+
+ private:
+  static bus::ReaderOptions<bus::EncoderSample> make_opts(bus::Trigger* t) {
+    bus::ReaderOptions<bus::EncoderSample> o;
+    o.trigger = t;
+    return o;
+  }
+  bus::Reader<bus::EncoderSample> encoder_;
+  bus::Writer<bus::Actuation> actuation_;
+};
+
+std::string where(const std::string& path, const YAML::Node& n, const std::string& key) {
+  return "'" + path + "' line " + std::to_string(n.Mark().line + 1) + ", key '" + key + "'";
+}
+template <class T>
+T get(const std::string& path, const YAML::Node& n, const std::string& key) {
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError("gateway config " + where(path, n, key) + ": wrong type");
+  }
+}
+std::size_t finger_index(const std::string& name, const std::string& w) {
+  for (std::size_t f = 0; f < kFingers; ++f)
+    if (bus::finger_name(static_cast<std::uint8_t>(f)) == name) return f;
+  throw ConfigError("gateway config " + w + ": unknown finger '" + name +
+                    "'; allowed: thumb, index, middle, ring, little, thumb_abduction");
+}
+
+}  // namespace
+
+std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, bus::Trigger* trigger) {
+  return std::make_unique<SimBackend>(p, trigger);
+}
+
+void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeOptions& o) {
+  const YAML::Node root = node::load_yaml(path);
+  if (!root || root.IsNull()) return;
+  if (!root.IsMap()) throw ConfigError("gateway config '" + path + "': top level must be a map");
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "mode") {
+      try {
+        c.mode = parse_clock_mode(get<std::string>(path, v, key));
+      } catch (const ConfigError& e) {
+        throw ConfigError("gateway config " + where(path, v, key) + ": " + e.what());
+      }
+    } else if (key == "ts") {
+      c.ts_s = get<double>(path, v, key);
+    } else if (key == "duty_limit_pct") {
+      c.duty_limit_pct = get<double>(path, v, key);
+    } else if (key == "rate_limit_pct_per_tick") {
+      c.rate_limit_pct_per_tick = get<double>(path, v, key);
+    } else if (key == "joint_guard") {
+      c.joint_guard = get<bool>(path, v, key);
+    } else if (key == "deadline_ts") {
+      c.deadline_ts = get<double>(path, v, key);
+    } else if (key == "startup_grace_s") {
+      c.startup_grace_s = get<double>(path, v, key);
+    } else if (key == "recover_count") {
+      c.recover_count = get<int>(path, v, key);
+    } else if (key == "status_period_s") {
+      o.status_period_s = get<double>(path, v, key);
+    } else if (key == "name") {
+      o.name = get<std::string>(path, v, key);
+    } else if (key == "fingers") {
+      if (!v.IsSequence()) throw ConfigError("gateway config " + where(path, v, key) + ": must be a list of finger names");
+      c.active.fill(false);
+      for (const auto& e : v) c.active[finger_index(get<std::string>(path, e, key), where(path, e, key))] = true;
+    } else if (key == "calibration") {
+      if (!v.IsMap()) throw ConfigError("gateway config " + where(path, v, key) + ": must be a map finger -> {deg_per_count, min_deg, max_deg}");
+      for (const auto& fk : v) {
+        const std::string fname = fk.first.as<std::string>();
+        const std::size_t f = finger_index(fname, where(path, fk.first, key));
+        for (const auto& p : fk.second) {
+          const std::string k2 = p.first.as<std::string>();
+          const std::string full = key + "." + fname + "." + k2;
+          if (k2 == "deg_per_count") c.deg_per_count[f] = get<double>(path, p.second, full);
+          else if (k2 == "min_deg") c.min_deg[f] = get<double>(path, p.second, full);
+          else if (k2 == "max_deg") c.max_deg[f] = get<double>(path, p.second, full);
+          else throw ConfigError("gateway config " + where(path, p.first, full) + ": unknown key; allowed: deg_per_count, min_deg, max_deg");
+        }
+      }
+    } else {
+      throw ConfigError("gateway config " + where(path, kv.first, key) +
+                        ": unknown key; allowed: mode, ts, fingers, duty_limit_pct, "
+                        "rate_limit_pct_per_tick, joint_guard, deadline_ts, startup_grace_s, "
+                        "recover_count, status_period_s, name, calibration");
+    }
+  }
+  if (!(o.status_period_s > 0.0 && o.status_period_s <= 10.0))
+    throw ConfigError("gateway config '" + path + "': 'status_period_s' out of range; allowed: (0, 10] s");
+  try {
+    c.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError("'" + path + "': " + e.what());
+  }
+}
+
+std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
+  std::ostringstream s;
+  s << "# digitus-gateway effective configuration\n";
+  s << "name: " << o.name << "\nmode: " << to_string(c.mode) << "\nts: " << c.ts_s << "\n";
+  s << "fingers: [";
+  bool first = true;
+  for (std::size_t f = 0; f < kFingers; ++f)
+    if (c.active[f]) {
+      s << (first ? "" : ", ") << bus::finger_name(static_cast<std::uint8_t>(f));
+      first = false;
+    }
+  s << "]\nduty_limit_pct: " << c.duty_limit_pct
+    << "\nrate_limit_pct_per_tick: " << c.rate_limit_pct_per_tick
+    << "\njoint_guard: " << (c.joint_guard ? "true" : "false") << "\ndeadline_ts: " << c.deadline_ts
+    << "\nstartup_grace_s: " << c.startup_grace_s << "\nrecover_count: " << c.recover_count
+    << "\nstatus_period_s: " << o.status_period_s << "\ncalibration:\n";
+  for (std::size_t f = 0; f < kFingers; ++f)
+    s << "  " << bus::finger_name(static_cast<std::uint8_t>(f)) << ": {deg_per_count: "
+      << c.deg_per_count[f] << ", min_deg: " << c.min_deg[f] << ", max_deg: " << c.max_deg[f]
+      << "}\n";
+  return s.str();
+}
+
+namespace {
+bus::ReaderOptions<bus::MotorCommand> command_opts(bus::Trigger* t, std::atomic<bool>* drop) {
+  bus::ReaderOptions<bus::MotorCommand> o;
+  o.queue_depth = 256;  // every command is validated and counted, none is skipped
+  o.trigger = t;
+  o.on_status = [drop](const bus::StatusEvent& e) {
+    if (e.kind == bus::StatusKind::kLivelinessChanged && e.not_alive > 0)
+      drop->store(true, std::memory_order_release);
+  };
+  return o;
+}
+bus::ReaderOptions<bus::EmergencyStop> estop_opts(bus::Trigger* t) {
+  bus::ReaderOptions<bus::EmergencyStop> o;
+  o.trigger = t;
+  return o;
+}
+}  // namespace
+
+GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
+                         GatewayNodeOptions options, std::unique_ptr<PlantBackend> backend)
+    : core_(config),
+      options_(std::move(options)),
+      backend_(backend ? std::move(backend) : make_sim_backend(p, &trigger_)),
+      commands_(p, command_opts(&trigger_, &liveliness_drop_)),
+      estop_(p, estop_opts(&trigger_)),
+      states_(p),
+      gw_status_(p),
+      node_status_(p) {
+  last_mode_.fill(FingerMode::kOff);
+}
+
+GatewayNode::~GatewayNode() = default;
+
+std::uint64_t GatewayNode::inputs_received() const noexcept {
+  return backend_->received() + commands_.received() + estop_.received();
+}
+
+void GatewayNode::send_actuation(std::uint64_t now_ns) noexcept {
+  bus::Actuation a;
+  core_.actuation(a);
+  a.stamp_ns = now_ns;
+  a.seq = ++actuation_seq_;
+  if (backend_->send(a) == bus::WriteStatus::kOk) ++actuations_sent_;
+}
+
+void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
+  const bool lockstep = core_.config().mode == ClockMode::kLockstep;
+  bool changed = false;
+  bus::EmergencyStop es;
+  if (estop_.take_new(es)) {
+    core_.on_estop(es.engaged);
+    changed = true;
+    if (options_.verbose)
+      std::fprintf(stderr, "[%s] emergency stop %s (%s: %s)\n", options_.name.c_str(),
+                   es.engaged ? "ENGAGED" : "released", es.source.c_str(), es.reason.c_str());
+  }
+  bus::EncoderSample enc;
+  if (backend_->take_encoder(enc)) {
+    const bool repeat = core_.has_tick() && enc.tick == core_.tick();
+    if (core_.on_encoder(enc, now_ns, state_buf_)) {
+      if (!repeat) sent_for_tick_ = false;
+      for (std::size_t f = 0; f < kFingers; ++f) {
+        if (!core_.config().active[f]) continue;
+        // A repeated tick (lockstep plant re-announcing while it waits) is forwarded only
+        // for fingers whose command for it is not in: a controller never steps twice.
+        if (repeat && core_.counters(f).accepted > 0 && core_.mode(f) == FingerMode::kActive) continue;
+        (void)states_.write(state_buf_[f]);
+      }
+    }
+  }
+  bus::MotorCommand c;
+  while (commands_.take(c)) {
+    const Verdict v = core_.on_command(c, now_ns);
+    if (v == Verdict::kAccepted) changed = true;
+    if (!accepted(v) && options_.verbose && (rejections_logged_++ < 10 || rejections_logged_ % 1000 == 0))
+      std::fprintf(stderr, "[%s] rejected command finger %u tick %llu seq %llu duty %g: %s\n",
+                   options_.name.c_str(), static_cast<unsigned>(c.finger),
+                   static_cast<unsigned long long>(c.tick), static_cast<unsigned long long>(c.seq),
+                   c.duty_pct, to_string(v));
+  }
+  if (liveliness_drop_.exchange(false, std::memory_order_acq_rel)) {
+    // The event does not name the instance: the fingers without a command in the last 1.5 Ts
+    // are the ones whose controller died.
+    const auto quiet = static_cast<std::uint64_t>(1.5 * core_.config().ts_s * 1e9);
+    for (std::size_t f = 0; f < kFingers; ++f)
+      if (core_.mode(f) == FingerMode::kActive && now_ns > core_.last_valid_ns(f) + quiet)
+        core_.on_liveliness_lost(f);
+  }
+  if (core_.check_deadlines(now_ns) > 0) changed = true;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    if (core_.mode(f) != last_mode_[f]) {
+      if (options_.verbose)
+        std::fprintf(stderr, "[%s] finger %s: mode %u -> %u (cause %s) at tick %llu\n",
+                     options_.name.c_str(), bus::finger_name(static_cast<std::uint8_t>(f)).data(),
+                     static_cast<unsigned>(last_mode_[f]), static_cast<unsigned>(core_.mode(f)),
+                     to_string(core_.safe_cause(f)), static_cast<unsigned long long>(core_.tick()));
+      last_mode_[f] = core_.mode(f);
+      changed = true;
+    }
+  }
+  if (lockstep) {
+    if (!sent_for_tick_ && core_.ready(now_ns)) {
+      send_actuation(now_ns);
+      sent_for_tick_ = true;
+    }
+  } else if (changed && core_.has_tick()) {
+    send_actuation(now_ns);  // wall: every accepted command goes out at once (lowest latency)
+  }
+  if (now_ns >= next_status_ns_) {
+    publish_status(now_ns);
+    next_status_ns_ = now_ns + static_cast<std::uint64_t>(options_.status_period_s * 1e9);
+  }
+}
+
+void GatewayNode::publish_status(std::uint64_t now_ns) noexcept {
+  bus::GatewayStatus g;
+  core_.status(g);
+  g.stamp_ns = now_ns;
+  g.seq = ++status_seq_;
+  (void)gw_status_.write(g);
+  bus::NodeStatus n;
+  (void)n.node.assign(options_.name.size() <= 31 ? options_.name : std::string_view("gateway"));
+  n.stamp_ns = now_ns;
+  n.seq = status_seq_;
+  const node::StepStats::Summary s = stats_.summary();
+  n.step_median_us = s.median_us;
+  n.step_p99_us = s.p99_us;
+  n.step_max_us = s.max_us;
+  n.deadline_misses = g.deadline_misses;
+  bool any_safe = false;
+  for (std::size_t f = 0; f < kFingers; ++f) any_safe |= core_.mode(f) == FingerMode::kSafe;
+  n.mode = core_.estop() || any_safe ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning;
+  char text[128];
+  std::snprintf(text, sizeof text, "tick %llu invalid %llu stale %llu deadline %llu%s",
+                static_cast<unsigned long long>(core_.tick()),
+                static_cast<unsigned long long>(g.invalid_commands),
+                static_cast<unsigned long long>(g.stale_commands),
+                static_cast<unsigned long long>(g.deadline_misses), core_.estop() ? " ESTOP" : "");
+  (void)n.text.assign(text);
+  (void)node_status_.write(n);
+}
+
+int GatewayNode::run(const node::StopFlag& stop) {
+  const auto period = std::chrono::nanoseconds(
+      static_cast<std::int64_t>(core_.config().ts_s * 1e9 / 4));  // deadline checks >= 4/Ts
+  std::uint64_t seen = inputs_received();
+  while (!stop.load(std::memory_order_acquire)) {
+    (void)trigger_.wait_for(period, [&] { return inputs_received() != seen; });
+    seen = inputs_received();
+    const std::uint64_t t0 = node::now_ns();
+    spin_once(t0);
+    stats_.add(static_cast<double>(node::now_ns() - t0) / 1e3);
+  }
+  publish_status(node::now_ns());
+  return 0;
+}
+
+}  // namespace digitus::gateway
