@@ -1,0 +1,53 @@
+// digitus-plant: the simulated six-DoF hand on the bus (docs/plant-node.md).
+#include <iostream>
+
+#include "digitus/common/error.hpp"
+#include "digitus/plant/plant_node.hpp"
+
+int main(int argc, char** argv) {
+  using namespace digitus;
+  node::NodeCli cli("digitus-plant",
+                    "Simulated six-DoF hand: publishes sim/clock and plant/encoder every tick, "
+                    "applies plant/actuation (zero-order hold), wall or lockstep clock, CSV log.");
+  std::string mode, log, hand;
+  double ts = 0.0, duration = -1.0, initial = 0.0;
+  long long ticks = -1;
+  long long seed = -1;
+  bool has_initial = false;
+  cli.app().add_option("--mode", mode, "wall | lockstep (overrides the config)");
+  cli.app().add_option("--ts", ts, "sample time in s");
+  cli.app().add_option("--ticks", ticks, "stop after N ticks");
+  cli.app().add_option("--duration", duration, "stop after S seconds of simulated time");
+  cli.app().add_option("--log", log, "CSV log: t,finger,setpoint,position,duty,current,energy");
+  cli.app().add_option("--hand", hand, "plant_sim hand parameters YAML");
+  cli.app().add_option("--seed", seed, "noise seed (finger i uses seed + i)");
+  auto* init_opt = cli.app().add_option("--initial-deg", initial, "initial angle of every finger");
+  auto configure = [&](const std::string& path) {
+    plant::PlantConfig c = plant::load_plant_config(path);
+    if (!mode.empty()) {
+      if (mode != "wall" && mode != "lockstep")
+        throw ConfigError("--mode '" + mode + "' unknown; allowed: wall, lockstep");
+      c.mode = mode == "wall" ? plant::ClockMode::kWall : plant::ClockMode::kLockstep;
+    }
+    if (ts > 0.0) c.ts_s = ts;
+    if (ticks >= 0) c.ticks = static_cast<std::uint64_t>(ticks);
+    if (duration >= 0.0) c.duration_s = duration;
+    if (!log.empty()) c.log_path = log;
+    if (!hand.empty()) c.hand_file = hand;
+    if (seed >= 0) c.seed = static_cast<std::uint64_t>(seed);
+    has_initial = init_opt->count() > 0;
+    if (has_initial) c.initial_deg.fill(initial);
+    c.validate();
+    return c;
+  };
+  cli.set_config_printer([&](const std::string& path) { return plant::to_yaml(configure(path)); });
+  return cli.run(argc, argv, [&](const node::NodeContext& ctx) {
+    const plant::PlantConfig c = configure(ctx.config_path);
+    bus::Participant p(ctx.bus);
+    plant::PlantNode node(p, c);
+    std::cerr << "[" << c.name << "] " << (c.mode == plant::ClockMode::kWall ? "wall" : "lockstep")
+              << " mode, Ts " << c.ts_s << " s, on " << to_string(p.vendor()) << " domain "
+              << p.domain_id() << "\n";
+    return node.run(ctx.stop);
+  });
+}

@@ -1,0 +1,350 @@
+#include "digitus/plant/plant_node.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "digitus/common/error.hpp"
+#include "digitus/plant_sim/params.hpp"
+
+namespace digitus::plant {
+namespace {
+
+std::string where(const std::string& path, const YAML::Node& n, const std::string& key) {
+  return "plant config '" + path + "' line " + std::to_string(n.Mark().line + 1) + ", key '" +
+         key + "'";
+}
+template <class T>
+T get(const std::string& path, const YAML::Node& n, const std::string& key) {
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(where(path, n, key) + ": wrong type");
+  }
+}
+
+}  // namespace
+
+void PlantConfig::validate() const {
+  auto need = [](bool ok, const std::string& field, const std::string& allowed) {
+    if (!ok) throw ConfigError("plant config: '" + field + "' out of range; allowed: " + allowed);
+  };
+  need(std::isfinite(ts_s) && ts_s >= 1e-4 && ts_s <= 1.0, "ts", "0.0001..1 s");
+  need(std::isfinite(duration_s) && duration_s >= 0, "duration_s", ">= 0 s (0: no limit)");
+  need(hold_ticks >= 1 && hold_ticks <= 1000, "hold_ticks", "1..1000");
+  need(std::isfinite(status_period_s) && status_period_s > 0 && status_period_s <= 10,
+       "status_period_s", "(0, 10] s");
+  need(std::isfinite(lockstep_announce_s) && lockstep_announce_s > 0 && lockstep_announce_s <= 10,
+       "lockstep_announce_s", "(0, 10] s");
+  need(std::isfinite(startup_wait_s) && startup_wait_s >= 0 && startup_wait_s <= 600,
+       "startup_wait_s", "0..600 s");
+  for (double d : initial_deg) need(std::isfinite(d), "initial_deg", "finite angles");
+}
+
+PlantConfig load_plant_config(const std::string& path) {
+  PlantConfig c;
+  const YAML::Node root = node::load_yaml(path);
+  if (!root || root.IsNull()) return c;
+  if (!root.IsMap()) throw ConfigError("plant config '" + path + "': top level must be a map");
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "mode") {
+      const std::string m = get<std::string>(path, v, key);
+      if (m != "wall" && m != "lockstep")
+        throw ConfigError(where(path, v, key) + ": '" + m + "' unknown; allowed: wall, lockstep");
+      c.mode = m == "wall" ? ClockMode::kWall : ClockMode::kLockstep;
+    } else if (key == "ts") {
+      c.ts_s = get<double>(path, v, key);
+    } else if (key == "ticks") {
+      c.ticks = get<std::uint64_t>(path, v, key);
+    } else if (key == "duration_s") {
+      c.duration_s = get<double>(path, v, key);
+    } else if (key == "hand") {
+      c.hand_file = get<std::string>(path, v, key);
+    } else if (key == "seed") {
+      c.seed = get<std::uint64_t>(path, v, key);
+    } else if (key == "initial_deg") {
+      if (v.IsSequence()) {
+        if (v.size() != kFingers) throw ConfigError(where(path, v, key) + ": needs 6 values or one");
+        for (std::size_t i = 0; i < kFingers; ++i) c.initial_deg[i] = get<double>(path, v[i], key);
+      } else {
+        c.initial_deg.fill(get<double>(path, v, key));
+      }
+    } else if (key == "log") {
+      c.log_path = get<std::string>(path, v, key);
+    } else if (key == "fingers") {
+      if (!v.IsSequence()) throw ConfigError(where(path, v, key) + ": must be a list of finger names");
+      c.logged.fill(false);
+      for (const auto& e : v) {
+        try {
+          c.logged[plant_sim::finger_id(get<std::string>(path, e, key))] = true;
+        } catch (const ConfigError& err) {
+          throw ConfigError(where(path, e, key) + ": " + err.what());
+        }
+      }
+    } else if (key == "hold_ticks") {
+      c.hold_ticks = get<int>(path, v, key);
+    } else if (key == "status_period_s") {
+      c.status_period_s = get<double>(path, v, key);
+    } else if (key == "lockstep_announce_s") {
+      c.lockstep_announce_s = get<double>(path, v, key);
+    } else if (key == "startup_wait_s") {
+      c.startup_wait_s = get<double>(path, v, key);
+    } else if (key == "name") {
+      c.name = get<std::string>(path, v, key);
+    } else {
+      throw ConfigError(where(path, kv.first, key) +
+                        ": unknown key; allowed: mode, ts, ticks, duration_s, hand, seed, "
+                        "initial_deg, log, fingers, hold_ticks, status_period_s, "
+                        "lockstep_announce_s, startup_wait_s, name");
+    }
+  }
+  try {
+    c.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError("'" + path + "': " + e.what());
+  }
+  return c;
+}
+
+std::string to_yaml(const PlantConfig& c) {
+  std::ostringstream s;
+  s << "# digitus-plant effective configuration\nname: " << c.name
+    << "\nmode: " << (c.mode == ClockMode::kWall ? "wall" : "lockstep") << "\nts: " << c.ts_s
+    << "\nticks: " << c.ticks << "\nduration_s: " << c.duration_s << "\nhand: \"" << c.hand_file
+    << "\"\nseed: " << c.seed << "\ninitial_deg: [";
+  for (std::size_t i = 0; i < kFingers; ++i) s << (i ? ", " : "") << c.initial_deg[i];
+  s << "]\nlog: \"" << c.log_path << "\"\nfingers: [";
+  bool first = true;
+  for (std::size_t i = 0; i < kFingers; ++i)
+    if (c.logged[i]) {
+      s << (first ? "" : ", ") << plant_sim::kFingerNames[i];
+      first = false;
+    }
+  s << "]\nhold_ticks: " << c.hold_ticks << "\nstatus_period_s: " << c.status_period_s
+    << "\nlockstep_announce_s: " << c.lockstep_announce_s
+    << "\nstartup_wait_s: " << c.startup_wait_s << "\n";
+  return s.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+PlantCore::PlantCore(const PlantConfig& config, const plant_sim::HandParams& hand)
+    : config_(config), hand_(hand, config.seed) {
+  config_.validate();
+  hand_.reset(config_.initial_deg);
+}
+
+const char* PlantCore::csv_header() noexcept {
+  return "t,finger,setpoint,position,duty,current,energy";
+}
+
+void PlantCore::sample(bus::EncoderSample& enc, bus::SimClock& clock,
+                       std::uint64_t now_ns) const noexcept {
+  const auto counts = hand_.encoder_counts();
+  const auto current = hand_.current_a();
+  enc.stamp_ns = now_ns;
+  enc.tick = tick_;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    enc.counts[f] = static_cast<std::int32_t>(counts[f]);
+    enc.current_a[f] = current[f];
+  }
+  clock.stamp_ns = now_ns;
+  clock.tick = tick_;
+  clock.sim_time_s = static_cast<double>(tick_) * config_.ts_s;
+}
+
+bool PlantCore::offer(const bus::Actuation& a) noexcept {
+  const bool wall = config_.mode == ClockMode::kWall;
+  const bool fresh = a.tick == tick_ || (wall && tick_ > 0 && a.tick + 1 == tick_);
+  if (!fresh || a.tick > tick_ || (has_applied_ && a.tick < applied_tick_)) {
+    ++stale_;  // an Actuation for tick j < k-1 (or an older one than applied) is never applied
+    return false;
+  }
+  for (std::size_t f = 0; f < kFingers; ++f)
+    duty_[f] = std::isfinite(a.duty_pct[f]) ? a.duty_pct[f] : 0.0;
+  has_applied_ = true;
+  applied_tick_ = a.tick;
+  if (a.tick == tick_) have_k_ = true;
+  return true;
+}
+
+void PlantCore::set_window(const bus::TrajectoryWindow& w) noexcept {
+  if (w.finger >= kFingers) return;
+  if (has_window_[w.finger] && w.tick < windows_[w.finger].tick) return;
+  windows_[w.finger] = w;
+  has_window_[w.finger] = true;
+}
+
+void PlantCore::step(std::FILE* log) noexcept {
+  if (config_.mode == ClockMode::kWall &&
+      (!has_applied_ || tick_ >= applied_tick_ + static_cast<std::uint64_t>(config_.hold_ticks))) {
+    if (has_applied_ && duty_ != std::array<double, kFingers>{}) ++holds_expired_;
+    duty_.fill(0.0);  // no gateway: do not hold an old duty for ever
+  }
+  if (log != nullptr) {
+    const double t = static_cast<double>(tick_) * config_.ts_s;
+    const auto current = hand_.current_a();
+    for (std::size_t f = 0; f < kFingers; ++f) {
+      if (!config_.logged[f]) continue;
+      double sp = std::nan("");
+      const bus::TrajectoryWindow& w = windows_[f];
+      if (has_window_[f] && w.tick <= tick_ && tick_ - w.tick < w.setpoints_deg.size)
+        sp = w.setpoints_deg[tick_ - w.tick];
+      const plant_sim::Finger& fi = hand_.finger(f);
+      if (std::isnan(sp))
+        std::fprintf(log, "%.17g,%s,,%.17g,%.17g,%.17g,%.17g\n", t, plant_sim::kFingerNames[f].data(),
+                     fi.measured_deg(), duty_[f], current[f], fi.energy_j());
+      else
+        std::fprintf(log, "%.17g,%s,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
+                     plant_sim::kFingerNames[f].data(), sp, fi.measured_deg(), duty_[f], current[f],
+                     fi.energy_j());
+    }
+  }
+  (void)hand_.step(duty_, config_.ts_s);  // zero-order hold of u(k) over [k, k+1)
+  ++tick_;
+  have_k_ = false;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+bus::ReaderOptions<bus::Actuation> actuation_opts(bus::Trigger* t) {
+  bus::ReaderOptions<bus::Actuation> o;
+  o.trigger = t;
+  return o;
+}
+bus::ReaderOptions<bus::TrajectoryWindow> window_opts() {
+  bus::ReaderOptions<bus::TrajectoryWindow> o;
+  o.queue_depth = 64;  // one per finger per tick, drained every tick
+  return o;
+}
+plant_sim::HandParams hand_params(const PlantConfig& c) {
+  return c.hand_file.empty() ? plant_sim::default_hand_params()
+                             : plant_sim::load_hand_params(c.hand_file);
+}
+}  // namespace
+
+PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config)
+    : config_(config),
+      core_(config, hand_params(config)),
+      actuation_(p, actuation_opts(&trigger_)),
+      windows_(p, window_opts()),
+      encoder_(p),
+      clock_(p),
+      status_(p) {
+  if (!config_.log_path.empty()) {
+    log_ = std::fopen(config_.log_path.c_str(), "w");
+    if (log_ == nullptr) throw FileError("plant log '" + config_.log_path + "' cannot be opened for writing");
+    constexpr std::size_t kBuf = 1 << 20;
+    log_buf_ = std::make_unique<char[]>(kBuf);
+    std::setvbuf(log_, log_buf_.get(), _IOFBF, kBuf);  // no allocation per row
+    std::fprintf(log_, "%s\n", PlantCore::csv_header());
+  }
+}
+
+PlantNode::~PlantNode() {
+  if (log_ != nullptr) std::fclose(log_);
+}
+
+void PlantNode::publish_tick(std::uint64_t now_ns) noexcept {
+  bus::EncoderSample enc;
+  bus::SimClock clk;
+  core_.sample(enc, clk, now_ns);
+  enc.seq = ++seq_;
+  clk.seq = seq_;
+  (void)clock_.write(clk);
+  (void)encoder_.write(enc);
+}
+
+void PlantNode::drain_windows() noexcept {
+  bus::TrajectoryWindow w;
+  while (windows_.take(w)) core_.set_window(w);
+}
+
+bool PlantNode::done() const noexcept {
+  if (config_.ticks > 0 && core_.tick() >= config_.ticks) return true;
+  if (config_.duration_s > 0 &&
+      static_cast<double>(core_.tick()) * config_.ts_s >= config_.duration_s - 1e-9)
+    return true;
+  return false;
+}
+
+void PlantNode::maybe_status(std::uint64_t now_ns, bool force) noexcept {
+  if (!force && now_ns < next_status_ns_) return;
+  next_status_ns_ = now_ns + static_cast<std::uint64_t>(config_.status_period_s * 1e9);
+  bus::NodeStatus n;
+  (void)n.node.assign(config_.name.size() <= 31 ? config_.name : std::string_view("plant"));
+  n.stamp_ns = now_ns;
+  n.seq = ++status_seq_;
+  n.mode = force ? bus::NodeStatus::kStopped : bus::NodeStatus::kRunning;
+  const node::StepStats::Summary s = stats_.summary();
+  n.step_median_us = s.median_us;
+  n.step_p99_us = s.p99_us;
+  n.step_max_us = s.max_us;
+  n.deadline_misses = deadline_misses_;
+  char text[128];
+  std::snprintf(text, sizeof text, "tick %llu stale actuations %llu expired holds %llu",
+                static_cast<unsigned long long>(core_.tick()),
+                static_cast<unsigned long long>(core_.stale()),
+                static_cast<unsigned long long>(core_.holds_expired()));
+  (void)n.text.assign(text);
+  (void)status_.write(n);
+}
+
+int PlantNode::run(const node::StopFlag& stop) {
+  using Clock = std::chrono::steady_clock;
+  const auto ts = std::chrono::nanoseconds(static_cast<std::int64_t>(config_.ts_s * 1e9));
+  const bool lockstep = config_.mode == ClockMode::kLockstep;
+  if (lockstep) {  // a reliable volatile topic: wait until the gateway listens
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(config_.startup_wait_s));
+    while (!stop.load() && Clock::now() < until &&
+           (encoder_.status().matched() == 0 || actuation_.status().matched() == 0))
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  auto next = Clock::now();
+  while (!stop.load(std::memory_order_acquire) && !done()) {
+    const std::uint64_t t0 = node::now_ns();
+    publish_tick(t0);
+    if (lockstep) {
+      const auto announce = std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(config_.lockstep_announce_s));
+      bus::Actuation a;
+      auto got = [&] {
+        while (actuation_.take_new(a))
+          if (core_.offer(a) && core_.has_actuation_for_tick()) return true;
+        return core_.has_actuation_for_tick();
+      };
+      while (!trigger_.wait_for(announce, got)) {
+        if (stop.load(std::memory_order_acquire)) break;
+        publish_tick(node::now_ns());  // the gateway may have missed it (start-up)
+      }
+      if (!core_.has_actuation_for_tick()) break;  // stopped while waiting
+    } else {
+      next += ts;
+      if (Clock::now() > next + ts / 2) ++deadline_misses_;  // overran: tick published late
+      std::this_thread::sleep_until(next);  // absolute deadline (clock_nanosleep)
+      bus::Actuation a;
+      if (actuation_.take_new(a)) (void)core_.offer(a);
+    }
+    drain_windows();
+    const std::uint64_t t1 = node::now_ns();
+    core_.step(log_);
+    stats_.add(static_cast<double>(node::now_ns() - t1) / 1e3);
+    maybe_status(node::now_ns(), false);
+    (void)t0;
+  }
+  if (log_ != nullptr) std::fflush(log_);
+  maybe_status(node::now_ns(), true);
+  std::fprintf(stderr, "[%s] stopped at tick %llu (stale actuations %llu, expired holds %llu, overruns %llu)\n",
+               config_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
+               static_cast<unsigned long long>(core_.stale()),
+               static_cast<unsigned long long>(core_.holds_expired()),
+               static_cast<unsigned long long>(deadline_misses_));
+  return 0;
+}
+
+}  // namespace digitus::plant
