@@ -42,7 +42,8 @@ const char* to_string(Verdict v) {
 GatewayConfig::GatewayConfig() {
   deg_per_count.fill(360.0 / 250.0);  // paper fig. 3: 250 counts per output turn
   min_deg.fill(0.0);
-  max_deg.fill(110.0);
+  // plant_sim/config/hand_default.yaml end stops (thumb, index, middle, ring, little, abduction)
+  max_deg = {90.0, 110.0, 110.0, 110.0, 100.0, 90.0};
 }
 
 void GatewayConfig::validate() const {
@@ -215,8 +216,8 @@ void GatewayCore::on_estop(bool engaged) noexcept {
 
 int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
   if (!started_) return 0;
-  const auto deadline = static_cast<std::uint64_t>(config_.deadline_ts * config_.ts_s * 1e9);
-  const auto grace = static_cast<std::uint64_t>(config_.startup_grace_s * 1e9);
+  const auto deadline = static_cast<std::uint64_t>(std::llround(config_.deadline_ts * config_.ts_s * 1e9));
+  const auto grace = static_cast<std::uint64_t>(std::llround(config_.startup_grace_s * 1e9));
   int n = 0;
   for (std::size_t f = 0; f < kFingers; ++f) {
     FingerSlot& s = fingers_[f];
@@ -236,7 +237,7 @@ int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
 
 bool GatewayCore::ready(std::uint64_t now_ns) const noexcept {
   if (!has_tick_) return false;
-  const auto deadline = static_cast<std::uint64_t>(config_.deadline_ts * config_.ts_s * 1e9);
+  const auto deadline = static_cast<std::uint64_t>(std::llround(config_.deadline_ts * config_.ts_s * 1e9));
   for (std::size_t f = 0; f < kFingers; ++f) {
     const FingerSlot& s = fingers_[f];
     if (!config_.active[f]) continue;

@@ -56,7 +56,7 @@ struct GatewayConfig {
   double rate_limit_pct_per_tick = 100.0;     ///< max |duty(k) - duty(k-1)|
   bool joint_guard = true;                    ///< zero duty pushing past a joint limit
   std::array<double, kFingers> min_deg{};     ///< joint limits; default 0
-  std::array<double, kFingers> max_deg{};     ///< default 110
+  std::array<double, kFingers> max_deg{};     ///< default: the simulated hand's end stops
   double deadline_ts = 2.0;                   ///< command deadline in sample periods
   double startup_grace_s = 10.0;              ///< deadline before a finger's first command
   int recover_count = 5;                      ///< consecutive valid commands to leave SAFE

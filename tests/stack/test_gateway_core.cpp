@@ -1,0 +1,310 @@
+// GatewayCore: every rule of docs/gateway.md, checked by direct calls with hand-computed
+// expectations (calibration closed form, tick arithmetic, rate-limit sequence).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "digitus/common/error.hpp"
+#include "digitus/gateway/gateway_core.hpp"
+
+using namespace digitus;
+using gateway::FingerMode;
+using gateway::GatewayConfig;
+using gateway::GatewayCore;
+using gateway::Verdict;
+
+namespace {
+constexpr std::uint64_t kTsNs = 10'000'000;  // 10 ms
+
+struct Rig {
+  explicit Rig(GatewayConfig c = {}) : core(c) {}
+  GatewayCore core;
+  std::array<bus::FingerState, 6> states{};
+  std::uint64_t now = 1'000'000'000;
+  std::uint64_t seq[8] = {};  // index 6: the out-of-range finger id
+  void encoder(std::uint64_t tick, std::array<std::int32_t, 6> counts = {}) {
+    bus::EncoderSample e;
+    e.tick = tick;
+    e.counts = counts;
+    REQUIRE(core.on_encoder(e, now, states));
+  }
+  Verdict cmd(std::uint8_t f, std::uint64_t tick, double duty, std::uint32_t id = 7) {
+    bus::MotorCommand c;
+    c.finger = f;
+    c.tick = tick;
+    c.duty_pct = duty;
+    c.seq = ++seq[f];
+    c.controller_id = id;
+    return core.on_command(c, now);
+  }
+  Verdict cmd_seq(std::uint8_t f, std::uint64_t tick, double duty, std::uint64_t s,
+                  std::uint32_t id = 7) {
+    bus::MotorCommand c;
+    c.finger = f;
+    c.tick = tick;
+    c.duty_pct = duty;
+    c.seq = s;
+    c.controller_id = id;
+    return core.on_command(c, now);
+  }
+  double act(std::size_t f) const {
+    bus::Actuation a;
+    core.actuation(a);
+    return a.duty_pct[f];
+  }
+};
+
+GatewayConfig lockstep_cfg() {
+  GatewayConfig c;
+  c.mode = gateway::ClockMode::kLockstep;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("encoder counts are calibrated to degrees (360/250 per count) and velocity") {
+  Rig r;
+  r.encoder(0, {0, 10, -3, 250, 125, 1});
+  CHECK(r.states[1].position_deg == Approx(10 * 360.0 / 250.0).epsilon(1e-15));
+  CHECK(r.states[2].position_deg == Approx(-3 * 1.44).epsilon(1e-15));
+  CHECK(r.states[3].position_deg == Approx(360.0).epsilon(1e-15));
+  CHECK(r.states[3].tick == 0);
+  CHECK(r.states[5].finger == 5);
+  r.now += kTsNs;
+  r.encoder(1, {0, 20, -3, 250, 125, 1});
+  CHECK(r.states[1].velocity_deg_s == Approx(10 * 1.44 / 0.01));
+  // An older tick is ignored.
+  bus::EncoderSample old;
+  old.tick = 0;
+  CHECK_FALSE(r.core.on_encoder(old, r.now, r.states));
+}
+
+TEST_CASE("a valid command is forwarded; lockstep waits for every active finger") {
+  GatewayConfig c = lockstep_cfg();
+  c.active = {false, true, true, false, false, false};
+  Rig r(c);
+  r.encoder(0);
+  CHECK_FALSE(r.core.ready(r.now));
+  CHECK(r.cmd(1, 0, 12.5) == Verdict::kAccepted);
+  CHECK(r.core.mode(1) == FingerMode::kActive);
+  CHECK_FALSE(r.core.ready(r.now));  // middle still missing
+  CHECK(r.cmd(2, 0, 4.0) == Verdict::kAccepted);
+  CHECK(r.core.ready(r.now));
+  CHECK(r.act(1) == 12.5);
+  CHECK(r.act(2) == 4.0);
+  CHECK(r.act(0) == 0.0);  // inactive
+  CHECK(r.cmd(0, 0, 5.0) == Verdict::kUnknownFinger);
+  CHECK(r.cmd(6, 0, 5.0) == Verdict::kUnknownFinger);
+  bus::GatewayStatus s;
+  r.core.status(s);
+  CHECK(s.invalid_commands == 2);
+  CHECK(s.mode[1] == 1);
+  CHECK(s.mode[0] == 0);
+}
+
+TEST_CASE("invalid commands are rejected, counted, and never reach the actuation") {
+  Rig r;  // wall mode: tick k or k-1 accepted
+  r.encoder(10);
+  REQUIRE(r.cmd(1, 10, 20.0) == Verdict::kAccepted);
+  r.now += kTsNs;
+  r.encoder(11);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  CHECK(r.cmd(1, 11, nan) == Verdict::kNotFinite);
+  CHECK(r.cmd(1, 11, -inf) == Verdict::kNotFinite);
+  CHECK(r.cmd(1, 11, 100.5) == Verdict::kOutOfRange);
+  CHECK(r.cmd(1, 11, -250.0) == Verdict::kOutOfRange);
+  CHECK(r.cmd(1, 9, 30.0) == Verdict::kStale);      // k-2
+  CHECK(r.cmd(1, 10, 30.0) == Verdict::kStale);     // k-1 but already commanded
+  CHECK(r.cmd(1, 12, 30.0) == Verdict::kFuture);    // ahead of the plant
+  CHECK(r.cmd_seq(1, 11, 30.0, 1) == Verdict::kOutOfSequence);  // seq went back
+  CHECK(r.cmd(1, 11, 30.0, 99) == Verdict::kWrongOwner);        // another writer, owner live
+  CHECK(r.act(1) == 20.0);  // still the last valid value
+  const auto& n = r.core.counters(1);
+  CHECK(n.invalid == 7);  // nan, inf, 2x range, future, sequence, owner
+  CHECK(n.stale == 2);
+  CHECK(n.out_of_sequence == 1);
+  CHECK(n.wrong_owner == 1);
+  CHECK(n.accepted == 1);
+  bus::GatewayStatus s;
+  r.core.status(s);
+  CHECK(s.invalid_commands == 7);
+  CHECK(s.stale_commands == 2);
+  CHECK(r.cmd(1, 11, 30.0) == Verdict::kAccepted);
+  CHECK(r.act(1) == 30.0);
+}
+
+TEST_CASE("lockstep accepts only the current tick") {
+  Rig r(lockstep_cfg());
+  r.encoder(5);
+  CHECK(r.cmd(2, 4, 1.0) == Verdict::kStale);
+  CHECK(r.cmd(2, 5, 1.0) == Verdict::kAccepted);
+  CHECK(r.cmd(2, 5, 2.0) == Verdict::kStale);  // a second command for the same tick
+}
+
+TEST_CASE("no encoder sample yet: commands are rejected") {
+  Rig r;
+  CHECK(r.cmd(1, 0, 1.0) == Verdict::kNoState);
+  CHECK(r.core.counters(1).invalid == 1);
+}
+
+TEST_CASE("deadline miss -> SAFE once 2 Ts pass without a valid command") {
+  Rig r;
+  r.encoder(0);
+  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
+  const std::uint64_t t0 = r.now;
+  CHECK(r.core.check_deadlines(t0 + 2 * kTsNs) == 0);  // exactly at the deadline: still ok
+  CHECK(r.core.mode(3) == FingerMode::kActive);
+  CHECK(r.core.check_deadlines(t0 + 2 * kTsNs + 1) == 1);
+  CHECK(r.core.mode(3) == FingerMode::kSafe);
+  CHECK(r.core.safe_cause(3) == gateway::SafeCause::kDeadline);
+  CHECK(r.act(3) == 0.0);
+  CHECK(r.core.counters(3).deadline_misses == 1);
+  CHECK(r.core.counters(3).safe_transitions == 1);
+  // Other fingers (never commanded) are still within the start-up grace.
+  CHECK(r.core.mode(1) == FingerMode::kOff);
+}
+
+TEST_CASE("start-up grace: a finger without a controller goes SAFE after the grace") {
+  GatewayConfig c = lockstep_cfg();
+  c.startup_grace_s = 1.0;
+  c.active = {false, true, false, false, false, false};
+  Rig r(c);
+  r.encoder(0);
+  CHECK_FALSE(r.core.ready(r.now + 500'000'000));
+  CHECK(r.core.check_deadlines(r.now + 1'000'000'001) == 1);
+  CHECK(r.core.mode(1) == FingerMode::kSafe);
+  // SAFE fingers wait one deadline per tick, then never block the plant.
+  CHECK_FALSE(r.core.ready(r.now + kTsNs));
+  CHECK(r.core.ready(r.now + 2 * kTsNs));
+}
+
+TEST_CASE("recovery needs recover_count consecutive valid commands (hysteresis)") {
+  GatewayConfig c;
+  c.recover_count = 3;
+  Rig r(c);
+  r.encoder(0);
+  REQUIRE(r.cmd(1, 0, 10.0) == Verdict::kAccepted);
+  r.core.on_liveliness_lost(1);
+  CHECK(r.core.mode(1) == FingerMode::kSafe);
+  CHECK(r.core.safe_cause(1) == gateway::SafeCause::kLiveliness);
+  std::uint64_t k = 0;
+  auto next_tick = [&] {
+    r.now += kTsNs;
+    r.encoder(++k);
+  };
+  next_tick();
+  CHECK(r.cmd(1, k, 10.0) == Verdict::kAcceptedSafe);
+  next_tick();
+  CHECK(r.cmd(1, k, 10.0) == Verdict::kAcceptedSafe);
+  next_tick();
+  CHECK(r.cmd(1, k, std::nan("")) == Verdict::kNotFinite);  // breaks the streak
+  CHECK(r.act(1) == 0.0);
+  for (int i = 0; i < 2; ++i) {
+    next_tick();
+    CHECK(r.cmd(1, k, 10.0) == Verdict::kAcceptedSafe);
+    CHECK(r.act(1) == 0.0);
+  }
+  next_tick();
+  CHECK(r.cmd(1, k, 10.0) == Verdict::kAccepted);
+  CHECK(r.core.mode(1) == FingerMode::kActive);
+  CHECK(r.act(1) == 10.0);
+  CHECK(r.core.counters(1).liveliness_losses == 1);
+}
+
+TEST_CASE("a restarted controller (new id, seq from 1) takes over a SAFE finger") {
+  GatewayConfig c;
+  c.recover_count = 2;
+  Rig r(c);
+  r.encoder(0);
+  REQUIRE(r.cmd_seq(2, 0, 5.0, 500, 1) == Verdict::kAccepted);
+  CHECK(r.core.check_deadlines(r.now + 3 * kTsNs) == 1);
+  r.now += 3 * kTsNs;
+  r.encoder(3);
+  CHECK(r.cmd_seq(2, 3, 5.0, 1, 2) == Verdict::kAcceptedSafe);
+  r.now += kTsNs;
+  r.encoder(4);
+  CHECK(r.cmd_seq(2, 4, 5.0, 2, 2) == Verdict::kAccepted);
+  // The old controller is no longer the owner.
+  r.now += kTsNs;
+  r.encoder(5);
+  CHECK(r.cmd_seq(2, 5, 5.0, 501, 1) == Verdict::kWrongOwner);
+}
+
+TEST_CASE("emergency stop latches every finger SAFE until released and recovered") {
+  GatewayConfig c;
+  c.recover_count = 2;
+  Rig r(c);
+  r.encoder(0);
+  for (std::uint8_t f = 0; f < 6; ++f) REQUIRE(r.cmd(f, 0, 10.0) == Verdict::kAccepted);
+  r.core.on_estop(true);
+  for (std::size_t f = 0; f < 6; ++f) {
+    CHECK(r.core.mode(f) == FingerMode::kSafe);
+    CHECK(r.act(f) == 0.0);
+  }
+  std::uint64_t k = 0;
+  for (int i = 0; i < 5; ++i) {  // commands keep coming: still SAFE while engaged
+    r.now += kTsNs;
+    r.encoder(++k);
+    CHECK(r.cmd(1, k, 10.0) == Verdict::kAcceptedSafe);
+  }
+  r.core.on_estop(false);
+  r.now += kTsNs;
+  r.encoder(++k);
+  CHECK(r.cmd(1, k, 10.0) == Verdict::kAcceptedSafe);
+  r.now += kTsNs;
+  r.encoder(++k);
+  CHECK(r.cmd(1, k, 10.0) == Verdict::kAccepted);
+  CHECK(r.act(1) == 10.0);
+}
+
+TEST_CASE("duty is clamped and rate-limited (sequence computed by hand)") {
+  GatewayConfig c;
+  c.duty_limit_pct = 50.0;
+  c.rate_limit_pct_per_tick = 30.0;
+  Rig r(c);
+  r.encoder(0, {0, 10, 0, 0, 0, 0});  // index at 14.4 deg: inside the joint range
+  std::uint64_t k = 0;
+  const double want[] = {30.0, 50.0, 50.0, 20.0};  // 80 -> clamp 50, rate from 0: 30, 50...
+  const double asked[] = {80.0, 80.0, 45.0 + 5.0, -10.0};
+  for (int i = 0; i < 4; ++i) {
+    if (i > 0) {
+      r.now += kTsNs;
+      r.encoder(++k, {0, 10, 0, 0, 0, 0});
+    }
+    CHECK(r.cmd(1, k, asked[i]) == Verdict::kAccepted);
+    CHECK(r.act(1) == Approx(want[i]));
+  }
+  CHECK(r.core.counters(1).clamped == 2);
+  CHECK(r.core.counters(1).rate_limited == 2);  // 0 -> 30 and 50 -> 20
+}
+
+TEST_CASE("joint guard: no duty pushing further into a joint limit") {
+  Rig r;  // index limits 0..110
+  const std::int32_t at_max = static_cast<std::int32_t>(std::ceil(110.0 / 1.44));
+  r.encoder(0, {0, at_max, 0, 0, 0, 0});
+  CHECK(r.cmd(1, 0, 40.0) == Verdict::kAccepted);
+  CHECK(r.act(1) == 0.0);
+  r.now += kTsNs;
+  r.encoder(1, {0, at_max, 0, 0, 0, 0});
+  CHECK(r.cmd(1, 1, -40.0) == Verdict::kAccepted);  // back out of the limit: allowed
+  CHECK(r.act(1) == -40.0);
+  r.now += kTsNs;
+  r.encoder(2, {0, 0, 0, 0, 0, 0});  // at the lower stop: no negative duty
+  CHECK(r.cmd(1, 2, -30.0) == Verdict::kAccepted);
+  CHECK(r.act(1) == 0.0);
+  CHECK(r.core.counters(1).joint_guarded == 2);
+}
+
+TEST_CASE("bad gateway settings are refused naming the field") {
+  GatewayConfig c;
+  c.ts_s = 0.0;
+  CHECK_THROWS_WITH(GatewayCore(c), Catch::Contains("'ts'") && Catch::Contains("allowed"));
+  c = GatewayConfig{};
+  c.recover_count = 0;
+  CHECK_THROWS_WITH(GatewayCore(c), Catch::Contains("recover_count"));
+  c = GatewayConfig{};
+  c.min_deg[4] = 200;
+  CHECK_THROWS_WITH(GatewayCore(c), Catch::Contains("fingers.little"));
+  CHECK_THROWS_AS(gateway::parse_clock_mode("fast"), ConfigError);
+}

@@ -1,0 +1,210 @@
+// GatewayNode over the in-process fake bus: encoder -> FingerState, commands -> Actuation,
+// rogue commands never appear in any Actuation, e-stop topic, config file errors.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "digitus/common/error.hpp"
+#include "digitus/gateway/gateway_node.hpp"
+
+using namespace digitus;
+
+namespace {
+bus::Participant fake(int domain) {
+  bus::ParticipantConfig c;
+  c.vendor = bus::Vendor::kFake;
+  c.domain_id = domain;
+  return bus::Participant(c);
+}
+bus::ReaderOptions<bus::Actuation> all_actuations() {
+  bus::ReaderOptions<bus::Actuation> o;
+  o.queue_depth = 1024;
+  return o;
+}
+bus::ReaderOptions<bus::FingerState> all_states() {
+  bus::ReaderOptions<bus::FingerState> o;
+  o.queue_depth = 1024;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("gateway node: states out, validated actuation out, rogue values never forwarded") {
+  bus::Participant p = fake(201);
+  gateway::GatewayConfig cfg;
+  cfg.mode = gateway::ClockMode::kLockstep;
+  cfg.active = {false, true, false, false, false, false};
+  gateway::GatewayNodeOptions opt;
+  opt.verbose = false;
+  gateway::GatewayNode node(p, cfg, opt);
+  bus::Writer<bus::EncoderSample> enc(p);
+  bus::Writer<bus::MotorCommand> cmd(p);
+  bus::Writer<bus::EmergencyStop> estop(p);
+  bus::Reader<bus::Actuation> act(p, all_actuations());
+  bus::Reader<bus::FingerState> states(p, all_states());
+
+  std::uint64_t now = 5'000'000'000;
+  std::uint64_t seq = 0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    bus::EncoderSample e;
+    e.tick = k;
+    e.counts[1] = static_cast<std::int32_t>(k + 1);
+    REQUIRE(enc.write(e) == bus::WriteStatus::kOk);
+    node.spin_once(now);
+    bus::FingerState s;
+    REQUIRE(states.take(s));
+    CHECK(s.finger == 1);
+    CHECK(s.tick == k);
+    CHECK(s.position_deg == Approx((k + 1) * 1.44));
+    CHECK_FALSE(states.take(s));  // only the active finger
+    // Rogue commands first (NaN, out of range, future, stale), then the real one.
+    bus::MotorCommand c;
+    c.finger = 1;
+    c.controller_id = 3;
+    c.tick = k;
+    c.duty_pct = nan;
+    c.seq = ++seq;
+    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    c.duty_pct = 900.0;
+    c.seq = ++seq;
+    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    c.duty_pct = 77.0;
+    c.tick = k + 3;
+    c.seq = ++seq;
+    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    if (k > 0) {
+      c.tick = k - 1;
+      c.seq = ++seq;
+      REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    }
+    node.spin_once(now + 1000);
+    bus::Actuation none;
+    CHECK_FALSE(act.take(none));  // lockstep: nothing before the finger's command for k
+    c.tick = k;
+    c.duty_pct = 5.0;
+    c.seq = ++seq;
+    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    node.spin_once(now + 2000);
+    bus::Actuation a;
+    REQUIRE(act.take(a));
+    CHECK(a.tick == k);
+    CHECK(a.duty_pct[1] == 5.0);
+    CHECK_FALSE(act.take(a));  // exactly one per tick in lockstep
+    now += 10'000'000;
+  }
+  const auto& n = node.core().counters(1);
+  CHECK(n.accepted == 20);
+  CHECK(n.invalid == 60);  // NaN, range, future per tick
+  CHECK(n.stale == 19);
+
+  // Emergency stop over the topic: next actuation carries zero and the safe flag.
+  bus::EmergencyStop es;
+  es.engaged = true;
+  REQUIRE(estop.write(es) == bus::WriteStatus::kOk);
+  bus::EncoderSample e;
+  e.tick = 20;
+  REQUIRE(enc.write(e) == bus::WriteStatus::kOk);
+  bus::MotorCommand c;
+  c.finger = 1;
+  c.controller_id = 3;
+  c.tick = 20;
+  c.duty_pct = 5.0;
+  c.seq = ++seq;
+  REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+  node.spin_once(now);
+  bus::Actuation a;
+  REQUIRE(act.take(a));
+  CHECK(a.duty_pct[1] == 0.0);
+  CHECK((a.flags & bus::Actuation::kFlagSafeState) != 0);
+  CHECK(node.core().mode(1) == gateway::FingerMode::kSafe);
+}
+
+TEST_CASE("gateway node, wall mode: a silent controller is SAFE at the first check past 2 Ts") {
+  bus::Participant p = fake(202);
+  gateway::GatewayConfig cfg;
+  cfg.active = {true, true, false, false, false, false};
+  gateway::GatewayNodeOptions opt;
+  opt.verbose = false;
+  gateway::GatewayNode node(p, cfg, opt);
+  bus::Writer<bus::EncoderSample> enc(p);
+  bus::Writer<bus::MotorCommand> cmd(p);
+  bus::Reader<bus::Actuation> act(p, all_actuations());
+  std::uint64_t now = 1'000'000'000;
+  std::uint64_t seq = 0;
+  std::uint64_t last_thumb_ns = 0;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    bus::EncoderSample e;
+    e.tick = k;
+    REQUIRE(enc.write(e) == bus::WriteStatus::kOk);
+    node.spin_once(now);
+    bus::MotorCommand c;
+    c.tick = k;
+    c.duty_pct = 10.0;
+    c.finger = 1;  // index: every tick
+    c.seq = ++seq;
+    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    if (k < 4) {  // thumb's controller dies after tick 3
+      c.finger = 0;
+      REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+      last_thumb_ns = now;
+    }
+    node.spin_once(now + 100'000);
+    // Checks every Ts/4 between ticks, as run() does.
+    for (int q = 1; q < 4; ++q) node.spin_once(now + q * 2'500'000);
+    now += 10'000'000;
+  }
+  bus::Actuation a;
+  std::uint64_t first_zero_ns = 0;
+  bool thumb_safe = false;
+  while (act.take(a)) {
+    CHECK(a.duty_pct[1] == 10.0);  // index unaffected
+    if (!thumb_safe && a.duty_pct[0] == 0.0 && a.tick >= 4) {
+      thumb_safe = true;
+      first_zero_ns = a.stamp_ns;
+    }
+  }
+  REQUIRE(thumb_safe);
+  // Deadline at last + 2 Ts; SAFE at the first check after it (checks every Ts/4).
+  CHECK(first_zero_ns > last_thumb_ns + 100'000 + 20'000'000 - 1);
+  CHECK(first_zero_ns <= last_thumb_ns + 100'000 + 20'000'000 + 2'500'000);
+  CHECK(node.core().counters(0).deadline_misses == 1);
+  CHECK(node.core().mode(1) == gateway::FingerMode::kActive);
+}
+
+TEST_CASE("gateway config file: values applied, errors name file, line and key") {
+  const std::string path = std::string(DIGITUS_BINARY_DIR) + "/test_gateway_cfg.yaml";
+  {
+    std::ofstream f(path);
+    f << "mode: lockstep\nts: 0.001\nfingers: [index, ring]\nrecover_count: 7\n"
+         "calibration:\n  ring: {deg_per_count: 0.5, max_deg: 80}\n";
+  }
+  gateway::GatewayConfig c;
+  gateway::GatewayNodeOptions o;
+  gateway::load_gateway_config(path, c, o);
+  CHECK(c.mode == gateway::ClockMode::kLockstep);
+  CHECK(c.ts_s == 0.001);
+  CHECK(c.active == std::array<bool, 6>{false, true, false, true, false, false});
+  CHECK(c.recover_count == 7);
+  CHECK(c.deg_per_count[3] == 0.5);
+  CHECK(c.max_deg[3] == 80.0);
+  {
+    std::ofstream f(path);
+    f << "mode: wall\n\nrate_limit: 3\n";
+  }
+  CHECK_THROWS_WITH(gateway::load_gateway_config(path, c, o),
+                    Catch::Contains("line 3") && Catch::Contains("'rate_limit'") &&
+                        Catch::Contains("allowed"));
+  {
+    std::ofstream f(path);
+    f << "fingers: [index, pinky]\n";
+  }
+  CHECK_THROWS_WITH(gateway::load_gateway_config(path, c, o), Catch::Contains("pinky"));
+  {
+    std::ofstream f(path);
+    f << "deadline_ts: 0.5\n";
+  }
+  CHECK_THROWS_WITH(gateway::load_gateway_config(path, c, o), Catch::Contains("deadline_ts"));
+  CHECK_THROWS_AS(gateway::load_gateway_config("/nonexistent/gw.yaml", c, o), FileError);
+}
