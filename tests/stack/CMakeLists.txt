@@ -9,3 +9,27 @@ digitus_add_catch_test(test_stack_plant
   SOURCES test_plant_node.cpp
   LIBS digitus::plant_node
   LABELS unit)
+
+# A stand-in controller (square wave or rogue bursts) for the multi-process tests.
+add_executable(digitus-stack-commander commander.cpp)
+target_link_libraries(digitus-stack-commander PRIVATE digitus::node_runtime digitus::warnings)
+
+if(NOT (DIGITUS_WITH_FASTDDS AND DIGITUS_WITH_CYCLONEDDS))
+  message(STATUS "stack: multi-process tests need both vendors; only unit tests added")
+  return()
+endif()
+set(_env "PLANT=$<TARGET_FILE:digitus-plant>;GATEWAY=$<TARGET_FILE:digitus-gateway>;COMMANDER=$<TARGET_FILE:digitus-stack-commander>;TOPIC_TOOL=$<TARGET_FILE:digitus-topic>")
+# digitus_stack_test(<name> <domain id 100..129> <scenario> <vendor of plant+gateway> <vendor of commanders>)
+function(digitus_stack_test name domain scenario va vb)
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_stack.sh ${domain} ${scenario} ${va} ${vb})
+  set_tests_properties(${name} PROPERTIES LABELS "integration" TIMEOUT 60 ENVIRONMENT "${_env}")
+endfunction()
+# Rogue commands (NaN, out of range, stale, future, out of sequence, duplicate tick, wrong
+# owner) are rejected and counted; none reaches the plant.
+digitus_stack_test(stack_gw_rogue 100 rogue cyclonedds cyclonedds)
+# kill -9 one controller: its finger SAFE (duty 0) within 2 Ts of the deadline, the other
+# finger unaffected.
+digitus_stack_test(stack_gw_deadline 101 deadline fastdds fastdds)
+# Lockstep: the plant waits for every tick's actuation; mixed vendors.
+digitus_stack_test(stack_gw_lockstep_mixed 102 lockstep fastdds cyclonedds)

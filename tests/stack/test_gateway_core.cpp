@@ -153,9 +153,13 @@ TEST_CASE("deadline miss -> SAFE once 2 Ts pass without a valid command") {
   r.encoder(0);
   REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
   const std::uint64_t t0 = r.now;
-  CHECK(r.core.check_deadlines(t0 + 2 * kTsNs) == 0);  // exactly at the deadline: still ok
+  // No new plant tick: nothing is due, however long (the controller is not blamed).
+  CHECK(r.core.check_deadlines(t0 + 50 * kTsNs) == 0);
+  r.now = t0 + kTsNs;
+  r.encoder(1);  // tick 1 due: its command must come within 2 Ts of this sample
+  CHECK(r.core.check_deadlines(t0 + 3 * kTsNs) == 0);  // exactly at the deadline: still ok
   CHECK(r.core.mode(3) == FingerMode::kActive);
-  CHECK(r.core.check_deadlines(t0 + 2 * kTsNs + 1) == 1);
+  CHECK(r.core.check_deadlines(t0 + 3 * kTsNs + 1) == 1);
   CHECK(r.core.mode(3) == FingerMode::kSafe);
   CHECK(r.core.safe_cause(3) == gateway::SafeCause::kDeadline);
   CHECK(r.act(3) == 0.0);
@@ -218,6 +222,8 @@ TEST_CASE("a restarted controller (new id, seq from 1) takes over a SAFE finger"
   Rig r(c);
   r.encoder(0);
   REQUIRE(r.cmd_seq(2, 0, 5.0, 500, 1) == Verdict::kAccepted);
+  r.now += kTsNs;
+  r.encoder(1);
   CHECK(r.core.check_deadlines(r.now + 3 * kTsNs) == 1);
   r.now += 3 * kTsNs;
   r.encoder(3);

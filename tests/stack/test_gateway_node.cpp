@@ -166,9 +166,11 @@ TEST_CASE("gateway node, wall mode: a silent controller is SAFE at the first che
     }
   }
   REQUIRE(thumb_safe);
-  // Deadline at last + 2 Ts; SAFE at the first check after it (checks every Ts/4).
-  CHECK(first_zero_ns > last_thumb_ns + 100'000 + 20'000'000 - 1);
-  CHECK(first_zero_ns <= last_thumb_ns + 100'000 + 20'000'000 + 2'500'000);
+  // Tick 4 (last + Ts) is the first one thumb does not answer; its deadline is 2 Ts after
+  // that sample; SAFE at the first check after it (checks every Ts/4).
+  const std::uint64_t due = last_thumb_ns + 10'000'000 + 20'000'000;
+  CHECK(first_zero_ns > due);
+  CHECK(first_zero_ns <= due + 2'500'000);
   CHECK(node.core().counters(0).deadline_misses == 1);
   CHECK(node.core().mode(1) == gateway::FingerMode::kActive);
 }

@@ -95,6 +95,10 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
     st.velocity_deg_s = first ? 0.0 : (pos - slot.position_deg) / config_.ts_s;
     st.current_a = s.current_a[f];
     slot.position_deg = pos;
+    if (!slot.pending && !(slot.has_tick && slot.last_tick == tick_)) {
+      slot.pending = true;
+      slot.pending_since_ns = now_ns;
+    }
   }
   (void)check_deadlines(now_ns);
   return true;
@@ -148,6 +152,7 @@ Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns
   s.has_tick = true;
   s.last_tick = c.tick;
   s.last_valid_ns = now_ns;
+  if (c.tick == tick_) s.pending = false;
   s.ever_commanded = true;
   ++s.n.accepted;
   if (s.mode == FingerMode::kOff) {
@@ -222,7 +227,9 @@ int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
   for (std::size_t f = 0; f < kFingers; ++f) {
     FingerSlot& s = fingers_[f];
     if (!config_.active[f]) continue;
-    if (s.mode == FingerMode::kActive && now_ns > s.last_valid_ns + deadline) {
+    // The deadline runs from the first plant tick the finger has not answered: a controller
+    // is never blamed for a state it has not received (a late plant, a waiting lockstep).
+    if (s.mode == FingerMode::kActive && s.pending && now_ns > s.pending_since_ns + deadline) {
       ++s.n.deadline_misses;
       go_safe(s, SafeCause::kDeadline);
       ++n;

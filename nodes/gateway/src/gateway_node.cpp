@@ -144,6 +144,10 @@ namespace {
 bus::ReaderOptions<bus::MotorCommand> command_opts(bus::Trigger* t, std::atomic<bool>* drop) {
   bus::ReaderOptions<bus::MotorCommand> o;
   o.queue_depth = 256;  // every command is validated and counted, none is skipped
+  // Keep-last 16 per instance (history is not a request-offered policy): a burst of commands
+  // on one finger is validated and counted, not overwritten in the DDS cache.
+  o.qos = bus::topic_info(bus::TypeId::kMotorCommand).qos;
+  o.qos->depth = 16;
   o.trigger = t;
   o.on_status = [drop](const bus::StatusEvent& e) {
     if (e.kind == bus::StatusKind::kLivelinessChanged && e.not_alive > 0)

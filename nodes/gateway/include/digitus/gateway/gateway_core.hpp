@@ -98,8 +98,9 @@ class GatewayCore {
   void on_liveliness_lost(std::size_t finger) noexcept;
   /// Emergency stop engaged: every finger SAFE and held there until it is released.
   void on_estop(bool engaged) noexcept;
-  /// Deadline supervision: a finger whose last valid command is older than
-  /// deadline_ts * Ts (startup_grace_s before its first) goes SAFE. Returns how many fingers
+  /// Deadline supervision: an ACTIVE finger that has not answered a plant tick within
+  /// deadline_ts * Ts of that tick's encoder sample goes SAFE (a finger that never sent a
+  /// command: after startup_grace_s). Returns how many fingers
   /// went SAFE now. Call on every encoder sample and on a timer of at most Ts / 2.
   int check_deadlines(std::uint64_t now_ns) noexcept;
   /// Lockstep: true when every active finger has its command for the current tick, or is
@@ -134,6 +135,8 @@ class GatewayCore {
     bool has_tick = false;
     std::uint64_t last_tick = 0;   ///< tick of the last accepted command
     std::uint64_t last_valid_ns = 0;
+    bool pending = false;              ///< a plant tick is waiting for this finger's command
+    std::uint64_t pending_since_ns = 0;  ///< when the oldest unanswered tick arrived
     int valid_streak = 0;          ///< consecutive valid commands while SAFE
     double duty = 0.0;             ///< validated duty being applied
     double position_deg = 0.0;     ///< last measured position (joint guard)

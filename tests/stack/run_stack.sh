@@ -1,0 +1,131 @@
+#!/usr/bin/env bash
+# run_stack.sh DOMAIN SCENARIO VENDOR_PLANT_GATEWAY VENDOR_COMMANDERS — one multi-process
+# stack scenario, hermetic as tests/bus/run_isolated.sh: its own domain id, loopback-only
+# settings, a private network namespace when root, a scratch directory, every child stopped,
+# Fast DDS shared-memory files it created removed. Needs PLANT, GATEWAY, COMMANDER, TOPIC_TOOL.
+set -uo pipefail
+if [[ "${1:-}" != "--inside" ]]; then
+  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
+    exec unshare -n -- bash "$0" --inside "$@"
+  fi
+  echo "note: not root, or no unshare/ip: running without a private network namespace"
+  exec bash "$0" --inside "$@"
+fi
+shift
+DOMAIN=$1 SCENARIO=$2 VA=$3 VB=$4
+[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
+unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
+export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
+WORK=$(mktemp -d /tmp/digitus-stack-test.XXXXXX)
+cd "$WORK" || exit 1
+SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
+PIDS=()
+cleanup() {
+  local rc=$?
+  set +e
+  for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  sleep 0.3
+  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  if [[ $rc -ne 0 ]]; then
+    for f in *.log; do echo "----- $f (tail)"; tail -n 15 "$f"; done
+  fi
+  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
+    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
+  rm -rf "$WORK"
+  exit $rc
+}
+trap cleanup EXIT
+start() {  # start LOGNAME cmd... : background, remembered
+  local log=$1; shift
+  "$@" >"$log" 2>&1 &
+  PIDS+=($!)
+  LAST=$!
+}
+wait_for_line() {  # wait_for_line FILE PATTERN SECONDS
+  local deadline=$((SECONDS + $3))
+  while ((SECONDS < deadline)); do
+    grep -q "$2" "$1" 2>/dev/null && return 0
+    sleep 0.05
+  done
+  echo "FAIL: timeout waiting for '$2' in $1"; return 1
+}
+stop_and_wait() {  # SIGTERM a node and wait for its clean exit
+  kill -TERM "$1" 2>/dev/null; wait "$1"
+}
+fail() { echo "FAIL: $*"; exit 1; }
+# Rows of one finger in the plant log: tick duty (tick = t / Ts).
+rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 / ts + 0.5, $5 }' "$1"; }
+
+case $SCENARIO in
+rogue)
+  start plant.log "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  PL=$LAST
+  start gw.log "$GATEWAY" --dds "$VA" --fingers index,middle
+  GW=$LAST
+  start good.log "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
+  wait_for_line good.log "sent index" 20 || exit 1
+  start rogue.log "$COMMANDER" --dds "$VB" --fingers index,middle --id 9 --rogue
+  wait_for_line rogue.log "sent middle" 20 || exit 1
+  sleep 1.5
+  "$TOPIC_TOOL" --dds "$VA" echo system/gateway --count 1 --timeout-s 10 > status.json || fail "no GatewayStatus"
+  stop_and_wait "$PL"
+  cat status.json
+  inv=$(grep -o '"invalid_commands": *[0-9]*' status.json | grep -o '[0-9]*$')
+  stale=$(grep -o '"stale_commands": *[0-9]*' status.json | grep -o '[0-9]*$')
+  echo "gateway counted invalid=$inv stale=$stale"
+  [[ ${inv:-0} -gt 100 && ${stale:-0} -gt 50 ]] || fail "rejections not counted"
+  grep -q "rejected command" gw.log || fail "no rejection logged"
+  # What reached the plant: only the valid duties (0, +-5 from the good controller, 3 from the
+  # rogue's valid command), never 77, 150 or NaN.
+  bad=$(awk -F, 'NR > 1 && $5 !~ /^-?(0|3|5)$/' plant.csv | wc -l)
+  echo "plant rows: $(($(wc -l < plant.csv) - 1)), rows with a duty that was never valid: $bad"
+  [[ $bad -eq 0 ]] || { awk -F, 'NR > 1 && $5 !~ /^-?(0|3|5)$/' plant.csv | head; fail "a rejected value reached the plant"; }
+  grep -q ',middle,.*,3,' plant.csv || fail "the rogue's valid commands never arrived (test saw nothing)"
+  grep -Eq ',index,.*,-?5,' plant.csv || fail "the good controller never reached the plant"
+  echo "ok: every rejected command counted, none reached the plant" ;;
+deadline)
+  start plant.log "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  PL=$LAST
+  start gw.log "$GATEWAY" --dds "$VA" --fingers index,middle
+  start a.log "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
+  A=$LAST
+  start b.log "$COMMANDER" --dds "$VB" --fingers middle --id 2 --duty 5
+  wait_for_line a.log "sent index" 20 || exit 1
+  wait_for_line b.log "sent middle" 20 || exit 1
+  sleep 1
+  kill -9 "$A"
+  sleep 1
+  stop_and_wait "$PL"
+  L=$(grep "sent index" a.log | tail -n 1 | awk '{print $3}')
+  Z=$(rows plant.csv index 0.01 | awk -v l="$L" '$1 > l && $2 ~ /^-?0$/ { print $1; exit }')
+  [[ -n "$Z" ]] || fail "index never went to zero duty after its controller died at tick $L"
+  echo "index: last command for tick $L, first zero-duty tick $Z (deadline at tick $((L + 2)))"
+  grep "finger index: mode" gw.log
+  (( Z <= L + 4 )) || fail "SAFE later than 2 Ts after the deadline"
+  # Middle: +-5 on every tick from its first command to the end (unaffected).
+  M0=$(rows plant.csv middle 0.01 | awk '$2 ~ /^-?5$/ { print $1; exit }')
+  gaps=$(rows plant.csv middle 0.01 | awk -v m="$M0" '$1 >= m && $2 !~ /^-?5$/' | wc -l)
+  echo "middle: commanded from tick $M0, ticks without its duty since: $gaps"
+  [[ $gaps -eq 0 ]] || fail "the other finger was affected"
+  echo "ok: SAFE within 2 Ts of the deadline, other finger unaffected" ;;
+lockstep)
+  start plant.log "$PLANT" --dds "$VA" --mode lockstep --ticks 300 --initial-deg 50 --log plant.csv
+  PL=$LAST
+  start gw.log "$GATEWAY" --dds "$VA" --mode lockstep --fingers index,middle
+  start a.log "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
+  start b.log "$COMMANDER" --dds "$VB" --fingers middle --id 2 --duty 5
+  for _ in $(seq 400); do kill -0 "$PL" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$PL" 2>/dev/null && fail "lockstep plant did not finish 300 ticks in 40 s"
+  wait "$PL" || fail "plant exited with an error"
+  cat plant.log
+  [[ $(($(wc -l < plant.csv) - 1)) -eq 1800 ]] || fail "expected 300 ticks x 6 fingers"
+  for f in index middle; do  # every tick carries the command computed for it: +-5 by k/25
+    bad=$(rows plant.csv $f 0.01 | awk '{ want = (int($1 / 25) % 2 == 0) ? "5" : "-5"; if ($2 != want) n++ } END { print n + 0 }')
+    echo "$f: ticks whose duty is not the command for that tick: $bad"
+    [[ $bad -eq 0 ]] || fail "lockstep lost or shifted a command"
+  done
+  grep -q "stale actuations 0" plant.log || fail "stale actuations in lockstep"
+  echo "ok: lockstep, every tick's command applied to that tick" ;;
+*) echo "unknown scenario $SCENARIO"; exit 2 ;;
+esac
