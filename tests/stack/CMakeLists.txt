@@ -33,3 +33,4 @@ digitus_stack_test(stack_gw_rogue 100 rogue cyclonedds cyclonedds)
 digitus_stack_test(stack_gw_deadline 101 deadline fastdds fastdds)
 # Lockstep: the plant waits for every tick's actuation; mixed vendors.
 digitus_stack_test(stack_gw_lockstep_mixed 102 lockstep fastdds cyclonedds)
+digitus_stack_test(stack_gw_deadline_cyclonedds 103 deadline cyclonedds cyclonedds)

@@ -29,6 +29,7 @@ cleanup() {
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
   if [[ $rc -ne 0 ]]; then
     for f in *.log; do echo "----- $f (tail)"; tail -n 15 "$f"; done
+    [[ -n "${DIGITUS_KEEP_FAILED:-}" ]] && cp -r "$WORK" "$DIGITUS_KEEP_FAILED" && echo "kept in $DIGITUS_KEEP_FAILED"
   fi
   comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
     grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
@@ -54,6 +55,10 @@ stop_and_wait() {  # SIGTERM a node and wait for its clean exit
   kill -TERM "$1" 2>/dev/null; wait "$1"
 }
 fail() { echo "FAIL: $*"; exit 1; }
+# Real-time scheduling for the timed (wall) scenarios when allowed, as a deployment would run
+# the control processes (the 2-core test machine is shared with builds): SCHED_FIFO 20.
+RT=()
+if chrt -f 20 true 2>/dev/null; then RT=(chrt -f 20); else echo "note: no SCHED_FIFO, timing under load may suffer"; fi
 # Rows of one finger in the plant log: tick duty (tick = t / Ts).
 rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 / ts + 0.5, $5 }' "$1"; }
 
@@ -85,12 +90,12 @@ rogue)
   grep -Eq ',index,.*,-?5,' plant.csv || fail "the good controller never reached the plant"
   echo "ok: every rejected command counted, none reached the plant" ;;
 deadline)
-  start plant.log "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  start plant.log "${RT[@]}" "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
   PL=$LAST
-  start gw.log "$GATEWAY" --dds "$VA" --fingers index,middle
-  start a.log "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
+  start gw.log "${RT[@]}" "$GATEWAY" --dds "$VA" --fingers index,middle
+  start a.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
   A=$LAST
-  start b.log "$COMMANDER" --dds "$VB" --fingers middle --id 2 --duty 5
+  start b.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers middle --id 2 --duty 5
   wait_for_line a.log "sent index" 20 || exit 1
   wait_for_line b.log "sent middle" 20 || exit 1
   sleep 1
