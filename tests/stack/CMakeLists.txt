@@ -34,3 +34,6 @@ digitus_stack_test(stack_gw_deadline 101 deadline fastdds fastdds)
 # Lockstep: the plant waits for every tick's actuation; mixed vendors.
 digitus_stack_test(stack_gw_lockstep_mixed 102 lockstep fastdds cyclonedds)
 digitus_stack_test(stack_gw_deadline_cyclonedds 103 deadline cyclonedds cyclonedds)
+# SIGSTOP a controller -> SAFE, SIGCONT -> recovers; the e-stop topic zeroes every finger.
+digitus_stack_test(stack_gw_stall 104 stall cyclonedds fastdds)
+digitus_stack_test(stack_gw_estop 105 estop cyclonedds cyclonedds)

@@ -114,6 +114,48 @@ deadline)
   echo "middle: commanded from tick $M0, ticks without its duty since: $gaps"
   [[ $gaps -eq 0 ]] || fail "the other finger was affected"
   echo "ok: SAFE within 2 Ts of the deadline, other finger unaffected" ;;
+stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hysteresis)
+  start plant.log "${RT[@]}" "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  PL=$LAST
+  start gw.log "${RT[@]}" "$GATEWAY" --dds "$VA" --fingers index,middle
+  start a.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
+  A=$LAST
+  start b.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers middle --id 2 --duty 5
+  wait_for_line a.log "sent index" 20 || exit 1
+  wait_for_line b.log "sent middle" 20 || exit 1
+  sleep 0.5
+  kill -STOP "$A"
+  sleep 0.5
+  L=$(grep "sent index" a.log | tail -n 1 | awk '{print $3}')
+  kill -CONT "$A"
+  sleep 1
+  stop_and_wait "$PL"
+  grep "finger index: mode" gw.log
+  Z=$(rows plant.csv index 0.01 | awk -v l="$L" '$1 > l && $2 ~ /^-?0$/ { print $1; exit }')
+  [[ -n "$Z" ]] || fail "index never went to zero duty while its controller was stopped"
+  (( Z <= L + 4 )) || fail "SAFE at tick $Z, later than 2 Ts after the deadline (last command $L)"
+  grep -q "finger index: mode 2 -> 1" gw.log || fail "index did not recover after SIGCONT"
+  R=$(rows plant.csv index 0.01 | awk -v z="$Z" '$1 > z && $2 ~ /^-?5$/ { print $1; exit }')
+  [[ -n "$R" ]] || fail "no duty on index after the recovery"
+  echo "index: last command before SIGSTOP tick $L, SAFE (zero duty) from tick $Z, duty again from tick $R"
+  echo "ok: SIGSTOP -> SAFE, SIGCONT -> recovered" ;;
+estop)  # system/estop engaged: every finger at zero duty while the controllers keep going
+  start plant.log "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  PL=$LAST
+  start gw.log "$GATEWAY" --dds "$VA" --fingers index,middle
+  start a.log "$COMMANDER" --dds "$VB" --fingers index,middle --id 1 --duty 5
+  wait_for_line a.log "sent middle" 20 || exit 1
+  sleep 0.5
+  "$TOPIC_TOOL" --dds "$VB" pub system/estop '{"engaged": true, "seq": 1}' --count 20 --rate 20 > pub.log 2>&1 || fail "pub failed"
+  wait_for_line gw.log "emergency stop ENGAGED" 10 || exit 1
+  E=$(grep "sent index" a.log | tail -n 1 | awk '{print $3}')
+  sleep 0.5
+  stop_and_wait "$PL"
+  after=$(rows plant.csv index 0.01 | awk -v e="$E" '$1 > e + 5 && $2 !~ /^-?0$/' | wc -l)
+  after_m=$(rows plant.csv middle 0.01 | awk -v e="$E" '$1 > e + 5 && $2 !~ /^-?0$/' | wc -l)
+  echo "e-stop seen by tick $E; rows with duty after it: index $after, middle $after_m"
+  [[ $after -eq 0 && $after_m -eq 0 ]] || fail "duty after the emergency stop"
+  echo "ok: emergency stop zeroes every finger" ;;
 lockstep)
   start plant.log "$PLANT" --dds "$VA" --mode lockstep --ticks 300 --initial-deg 50 --log plant.csv
   PL=$LAST

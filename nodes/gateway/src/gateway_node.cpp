@@ -187,6 +187,10 @@ void GatewayNode::send_actuation(std::uint64_t now_ns) noexcept {
   a.stamp_ns = now_ns;
   a.seq = ++actuation_seq_;
   if (backend_->send(a) == bus::WriteStatus::kOk) ++actuations_sent_;
+  if (!latency_taken_) {
+    latency_taken_ = true;
+    latency_.add(static_cast<double>(node::now_ns() - state_sent_ns_) / 1e3);
+  }
 }
 
 void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
@@ -204,7 +208,11 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   if (backend_->take_encoder(enc)) {
     const bool repeat = core_.has_tick() && enc.tick == core_.tick();
     if (core_.on_encoder(enc, now_ns, state_buf_)) {
-      if (!repeat) sent_for_tick_ = false;
+      if (!repeat) {
+        sent_for_tick_ = false;
+        latency_taken_ = false;
+        state_sent_ns_ = now_ns;
+      }
       for (std::size_t f = 0; f < kFingers; ++f) {
         if (!core_.config().active[f]) continue;
         // A repeated tick (lockstep plant re-announcing while it waits) is forwarded only
@@ -298,6 +306,15 @@ int GatewayNode::run(const node::StopFlag& stop) {
     stats_.add(static_cast<double>(node::now_ns() - t0) / 1e3);
   }
   publish_status(node::now_ns());
+  const node::StepStats::Summary l = latency_.summary();
+  const node::StepStats::Summary st = stats_.summary();
+  std::fprintf(stderr,
+               "[%s] stopped at tick %llu: actuations %llu, state->actuation p50 %.1f us p99 %.1f "
+               "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us\n",
+               options_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
+               static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
+               static_cast<unsigned long long>(l.count < 1024 ? l.count : 1024), st.median_us,
+               st.p99_us);
   return 0;
 }
 

@@ -60,6 +60,8 @@ class GatewayNode {
   void spin_once(std::uint64_t now_ns) noexcept;
 
   const GatewayCore& core() const { return core_; }
+  /// State-to-actuation latency summary (us) so far.
+  node::StepStats::Summary latency() { return latency_.summary(); }
   std::uint64_t actuations_sent() const { return actuations_sent_; }
 
  private:
@@ -80,6 +82,11 @@ class GatewayNode {
   std::array<bus::FingerState, kFingers> state_buf_{};
   std::array<FingerMode, kFingers> last_mode_{};
   node::StepStats stats_;
+  /// FingerState{k} published -> Actuation{k} sent (the first one per tick that carries a
+  /// command for k), in us: the gateway's view of state-to-actuation latency.
+  node::StepStats latency_{65536};
+  std::uint64_t state_sent_ns_ = 0;
+  bool latency_taken_ = true;
   bool sent_for_tick_ = false;
   std::uint64_t actuation_seq_ = 0;
   std::uint64_t actuations_sent_ = 0;
