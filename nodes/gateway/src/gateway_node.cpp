@@ -208,6 +208,7 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   if (backend_->take_encoder(enc)) {
     const bool repeat = core_.has_tick() && enc.tick == core_.tick();
     if (core_.on_encoder(enc, now_ns, state_buf_)) {
+      if (repeat && lockstep && sent_for_tick_) send_actuation(now_ns);  // the plant missed it
       if (!repeat) {
         sent_for_tick_ = false;
         latency_taken_ = false;
@@ -313,7 +314,7 @@ int GatewayNode::run(const node::StopFlag& stop) {
                "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us\n",
                options_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
                static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
-               static_cast<unsigned long long>(l.count < 1024 ? l.count : 1024), st.median_us,
+               static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us,
                st.p99_us);
   return 0;
 }
