@@ -37,3 +37,8 @@ digitus_stack_test(stack_gw_deadline_cyclonedds 103 deadline cyclonedds cycloned
 # SIGSTOP a controller -> SAFE, SIGCONT -> recovers; the e-stop topic zeroes every finger.
 digitus_stack_test(stack_gw_stall 104 stall cyclonedds fastdds)
 digitus_stack_test(stack_gw_estop 105 estop cyclonedds cyclonedds)
+# Its own executable: it replaces the global operator new to count allocations.
+digitus_add_catch_test(test_stack_no_alloc
+  SOURCES test_stack_no_alloc.cpp
+  LIBS digitus::gateway digitus::plant_node
+  LABELS unit)
