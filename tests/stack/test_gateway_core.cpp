@@ -79,7 +79,7 @@ TEST_CASE("encoder counts are calibrated to degrees (360/250 per count) and velo
   CHECK_FALSE(r.core.on_encoder(old, r.now, r.states));
 }
 
-TEST_CASE("a valid command is forwarded; lockstep waits for every active finger") {
+TEST_CASE("a valid command is forwarded - lockstep waits for every active finger") {
   GatewayConfig c = lockstep_cfg();
   c.active = {false, true, true, false, false, false};
   Rig r(c);
@@ -102,7 +102,7 @@ TEST_CASE("a valid command is forwarded; lockstep waits for every active finger"
   CHECK(s.mode[0] == 0);
 }
 
-TEST_CASE("invalid commands are rejected, counted, and never reach the actuation") {
+TEST_CASE("invalid commands are rejected - counted - and never reach the actuation") {
   Rig r;  // wall mode: tick k or k-1 accepted
   r.encoder(10);
   REQUIRE(r.cmd(1, 10, 20.0) == Verdict::kAccepted);
@@ -142,7 +142,7 @@ TEST_CASE("lockstep accepts only the current tick") {
   CHECK(r.cmd(2, 5, 2.0) == Verdict::kStale);  // a second command for the same tick
 }
 
-TEST_CASE("no encoder sample yet: commands are rejected") {
+TEST_CASE("no encoder sample yet - commands are rejected") {
   Rig r;
   CHECK(r.cmd(1, 0, 1.0) == Verdict::kNoState);
   CHECK(r.core.counters(1).invalid == 1);
@@ -169,7 +169,7 @@ TEST_CASE("deadline miss -> SAFE once 2 Ts pass without a valid command") {
   CHECK(r.core.mode(1) == FingerMode::kOff);
 }
 
-TEST_CASE("start-up grace: a finger without a controller goes SAFE after the grace") {
+TEST_CASE("start-up grace - a finger without a controller goes SAFE after the grace") {
   GatewayConfig c = lockstep_cfg();
   c.startup_grace_s = 1.0;
   c.active = {false, true, false, false, false, false};
@@ -216,7 +216,7 @@ TEST_CASE("recovery needs recover_count consecutive valid commands (hysteresis)"
   CHECK(r.core.counters(1).liveliness_losses == 1);
 }
 
-TEST_CASE("a restarted controller (new id, seq from 1) takes over a SAFE finger") {
+TEST_CASE("a restarted controller (new id - seq from 1) takes over a SAFE finger") {
   GatewayConfig c;
   c.recover_count = 2;
   Rig r(c);
@@ -285,7 +285,7 @@ TEST_CASE("duty is clamped and rate-limited (sequence computed by hand)") {
   CHECK(r.core.counters(1).rate_limited == 2);  // 0 -> 30 and 50 -> 20
 }
 
-TEST_CASE("joint guard: no duty pushing further into a joint limit") {
+TEST_CASE("joint guard - no duty pushing further into a joint limit") {
   Rig r;  // index limits 0..110
   const std::int32_t at_max = static_cast<std::int32_t>(std::ceil(110.0 / 1.44));
   r.encoder(0, {0, at_max, 0, 0, 0, 0});

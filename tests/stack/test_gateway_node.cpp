@@ -30,7 +30,7 @@ bus::ReaderOptions<bus::FingerState> all_states() {
 }
 }  // namespace
 
-TEST_CASE("gateway node: states out, validated actuation out, rogue values never forwarded") {
+TEST_CASE("gateway node - states out - validated actuation out - rogue values never forwarded") {
   bus::Participant p = fake(201);
   gateway::GatewayConfig cfg;
   cfg.mode = gateway::ClockMode::kLockstep;
@@ -121,7 +121,7 @@ TEST_CASE("gateway node: states out, validated actuation out, rogue values never
   CHECK(node.core().mode(1) == gateway::FingerMode::kSafe);
 }
 
-TEST_CASE("gateway node, wall mode: a silent controller is SAFE at the first check past 2 Ts") {
+TEST_CASE("gateway node - wall mode - a silent controller is SAFE at the first check past 2 Ts") {
   bus::Participant p = fake(202);
   gateway::GatewayConfig cfg;
   cfg.active = {true, true, false, false, false, false};
@@ -175,7 +175,7 @@ TEST_CASE("gateway node, wall mode: a silent controller is SAFE at the first che
   CHECK(node.core().mode(1) == gateway::FingerMode::kActive);
 }
 
-TEST_CASE("gateway config file: values applied, errors name file, line and key") {
+TEST_CASE("gateway config file - values applied - errors name file - line and key") {
   const std::string path = std::string(DIGITUS_BINARY_DIR) + "/test_gateway_cfg.yaml";
   {
     std::ofstream f(path);

@@ -37,7 +37,7 @@ std::vector<std::vector<std::string>> read_csv(const std::string& path) {
 }
 }  // namespace
 
-TEST_CASE("plant core, lockstep: only the actuation of the current tick is applied") {
+TEST_CASE("plant core - lockstep - only the actuation of the current tick is applied") {
   plant::PlantConfig c;
   c.mode = plant::ClockMode::kLockstep;
   plant::PlantCore core(c, plant_sim::default_hand_params());
@@ -62,7 +62,7 @@ TEST_CASE("plant core, lockstep: only the actuation of the current tick is appli
   CHECK(e.counts[0] == core.hand().finger(0).encoder_counts());
 }
 
-TEST_CASE("plant core, wall: k-1 accepted, older stale, an expired hold drops to zero") {
+TEST_CASE("plant core - wall - k-1 accepted - older stale - an expired hold drops to zero") {
   plant::PlantConfig c;
   c.hold_ticks = 2;
   plant::PlantCore core(c, plant_sim::default_hand_params());
@@ -77,7 +77,7 @@ TEST_CASE("plant core, wall: k-1 accepted, older stale, an expired hold drops to
   CHECK(core.holds_expired() == 1);
 }
 
-TEST_CASE("plant node, lockstep over fake: reproduces an independent loop on plant_sim::Finger") {
+TEST_CASE("plant node - lockstep over fake - reproduces an independent loop on plant_sim::Finger") {
   bus::ParticipantConfig pc;
   pc.vendor = bus::Vendor::kFake;
   pc.domain_id = 203;
@@ -143,7 +143,7 @@ TEST_CASE("plant node, lockstep over fake: reproduces an independent loop on pla
   CHECK(std::stod(rows[50][3]) > 5.0);  // the finger moved
 }
 
-TEST_CASE("plant config: errors name file, line and key") {
+TEST_CASE("plant config - errors name file - line and key") {
   const std::string path = std::string(DIGITUS_BINARY_DIR) + "/test_plant_cfg.yaml";
   {
     std::ofstream f(path);

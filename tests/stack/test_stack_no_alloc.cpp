@@ -33,7 +33,7 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace digitus;
 
-TEST_CASE("gateway core: 10,000 ticks of valid and rogue commands allocate nothing", "[alloc]") {
+TEST_CASE("gateway core - 10000 ticks of valid and rogue commands allocate nothing", "[alloc]") {
   gateway::GatewayCore core{gateway::GatewayConfig{}};
   std::array<bus::FingerState, 6> st{};
   bus::Actuation a;
@@ -96,7 +96,7 @@ TEST_CASE("gateway node spin_once over the fake bus allocates nothing after warm
   CHECK(g_allocations.load() - before == 0);
 }
 
-TEST_CASE("plant core: 10,000 steps with a CSV log allocate nothing", "[alloc]") {
+TEST_CASE("plant core - 10000 steps with a CSV log allocate nothing", "[alloc]") {
   plant::PlantConfig c;
   c.mode = plant::ClockMode::kLockstep;
   plant::PlantCore core(c, plant_sim::default_hand_params());
