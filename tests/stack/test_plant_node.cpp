@@ -172,3 +172,26 @@ TEST_CASE("plant config - errors name file - line and key") {
   }
   CHECK_THROWS_WITH(plant::load_plant_config(path), Catch::Contains("hold_ticks"));
 }
+
+TEST_CASE("plant core wall - an actuation takes effect when it arrives within the tick") {
+  plant::PlantConfig c;
+  plant::PlantCore core(c, plant_sim::default_hand_params());
+  REQUIRE(core.offer_at(act(0, 10.0), 0.0));
+  core.step(nullptr);                       // tick 0: 10 % over the whole tick
+  REQUIRE(core.offer_at(act(1, 60.0), 0.3));  // tick 1: 10 % for 3 ms, then 60 %
+  REQUIRE(core.offer_at(act(1, -20.0), 0.8));  // ... and -20 % for the last 2 ms
+  core.step(nullptr);
+  const plant_sim::HandParams hp = plant_sim::default_hand_params();
+  plant_sim::FingerParams fp = hp.fingers[1];
+  fp.battery_v = hp.battery_v;
+  fp.supply_resistance_ohm = hp.supply_resistance_ohm;
+  fp.step_s = hp.step_s;
+  plant_sim::Finger ref(fp, hp.posture, c.seed + 1);
+  (void)ref.step(10.0, 0.01);
+  (void)ref.step(10.0, 0.003);
+  (void)ref.step(60.0, 0.005);
+  (void)ref.step(-20.0, 0.002);
+  CHECK(core.hand().finger(1).true_deg() == Approx(ref.true_deg()).margin(1e-12));
+  CHECK(core.hand().finger(1).energy_j() == Approx(ref.energy_j()).margin(1e-12));
+  CHECK(core.duty()[1] == -20.0);
+}

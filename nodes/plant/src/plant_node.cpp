@@ -1,5 +1,6 @@
 #include "digitus/plant/plant_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -156,12 +157,17 @@ void PlantCore::sample(bus::EncoderSample& enc, bus::SimClock& clock,
   clock.sim_time_s = static_cast<double>(tick_) * config_.ts_s;
 }
 
-bool PlantCore::offer(const bus::Actuation& a) noexcept {
+bool PlantCore::offer_at(const bus::Actuation& a, double frac) noexcept {
   const bool wall = config_.mode == ClockMode::kWall;
   const bool fresh = a.tick == tick_ || (wall && tick_ > 0 && a.tick + 1 == tick_);
   if (!fresh || a.tick > tick_ || (has_applied_ && a.tick < applied_tick_)) {
     ++stale_;  // an Actuation for tick j < k-1 (or an older one than applied) is never applied
     return false;
+  }
+  frac = std::isfinite(frac) ? std::min(std::max(frac, 0.0), 1.0) : 0.0;
+  if (frac > 0.0 && n_switches_ < switches_.size() &&
+      (n_switches_ == 0 || frac >= switches_[n_switches_ - 1].frac)) {
+    switches_[n_switches_++] = {frac, duty_};  // the old duties held until the arrival
   }
   for (std::size_t f = 0; f < kFingers; ++f)
     duty_[f] = std::isfinite(a.duty_pct[f]) ? a.duty_pct[f] : 0.0;
@@ -183,6 +189,7 @@ void PlantCore::step(std::FILE* log) noexcept {
       (!has_applied_ || tick_ >= applied_tick_ + static_cast<std::uint64_t>(config_.hold_ticks))) {
     if (has_applied_ && duty_ != std::array<double, kFingers>{}) ++holds_expired_;
     duty_.fill(0.0);  // no gateway: do not hold an old duty for ever
+    n_switches_ = 0;
   }
   if (log != nullptr) {
     const double t = static_cast<double>(tick_) * config_.ts_s;
@@ -203,7 +210,15 @@ void PlantCore::step(std::FILE* log) noexcept {
                      fi.energy_j());
     }
   }
-  (void)hand_.step(duty_, config_.ts_s);  // zero-order hold of u(k) over [k, k+1)
+  // Zero-order hold of u(k) over [k, k+1) from its arrival (lockstep: the whole interval).
+  double from = 0.0;
+  for (std::size_t i = 0; i < n_switches_; ++i) {
+    const double dt = (switches_[i].frac - from) * config_.ts_s;
+    if (dt > 0.0) (void)hand_.step(switches_[i].duty, dt);
+    from = switches_[i].frac;
+  }
+  n_switches_ = 0;
+  if (from < 1.0) (void)hand_.step(duty_, (1.0 - from) * config_.ts_s);
   ++tick_;
   have_k_ = false;
 }
@@ -324,11 +339,21 @@ int PlantNode::run(const node::StopFlag& stop) {
       }
       if (!core_.has_actuation_for_tick()) break;  // stopped while waiting
     } else {
+      const auto tick_start = next;
       next += ts;
-      if (Clock::now() > next + ts / 2) ++deadline_misses_;  // overran: tick published late
-      std::this_thread::sleep_until(next);  // absolute deadline (clock_nanosleep)
+      if (Clock::now() > tick_start + ts / 2) ++deadline_misses_;  // tick published late
+      // Sleep to the absolute deadline of the next tick, waking for every Actuation to note
+      // when it arrived (it takes effect from then on).
       bus::Actuation a;
-      if (actuation_.take_new(a)) (void)core_.offer(a);
+      auto fresh = [&] { return actuation_.take_new(a); };
+      while (Clock::now() < next && !stop.load(std::memory_order_acquire)) {
+        if (trigger_.wait_until(next, fresh)) {
+          const double frac =
+              std::chrono::duration<double>(Clock::now() - tick_start).count() / config_.ts_s;
+          (void)core_.offer_at(a, frac);
+        }
+      }
+      if (actuation_.take_new(a)) (void)core_.offer_at(a, 1.0);
     }
     drain_windows();
     const std::uint64_t t1 = node::now_ns();

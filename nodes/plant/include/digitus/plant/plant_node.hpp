@@ -54,7 +54,11 @@ class PlantCore {
   void sample(bus::EncoderSample& enc, bus::SimClock& clock, std::uint64_t now_ns) const noexcept;
   /// Offers an Actuation; returns true when it is accepted for the coming step: tick k, or
   /// (wall) k-1. Older ticks are stale: ignored and counted. Non-finite duties -> 0.
-  [[nodiscard]] bool offer(const bus::Actuation& a) noexcept;
+  [[nodiscard]] bool offer(const bus::Actuation& a) noexcept { return offer_at(a, 0.0); }
+  /// Wall mode: the Actuation arrived at fraction `frac` (0..1) of the current tick and takes
+  /// effect from then on; the hand holds the previous duties until then (ARCHITECTURE.md
+  /// section 3: in wall mode u(k) takes effect when it arrives). Up to 8 switches per tick.
+  [[nodiscard]] bool offer_at(const bus::Actuation& a, double frac) noexcept;
   /// Steps the hand over [k, k+1) with the held duties; k -> k+1. Writes one CSV row per
   /// logged finger for tick k first (when log is not null).
   void step(std::FILE* log) noexcept;
@@ -80,6 +84,12 @@ class PlantCore {
   std::uint64_t applied_tick_ = 0;
   std::uint64_t stale_ = 0;
   std::uint64_t holds_expired_ = 0;
+  struct Switch {
+    double frac = 0.0;                     ///< until this fraction of the tick ...
+    std::array<double, kFingers> duty{};  ///< ... these duties were held
+  };
+  std::array<Switch, 8> switches_{};
+  std::size_t n_switches_ = 0;
   std::array<bus::TrajectoryWindow, kFingers> windows_{};
   std::array<bool, kFingers> has_window_{};
 };
