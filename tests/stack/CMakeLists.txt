@@ -1,1 +1,44 @@
-# Filled by the work that builds these tests.
+# Stack tests (gateway + plant). Unit tests drive the node classes over the fake bus;
+# multi-process tests start the real executables, each on its own domain id (100..129 are
+# this folder's), loopback-only, in a private network namespace when root (run_stack.sh).
+digitus_add_catch_test(test_stack_gateway
+  SOURCES test_gateway_core.cpp test_gateway_node.cpp
+  LIBS digitus::gateway
+  LABELS unit)
+digitus_add_catch_test(test_stack_plant
+  SOURCES test_plant_node.cpp
+  LIBS digitus::plant_node
+  LABELS unit)
+
+# A stand-in controller (square wave or rogue bursts) for the multi-process tests.
+add_executable(digitus-stack-commander commander.cpp)
+target_link_libraries(digitus-stack-commander PRIVATE digitus::node_runtime digitus::warnings)
+
+if(NOT (DIGITUS_WITH_FASTDDS AND DIGITUS_WITH_CYCLONEDDS))
+  message(STATUS "stack: multi-process tests need both vendors; only unit tests added")
+  return()
+endif()
+set(_env "PLANT=$<TARGET_FILE:digitus-plant>;GATEWAY=$<TARGET_FILE:digitus-gateway>;COMMANDER=$<TARGET_FILE:digitus-stack-commander>;TOPIC_TOOL=$<TARGET_FILE:digitus-topic>")
+# digitus_stack_test(<name> <domain id 100..129> <scenario> <vendor of plant+gateway> <vendor of commanders>)
+function(digitus_stack_test name domain scenario va vb)
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_stack.sh ${domain} ${scenario} ${va} ${vb})
+  set_tests_properties(${name} PROPERTIES LABELS "integration" TIMEOUT 60 ENVIRONMENT "${_env}")
+endfunction()
+# Rogue commands (NaN, out of range, stale, future, out of sequence, duplicate tick, wrong
+# owner) are rejected and counted; none reaches the plant.
+digitus_stack_test(stack_gw_rogue 100 rogue cyclonedds cyclonedds)
+# kill -9 one controller: its finger SAFE (duty 0) within 2 Ts of the deadline, the other
+# finger unaffected.
+digitus_stack_test(stack_gw_deadline 101 deadline fastdds fastdds)
+# Lockstep: the plant waits for every tick's actuation; mixed vendors.
+digitus_stack_test(stack_gw_lockstep_mixed 102 lockstep fastdds cyclonedds)
+digitus_stack_test(stack_gw_deadline_cyclonedds 103 deadline cyclonedds cyclonedds)
+# SIGSTOP a controller -> SAFE, SIGCONT -> recovers; the e-stop topic zeroes every finger.
+digitus_stack_test(stack_gw_stall 104 stall cyclonedds fastdds)
+digitus_stack_test(stack_gw_estop 105 estop cyclonedds cyclonedds)
+# Its own executable: it replaces the global operator new to count allocations.
+digitus_add_catch_test(test_stack_no_alloc
+  SOURCES test_stack_no_alloc.cpp
+  LIBS digitus::gateway digitus::plant_node
+  LABELS unit)
