@@ -1,6 +1,8 @@
 // digitus-bench-intent: median time of feature extraction + classification of one window
 // (8 channels x 200 samples) per classifier, and of the push() that completes a window (the
-// in-process part of "last EMG sample -> GraspIntent"). Prints figures; asserts nothing.
+// in-process part of "last EMG sample -> GraspIntent"); with --bus VENDOR also the latency
+// from the last EMG sample of a window to the GraspIntent on the bus (two processes,
+// bus_latency.hpp). Prints figures; asserts nothing.
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -8,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bus_latency.hpp"
 #include "digitus/bench/harness.hpp"
 #include "digitus/common/error.hpp"
 #include "digitus/intent/pipeline.hpp"
@@ -21,10 +24,18 @@ int main(int argc, char** argv) {
   CLI::App app{"Per-window cost of the intent classifiers"};
   std::string json_path, train_file, features = "htd";
   int batches = 2000;
+  std::string bus_vendor;
+  int bus_domain = 219;
+  double bus_seconds = 3.0;
   app.add_option("--json", json_path, "Write the figures as JSON to this file ('-' = stdout)");
   app.add_option("--train", train_file, "Train on this UCI file instead of synthetic EMG");
   app.add_option("--features", features, "Feature set");
   app.add_option("--batches", batches, "Timed windows per classifier");
+  app.add_option("--bus", bus_vendor,
+                 "Also measure EMG -> GraspIntent on the bus with this vendor "
+                 "(fastdds|cyclonedds; run inside unshare -n for isolation)");
+  app.add_option("--domain", bus_domain, "DDS domain of the bus measurement");
+  app.add_option("--bus-seconds", bus_seconds, "Measured seconds per classifier on the bus");
   CLI11_PARSE(app, argc, argv);
   try {
     std::vector<di::Recording> train;
@@ -58,6 +69,7 @@ int main(int argc, char** argv) {
       opt.feature_set = features;
       di::IntentModel m = di::train_model(train, opt);
       const auto rows = m.provenance["training_windows"].get<long>();
+      const nlohmann::json model_json = di::to_json(m);
       di::IntentPipeline p(std::move(m));
       const di::FeatureExtractor fx = p.model().make_extractor();
 
@@ -109,6 +121,17 @@ int main(int argc, char** argv) {
         }
       }
       const auto pw = db::summarize(push_win);
+      nlohmann::json bus_json = nullptr;
+      double bus_p50 = 0.0;
+      if (!bus_vendor.empty()) {
+        auto r = db::measure_bus_latency(model_json, stream, bus_vendor, bus_domain, bus_seconds);
+        if (!r.latency_us.empty()) {
+          const auto bs = db::summarize(r.latency_us);
+          bus_json = db::to_json(bs);
+          bus_json["vendor"] = bus_vendor;
+          bus_p50 = bs.median;
+        }
+      }
       auto to_us = [](db::Summary s) {
         for (double* v : {&s.median, &s.p99, &s.p999, &s.mean, &s.min, &s.max}) *v /= 1000.0;
         return s;
@@ -118,15 +141,19 @@ int main(int argc, char** argv) {
       out["classifiers"][name] = {
           {"window_us", win_us.median},    {"window", db::to_json(win_us)},
           {"features_us", feat_us.median}, {"push_completing_window_us", db::to_json(pw)},
-          {"training_windows", rows},      {"bus_latency_us", nullptr}};
-      std::printf("%-11s %10.2f %10.2f %10.2f %10.2f %12.2f %6ld\n", name.c_str(), win_us.median,
+          {"training_windows", rows},      {"bus_latency_us", bus_json}};
+      std::printf("%-11s %10.2f %10.2f %10.2f %10.2f %12.2f %6ld", name.c_str(), win_us.median,
                   win_us.p99, to_us(db::summarize(hot)).median, feat_us.median, pw.median, rows);
+      if (!bus_vendor.empty()) std::printf("  bus p50 %.0f us", bus_p50);
+      std::printf("\n");
     }
     out["note"] =
         "window_us: median of channel scaling + features + standardisation + classification of "
         "one 8x200 window (the window copy is subtracted). push_completing_window_us: the push() "
-        "call that completes a window (ring unroll + the same work + post-processing). The bus "
-        "latency to GraspIntent needs the digitus-intent node (not built here): null.";
+        "call that completes a window (ring unroll + the same work + post-processing). "
+        "bus_latency_us (with --bus V): receive time of the GraspIntent minus the write time of "
+        "the EmgFrame holding the window's last sample, digitus::node::IntentNode in a second "
+        "process, frames of 10 samples at 1 kHz; null without --bus.";
     if (json_path == "-") {
       std::cout << out.dump(2) << '\n';
     } else if (!json_path.empty()) {

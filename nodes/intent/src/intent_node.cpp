@@ -1,0 +1,201 @@
+#include "digitus/node/intent_node.hpp"
+
+#include <cmath>
+#include <algorithm>
+#include <cstdio>
+
+#include "digitus/common/error.hpp"
+
+namespace digitus::node {
+
+void IntentNodeConfig::validate() const {
+  if (strength < 0) throw ConfigError("intent node: strength must be >= 0 (got " +
+                                      std::to_string(strength) + ")");
+  if (source.size() > 31) throw ConfigError("intent node: source '" + source +
+                                            "' longer than 31 characters");
+  if (!(status_period_s > 0.0)) throw ConfigError("intent node: status_period_s must be > 0");
+  if (!(emg_timeout_s > 0.0)) throw ConfigError("intent node: emg_timeout_s must be > 0");
+  pipeline.validate();
+}
+
+const char* to_string(FrameStatus s) noexcept {
+  switch (s) {
+    case FrameStatus::kOk: return "ok";
+    case FrameStatus::kBadFrame: return "bad frame";
+    case FrameStatus::kBadSamples: return "bad samples";
+    case FrameStatus::kWriteError: return "write error";
+  }
+  return "?";
+}
+
+bus::Qos grasp_writer_qos(int strength) {
+  bus::Qos q = bus::topic_info(bus::TypeId::kGraspIntent).qos;
+  q.ownership_strength = strength;
+  return q;
+}
+
+namespace {
+std::string default_source(const IntentNodeConfig& cfg, const intent::IntentModel& m) {
+  if (!cfg.source.empty()) return cfg.source;
+  return "intent-" + m.classifier->type() + "-s" + std::to_string(cfg.strength);
+}
+intent::IntentModel checked(intent::IntentModel m, const IntentNodeConfig& cfg) {
+  cfg.validate();
+  m.validate();
+  if (!cfg.classifier.empty() && m.classifier->type() != cfg.classifier)
+    throw ConfigError("intent node: --classifier " + cfg.classifier + " but the model holds a '" +
+                      m.classifier->type() + "' classifier");
+  if (m.window.channels > static_cast<int>(bus::kMaxEmgChannels))
+    throw ModelError("intent node: the model expects " + std::to_string(m.window.channels) +
+                     " channels; EmgFrame carries at most " +
+                     std::to_string(bus::kMaxEmgChannels));
+  return m;
+}
+bus::WriterOptions grasp_options(int strength) {
+  bus::WriterOptions o;
+  o.qos = grasp_writer_qos(strength);
+  return o;
+}
+}  // namespace
+
+IntentNode::IntentNode(bus::Participant& p, intent::IntentModel model, intent::GraspMap map,
+                       IntentNodeConfig cfg)
+    : cfg_(std::move(cfg)),
+      source_(default_source(cfg_, model)),
+      pipeline_(checked(std::move(model), cfg_), cfg_.pipeline, std::move(map)),
+      channels_(pipeline_.model().window.channels),
+      intent_writer_(p, grasp_options(cfg_.strength)),
+      status_writer_(p),
+      frames_(p, [this] {
+        bus::ReaderOptions<bus::EmgFrame> o;
+        o.queue_depth = 16;  // frames are handled in order; a full queue drops and counts
+        o.trigger = &wake_;
+        return o;
+      }()) {
+  if (source_.size() > 31) source_.resize(31);
+  last_.grasp_id = 0xFFFF;
+}
+
+FrameStatus IntentNode::on_frame(const bus::EmgFrame& f) noexcept {
+  ++n_.frames;
+  if (last_frame_seq_ != 0 && f.seq != last_frame_seq_ + 1) ++n_.seq_gaps;
+  last_frame_seq_ = f.seq;
+  if (f.channels != channels_ || f.samples == 0 || !(f.sample_rate_hz > 0.0F) ||
+      f.data.size != static_cast<std::uint32_t>(f.channels) * f.samples) {
+    ++n_.bad_frames;
+    return FrameStatus::kBadFrame;
+  }
+  const double dt_ns = 1e9 / static_cast<double>(f.sample_rate_hz);
+  FrameStatus result = FrameStatus::kOk;
+  intent::Decision d;
+  for (std::size_t s = 0; s < f.samples; ++s) {
+    for (std::size_t c = 0; c < f.channels; ++c) sample_[c] = f.data[c * f.samples + s];
+    ++n_.samples;
+    const auto st = pipeline_.push(sample_.data(), f.channels, d);
+    if (st == intent::PipelineStatus::kCollecting) continue;
+    if (st == intent::PipelineStatus::kBadSample) {
+      ++n_.bad_samples;
+      if (result == FrameStatus::kOk) result = FrameStatus::kBadSamples;
+      continue;
+    }
+    ++n_.windows;
+    if (st == intent::PipelineStatus::kNoChange) ++n_.rejected;  // the held decision is resent
+    if (d.grasp < 0) {
+      ++n_.unmapped;
+      continue;
+    }
+    bus::GraspIntent g;
+    const auto later = static_cast<double>(f.samples - 1 - s);
+    g.stamp_ns = f.stamp_ns - static_cast<std::uint64_t>(std::llround(later * dt_ns));
+    g.seq = n_.intents + 1;
+    g.grasp_id = static_cast<std::uint16_t>(d.grasp);
+    (void)g.grasp_name.assign(intent::grasp_name(static_cast<intent::Grasp>(d.grasp)));
+    g.confidence = static_cast<float>(d.confidence);
+    g.strength = static_cast<float>(cfg_.strength);
+    (void)g.source.assign(source_);
+    if (intent_writer_.write(g) != bus::WriteStatus::kOk) {
+      ++n_.write_errors;
+      result = FrameStatus::kWriteError;
+      continue;
+    }
+    ++n_.intents;
+    last_ = g;
+  }
+  return result;
+}
+
+void IntentNode::publish_status(bus::NodeStatus::Mode mode, const char* why) {
+  const auto s = stats_.summary();
+  bus::NodeStatus st;
+  (void)st.node.assign(source_);
+  st.stamp_ns = now_ns();
+  st.seq = ++status_seq_;
+  st.mode = mode;
+  st.step_median_us = s.median_us;
+  st.step_p99_us = s.p99_us;
+  st.step_max_us = s.max_us;
+  char text[128];
+  std::snprintf(text, sizeof text, "%s; %llu windows, %llu intents (%s), %llu bad frames", why,
+                static_cast<unsigned long long>(n_.windows),
+                static_cast<unsigned long long>(n_.intents),
+                last_.grasp_id == 0xFFFF ? "none" : last_.grasp_name.c_str(),
+                static_cast<unsigned long long>(n_.bad_frames));
+  (void)st.text.assign(text);
+  (void)status_writer_.write(st);
+}
+
+int IntentNode::run(const StopFlag& stop) {
+  using Clock = std::chrono::steady_clock;
+  std::fprintf(stderr, "digitus-intent: %s (%s, %d channels, window %d/%d) strength %d\n",
+               source_.c_str(), pipeline_.model().classifier->type().c_str(), channels_,
+               pipeline_.model().window.length, pipeline_.model().window.increment,
+               cfg_.strength);
+  const auto status_period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(cfg_.status_period_s));
+  auto next_status = Clock::now();
+  bus::EmgFrame f;
+  std::string last_grasp;
+  publish_status(bus::NodeStatus::kInit, "waiting for EMG");
+  while (!stop.load()) {
+    // Short bounded waits so the stop flag and the status rate are honoured without polling
+    // the reader: every frame wakes the trigger.
+    bool got = wake_.wait_until(
+        std::min(next_status, Clock::now() + std::chrono::milliseconds(100)),
+        [&] { return frames_.take(f); });
+    while (got) {
+      const auto t0 = now_ns();
+      (void)on_frame(f);
+      stats_.add(static_cast<double>(now_ns() - t0) * 1e-3);
+      last_frame_ns_ = now_ns();
+      if (last_.grasp_id != 0xFFFF && last_grasp != last_.grasp_name.view()) {
+        last_grasp = std::string(last_.grasp_name.view());
+        std::fprintf(stderr, "digitus-intent: %s -> %s (confidence %.2f)\n", source_.c_str(),
+                     last_grasp.c_str(), static_cast<double>(last_.confidence));
+      }
+      got = frames_.take(f);
+    }
+    if (Clock::now() >= next_status) {
+      const bool fresh =
+          last_frame_ns_ != 0 &&
+          static_cast<double>(now_ns() - last_frame_ns_) * 1e-9 < cfg_.emg_timeout_s;
+      publish_status(fresh ? bus::NodeStatus::kRunning : bus::NodeStatus::kDegraded,
+                     fresh ? "classifying" : "no fresh EMG frames");
+      next_status += status_period;
+      if (next_status < Clock::now()) next_status = Clock::now() + status_period;
+    }
+  }
+  publish_status(bus::NodeStatus::kStopped, "stopped");
+  std::fprintf(stderr,
+               "digitus-intent: %s: %llu frames, %llu windows, %llu intents, %llu rejected, "
+               "%llu bad frames, %llu frame seq gaps, %llu dropped\n",
+               source_.c_str(), static_cast<unsigned long long>(n_.frames),
+               static_cast<unsigned long long>(n_.windows),
+               static_cast<unsigned long long>(n_.intents),
+               static_cast<unsigned long long>(n_.rejected),
+               static_cast<unsigned long long>(n_.bad_frames),
+               static_cast<unsigned long long>(n_.seq_gaps),
+               static_cast<unsigned long long>(frames_.dropped()));
+  return 0;
+}
+
+}  // namespace digitus::node

@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# run_intent_stack.sh DOMAIN SCENARIO VENDOR_SOURCE VENDOR_INTENT — the classifier-node tests,
+# hermetic as the bus tests (tests/bus/run_isolated.sh): own domain id, loopback-only
+# settings, a private network namespace when root (unshare -n), scratch cwd, every child
+# reaped, new Fast DDS /dev/shm files removed. Needs EMG_SOURCE, INTENT, PROBE, TRAIN.
+#   failover: primary (strength 20) + standby (10); kill -9 the primary; the standby must
+#             take intent/grasp over within the lease (200 ms) + slack.
+#   swap:     old classifier (lda, 10) running; start a new one (knn, 30): it takes over,
+#             the old one stays alive but silent on the bus, nothing else restarts.
+set -uo pipefail
+if [[ "${1:-}" != "--inside" ]]; then
+  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
+    exec unshare -n -- bash "$0" --inside "$@"
+  fi
+  echo "note: not root, or no unshare/ip: running without a private network namespace"
+  exec bash "$0" --inside "$@"
+fi
+shift
+DOMAIN=$1 SCENARIO=$2 VS=$3 VI=$4
+[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
+unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
+export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
+WORK=$(mktemp -d /tmp/digitus-intent-test.XXXXXX)
+cd "$WORK" || exit 1
+SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
+PIDS=()
+cleanup() {
+  local rc=$?
+  set +e
+  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  if [[ $rc -ne 0 ]]; then for f in *.log; do echo "--- $f"; tail -n 20 "$f"; done; fi
+  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
+    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
+  rm -rf "$WORK"
+  exit $rc
+}
+trap cleanup EXIT
+start() {  # start LOGNAME cmd... : background, remembered, output to LOGNAME
+  local log=$1; shift
+  "$@" >"$log" 2>&1 &
+  PIDS+=($!)
+  LAST=$!
+}
+wait_for_line() {  # wait_for_line FILE PATTERN SECONDS
+  local deadline=$((SECONDS + $3))
+  while ((SECONDS < deadline)); do
+    grep -q "$2" "$1" 2>/dev/null && return 0
+    sleep 0.05
+  done
+  echo "timeout waiting for '$2' in $1"; return 1
+}
+alive() { kill -0 "$1" 2>/dev/null || { echo "FAIL: $2 (pid $1) is not running"; exit 1; }; }
+
+# Models trained on synthetic EMG (a different seed than the source plays).
+"$TRAIN" --make-synthetic train.csv --seed 3 --synthetic-reps 2 2>train.log || exit 1
+"$TRAIN" --train train.csv --format csv --classifier lda --model lda.json >>train.log 2>&1 || exit 1
+"$TRAIN" --train train.csv --format csv --classifier knn --model knn.json >>train.log 2>&1 || exit 1
+
+start source.log "$EMG_SOURCE" --dds "$VS" --seed 11
+SRC=$LAST
+case $SCENARIO in
+failover)
+  start probe.log "$PROBE" --dds "$VS" --expect primary,standby --max-switch-gap-ms 700 \
+    --after-s 1.0 --timeout-s 40
+  PR=$LAST
+  wait_for_line probe.log LISTENING 20 || exit 1
+  start primary.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 20 --source primary
+  P1=$LAST
+  wait_for_line probe.log "READY primary" 20 || exit 1
+  start standby.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 10 --source standby
+  wait_for_line standby.log "power\|tripod\|lateral\|pinch\|hook\|open" 20 || exit 1
+  sleep 1.0  # both alive: the probe must still see only the primary
+  alive "$P1" primary
+  kill -9 "$P1"
+  echo "killed the primary (kill -9)"
+  wait "$PR"; rc=$?
+  cat probe.log
+  alive "$SRC" "the EMG source" ;;
+swap)
+  start probe.log "$PROBE" --dds "$VS" --expect old,new --max-switch-gap-ms 300 \
+    --after-s 1.5 --timeout-s 40
+  PR=$LAST
+  wait_for_line probe.log LISTENING 20 || exit 1
+  start old.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 10 --source old
+  OLD=$LAST
+  wait_for_line probe.log "READY old" 20 || exit 1
+  start new.log "$INTENT" --dds "$VI" --model knn.json --classifier knn --strength 30 --source new
+  NEW=$LAST
+  wait "$PR"; rc=$?
+  cat probe.log
+  alive "$OLD" "the replaced classifier"
+  alive "$NEW" "the new classifier"
+  alive "$SRC" "the EMG source"
+  # The old one keeps classifying (hot standby) while the bus delivers only the new one.
+  grep -q "READY old" probe.log && ! grep -q "FAIL" probe.log || rc=1
+  kill -TERM "$OLD" "$NEW"
+  wait "$OLD" || { echo "FAIL: old classifier exit code $?"; rc=1; }
+  wait "$NEW" || { echo "FAIL: new classifier exit code $?"; rc=1; }
+  grep -h "intents" old.log new.log ;;
+*) echo "unknown scenario $SCENARIO"; exit 2 ;;
+esac
+exit $rc
