@@ -53,7 +53,6 @@ bus::ParticipantConfig bus_config(const std::string& vendor, int domain, const c
   std::fflush(stderr);
   _exit(rc);
 }
-}  // namespace
 
 // The player: EMG frames out, GraspIntent latencies in; writes them to fd and exits.
 [[noreturn]] void run_player(const intent::Recording& stream, const std::string& vendor,

@@ -1,6 +1,7 @@
 // Node logic of digitus-emg-source and digitus-intent over the in-process fake bus.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -158,10 +159,12 @@ TEST_CASE("intent node: one GraspIntent per window, grasp from the map, stamp of
   int n = 0, power = 0;
   while (intents.take(g)) {
     // Window n ends at sample 199 + 50 n; that sample sits in frame i / 7 at position i % 7,
-    // and the frame stamp is its last sample's time (1 ms per sample at 1 kHz).
+    // and the frame stamp is its last sample's time (1 ms per sample at 1 kHz). The last
+    // frame is short: 1200 = 171 * 7 + 3.
     const int i = 199 + 50 * n;
-    const std::uint64_t expect =
-        frame_stamp[static_cast<std::size_t>(i / 7)] - static_cast<std::uint64_t>(6 - i % 7) * 1'000'000ULL;
+    const int frame_len = std::min(7, 1200 - 7 * (i / 7));
+    const std::uint64_t expect = frame_stamp[static_cast<std::size_t>(i / 7)] -
+                                 static_cast<std::uint64_t>(frame_len - 1 - i % 7) * 1'000'000ULL;
     CHECK(g.stamp_ns == expect);
     CHECK(g.seq == static_cast<std::uint64_t>(n + 1));
     CHECK(g.source.view() == "intent-lda-s20");

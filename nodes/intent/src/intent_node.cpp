@@ -31,6 +31,7 @@ const char* to_string(FrameStatus s) noexcept {
 bus::Qos grasp_writer_qos(int strength) {
   bus::Qos q = bus::topic_info(bus::TypeId::kGraspIntent).qos;
   q.ownership_strength = strength;
+  q.deadline_ns = kGraspDeadlineNs;
   return q;
 }
 
@@ -80,7 +81,7 @@ FrameStatus IntentNode::on_frame(const bus::EmgFrame& f) noexcept {
   ++n_.frames;
   if (last_frame_seq_ != 0 && f.seq != last_frame_seq_ + 1) ++n_.seq_gaps;
   last_frame_seq_ = f.seq;
-  if (f.channels != channels_ || f.samples == 0 || !(f.sample_rate_hz > 0.0F) ||
+  if (static_cast<int>(f.channels) != channels_ || f.samples == 0 || !(f.sample_rate_hz > 0.0F) ||
       f.data.size != static_cast<std::uint32_t>(f.channels) * f.samples) {
     ++n_.bad_frames;
     return FrameStatus::kBadFrame;

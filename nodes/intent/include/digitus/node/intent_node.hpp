@@ -84,7 +84,14 @@ class IntentNode {
   std::uint64_t status_seq_ = 0;
 };
 
-/// The ownership QoS of intent/grasp from the topic table with this writer's strength.
+/// Offered deadline of the intent/grasp writer: three window increments at 20 Hz. Fast DDS
+/// 2.9 moves exclusive ownership away from a dead writer at the reader's missed deadline,
+/// not at the liveliness lease (docs/bus.md), so readers that want a fast failover on Fast DDS
+/// request this deadline too (the probe does; docs/intent-nodes.md).
+inline constexpr std::int64_t kGraspDeadlineNs = 150 * bus::kMs;
+
+/// The QoS of intent/grasp from the topic table with this writer's strength and the offered
+/// deadline kGraspDeadlineNs.
 bus::Qos grasp_writer_qos(int strength);
 
 }  // namespace digitus::node
