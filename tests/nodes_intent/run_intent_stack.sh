@@ -16,7 +16,7 @@ if [[ "${1:-}" != "--inside" ]]; then
   exec bash "$0" --inside "$@"
 fi
 shift
-DOMAIN=$1 SCENARIO=$2 VS=$3 VI=$4
+DOMAIN=$1 SCENARIO=$2 VS=$3 VI=$4 GAP_MS=${5:-700}
 [[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
 unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
 export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
@@ -61,7 +61,7 @@ start source.log "$EMG_SOURCE" --dds "$VS" --seed 11
 SRC=$LAST
 case $SCENARIO in
 failover)
-  start probe.log "$PROBE" --dds "$VS" --expect primary,standby --max-switch-gap-ms 700 \
+  start probe.log "$PROBE" --dds "$VS" --expect primary,standby --max-switch-gap-ms "$GAP_MS" \
     --after-s 1.0 --timeout-s 40
   PR=$LAST
   wait_for_line probe.log LISTENING 20 || exit 1
@@ -70,6 +70,8 @@ failover)
   wait_for_line probe.log "READY primary" 20 || exit 1
   start standby.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 10 --source standby
   wait_for_line standby.log "power\|tripod\|lateral\|pinch\|hook\|open" 20 || exit 1
+  # The standby must be matched with the probe before the kill, or the gap measures discovery.
+  wait_for_line standby.log "readers matched: 1" 20 || exit 1
   sleep 1.0  # both alive: the probe must still see only the primary
   alive "$P1" primary
   kill -9 "$P1"

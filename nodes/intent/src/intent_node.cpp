@@ -157,7 +157,13 @@ int IntentNode::run(const StopFlag& stop) {
   bus::EmgFrame f;
   std::string last_grasp;
   publish_status(bus::NodeStatus::kInit, "waiting for EMG");
+  std::int32_t matched = 0;
   while (!stop.load()) {
+    if (intent_writer_.status().matched() != matched) {  // for logs and the failover test
+      matched = intent_writer_.status().matched();
+      std::fprintf(stderr, "digitus-intent: %s: intent/grasp readers matched: %d\n",
+                   source_.c_str(), static_cast<int>(matched));
+    }
     // Short bounded waits so the stop flag and the status rate are honoured without polling
     // the reader: every frame wakes the trigger.
     bool got = wake_.wait_until(
