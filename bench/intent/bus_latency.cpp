@@ -55,8 +55,8 @@ bus::ParticipantConfig bus_config(const std::string& vendor, int domain, const c
 }
 
 // The player: EMG frames out, GraspIntent latencies in; writes them to fd and exits.
-[[noreturn]] void run_player(const intent::Recording& stream, const std::string& vendor,
-                             int domain, double seconds, int fd) {
+[[noreturn]] void run_player(const intent::Recording& stream, const std::string& vendor, int domain,
+                             double seconds, int fd) {
   int rc = 0;
   try {
     bus::Participant p(bus_config(vendor, domain, "bench_intent_player"));

@@ -42,8 +42,7 @@ int main(int argc, char** argv) {
   int hold = 5;
   double after_s = 1.0, timeout_s = 30.0, max_gap_ms = 1000.0, deadline_ms = 150.0;
   auto& app = cli.app();
-  app.add_option("--expect", expect, "Owners in the order they must appear (a,b,...)")
-      ->required();
+  app.add_option("--expect", expect, "Owners in the order they must appear (a,b,...)")->required();
   app.add_option("--hold", hold, "Samples a source must deliver to count as READY");
   app.add_option("--after-s", after_s, "Keep watching this long after the last owner is READY");
   app.add_option("--timeout-s", timeout_s, "Give up after this long");

@@ -88,7 +88,8 @@ EmgSource::EmgSource(bus::Participant& p, intent::Recording rec, const EmgSource
       frame_samples_(cfg.frame_samples),
       loop_(cfg.loop) {
   cfg.validate();
-  if (rec_.rows() == 0) throw ConfigError("emg source: the recording '" + rec_.source + "' is empty");
+  if (rec_.rows() == 0)
+    throw ConfigError("emg source: the recording '" + rec_.source + "' is empty");
   if (rec_.channels() > static_cast<int>(bus::kMaxEmgChannels))
     throw ConfigError("emg source: " + std::to_string(rec_.channels()) +
                       " channels exceed the EmgFrame bound " +

@@ -1,7 +1,7 @@
 #include "digitus/node/intent_node.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "digitus/common/error.hpp"
@@ -9,10 +9,10 @@
 namespace digitus::node {
 
 void IntentNodeConfig::validate() const {
-  if (strength < 0) throw ConfigError("intent node: strength must be >= 0 (got " +
-                                      std::to_string(strength) + ")");
-  if (source.size() > 31) throw ConfigError("intent node: source '" + source +
-                                            "' longer than 31 characters");
+  if (strength < 0)
+    throw ConfigError("intent node: strength must be >= 0 (got " + std::to_string(strength) + ")");
+  if (source.size() > 31)
+    throw ConfigError("intent node: source '" + source + "' longer than 31 characters");
   if (!(status_period_s > 0.0)) throw ConfigError("intent node: status_period_s must be > 0");
   if (!(emg_timeout_s > 0.0)) throw ConfigError("intent node: emg_timeout_s must be > 0");
   pipeline.validate();
@@ -20,10 +20,14 @@ void IntentNodeConfig::validate() const {
 
 const char* to_string(FrameStatus s) noexcept {
   switch (s) {
-    case FrameStatus::kOk: return "ok";
-    case FrameStatus::kBadFrame: return "bad frame";
-    case FrameStatus::kBadSamples: return "bad samples";
-    case FrameStatus::kWriteError: return "write error";
+    case FrameStatus::kOk:
+      return "ok";
+    case FrameStatus::kBadFrame:
+      return "bad frame";
+    case FrameStatus::kBadSamples:
+      return "bad samples";
+    case FrameStatus::kWriteError:
+      return "write error";
   }
   return "?";
 }
@@ -48,8 +52,7 @@ intent::IntentModel checked(intent::IntentModel m, const IntentNodeConfig& cfg) 
                       m.classifier->type() + "' classifier");
   if (m.window.channels > static_cast<int>(bus::kMaxEmgChannels))
     throw ModelError("intent node: the model expects " + std::to_string(m.window.channels) +
-                     " channels; EmgFrame carries at most " +
-                     std::to_string(bus::kMaxEmgChannels));
+                     " channels; EmgFrame carries at most " + std::to_string(bus::kMaxEmgChannels));
   return m;
 }
 bus::WriterOptions grasp_options(int strength) {
@@ -149,8 +152,7 @@ int IntentNode::run(const StopFlag& stop) {
   using Clock = std::chrono::steady_clock;
   std::fprintf(stderr, "digitus-intent: %s (%s, %d channels, window %d/%d) strength %d\n",
                source_.c_str(), pipeline_.model().classifier->type().c_str(), channels_,
-               pipeline_.model().window.length, pipeline_.model().window.increment,
-               cfg_.strength);
+               pipeline_.model().window.length, pipeline_.model().window.increment, cfg_.strength);
   const auto status_period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(cfg_.status_period_s));
   auto next_status = Clock::now();
@@ -166,9 +168,9 @@ int IntentNode::run(const StopFlag& stop) {
     }
     // Short bounded waits so the stop flag and the status rate are honoured without polling
     // the reader: every frame wakes the trigger.
-    bool got = wake_.wait_until(
-        std::min(next_status, Clock::now() + std::chrono::milliseconds(100)),
-        [&] { return frames_.take(f); });
+    bool got =
+        wake_.wait_until(std::min(next_status, Clock::now() + std::chrono::milliseconds(100)),
+                         [&] { return frames_.take(f); });
     while (got) {
       const auto t0 = now_ns();
       (void)on_frame(f);
@@ -182,9 +184,8 @@ int IntentNode::run(const StopFlag& stop) {
       got = frames_.take(f);
     }
     if (Clock::now() >= next_status) {
-      const bool fresh =
-          last_frame_ns_ != 0 &&
-          static_cast<double>(now_ns() - last_frame_ns_) * 1e-9 < cfg_.emg_timeout_s;
+      const bool fresh = last_frame_ns_ != 0 &&
+                         static_cast<double>(now_ns() - last_frame_ns_) * 1e-9 < cfg_.emg_timeout_s;
       publish_status(fresh ? bus::NodeStatus::kRunning : bus::NodeStatus::kDegraded,
                      fresh ? "classifying" : "no fresh EMG frames");
       next_status += status_period;
@@ -192,16 +193,15 @@ int IntentNode::run(const StopFlag& stop) {
     }
   }
   publish_status(bus::NodeStatus::kStopped, "stopped");
-  std::fprintf(stderr,
-               "digitus-intent: %s: %llu frames, %llu windows, %llu intents, %llu rejected, "
-               "%llu bad frames, %llu frame seq gaps, %llu dropped\n",
-               source_.c_str(), static_cast<unsigned long long>(n_.frames),
-               static_cast<unsigned long long>(n_.windows),
-               static_cast<unsigned long long>(n_.intents),
-               static_cast<unsigned long long>(n_.rejected),
-               static_cast<unsigned long long>(n_.bad_frames),
-               static_cast<unsigned long long>(n_.seq_gaps),
-               static_cast<unsigned long long>(frames_.dropped()));
+  std::fprintf(
+      stderr,
+      "digitus-intent: %s: %llu frames, %llu windows, %llu intents, %llu rejected, "
+      "%llu bad frames, %llu frame seq gaps, %llu dropped\n",
+      source_.c_str(), static_cast<unsigned long long>(n_.frames),
+      static_cast<unsigned long long>(n_.windows), static_cast<unsigned long long>(n_.intents),
+      static_cast<unsigned long long>(n_.rejected), static_cast<unsigned long long>(n_.bad_frames),
+      static_cast<unsigned long long>(n_.seq_gaps),
+      static_cast<unsigned long long>(frames_.dropped()));
   return 0;
 }
 

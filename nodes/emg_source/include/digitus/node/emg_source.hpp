@@ -21,13 +21,13 @@ struct EmgSourceConfig {
   std::string format = "uci";  ///< "uci" | "csv"
   /// Synthetic gesture script: "label:seconds,label:seconds,..." (labels 1..classes, 1 = rest).
   std::string script = "1:1,2:1,1:1,3:1,1:1,4:1,1:1,5:1,1:1,6:1";
-  int classes = 6;                ///< synthetic classes
-  double electrode_shift = 0.0;   ///< synthetic electrode shift, channel spacings
-  std::uint64_t seed = 1;         ///< synthetic generator seed
+  int classes = 6;               ///< synthetic classes
+  double electrode_shift = 0.0;  ///< synthetic electrode shift, channel spacings
+  std::uint64_t seed = 1;        ///< synthetic generator seed
   int channels = 8;
-  double rate_hz = 0.0;   ///< playback rate; 0 = the recording's (1000 / median dt)
-  int frame_samples = 10; ///< samples per EmgFrame (1..64, 8 x 64 values at most)
-  bool loop = true;       ///< restart at the end of the recording
+  double rate_hz = 0.0;    ///< playback rate; 0 = the recording's (1000 / median dt)
+  int frame_samples = 10;  ///< samples per EmgFrame (1..64, 8 x 64 values at most)
+  bool loop = true;        ///< restart at the end of the recording
   /// Throws ConfigError naming the field.
   void validate() const;
 };

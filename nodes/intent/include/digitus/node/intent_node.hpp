@@ -18,9 +18,9 @@ namespace digitus::node {
 
 /// Settings of one classifier node.
 struct IntentNodeConfig {
-  std::string classifier;     ///< expected model classifier type ("" = accept any)
-  int strength = 10;          ///< ownership strength on intent/grasp (>= 0)
-  std::string source;         ///< GraspIntent.source and NodeStatus node ("" = intent-<clf>-s<S>)
+  std::string classifier;  ///< expected model classifier type ("" = accept any)
+  int strength = 10;       ///< ownership strength on intent/grasp (>= 0)
+  std::string source;      ///< GraspIntent.source and NodeStatus node ("" = intent-<clf>-s<S>)
   intent::PipelineConfig pipeline;
   double status_period_s = 1.0;  ///< NodeStatus rate
   double emg_timeout_s = 0.5;    ///< no frame for this long -> NodeStatus degraded
