@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 
 #include "digitus/common/error.hpp"
@@ -218,4 +219,27 @@ TEST_CASE("intent node: a model of another classifier is refused", "[nodes_inten
   cfg.strength = -1;
   CHECK_THROWS_WITH(IntentNode(p, synthetic_lda(), di::GraspMap::uci_default(), cfg),
                     Catch::Contains("strength"));
+}
+
+TEST_CASE("node configs: YAML fields read, unknown fields and wrong types named",
+          "[nodes_intent]") {
+  const std::string dir = DIGITUS_BINARY_DIR;
+  const std::string good = dir + "/nodes_intent_cfg_good.yaml";
+  { std::ofstream(good) << "strength: 33\nsource: backup\nreject_below: 0.6\nvote_window: 3\n"; }
+  const auto c = digitus::node::load_intent_node_config(good);
+  CHECK(c.strength == 33);
+  CHECK(c.source == "backup");
+  CHECK(c.pipeline.reject_below == 0.6);
+  CHECK(c.pipeline.vote_window == 3);
+  CHECK(digitus::node::load_intent_node_config("").strength == IntentNodeConfig{}.strength);
+  const std::string bad = dir + "/nodes_intent_cfg_bad.yaml";
+  { std::ofstream(bad) << "strength: 3\nstrenght: 4\n"; }
+  CHECK_THROWS_WITH(digitus::node::load_intent_node_config(bad),
+                    Catch::Contains(":2: unknown field 'strenght'") && Catch::Contains("allowed"));
+  const std::string wrong = dir + "/nodes_intent_cfg_wrong.yaml";
+  { std::ofstream(wrong) << "frame_samples: ten\n"; }
+  CHECK_THROWS_WITH(digitus::node::load_emg_source_config(wrong),
+                    Catch::Contains(":1: field 'frame_samples'"));
+  const auto e = digitus::node::load_emg_source_config("");
+  CHECK(digitus::node::to_yaml(e).find("frame_samples: 10") != std::string::npos);
 }

@@ -2,14 +2,49 @@
 
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include <yaml-cpp/yaml.h>
 
 #include "digitus/common/error.hpp"
 #include "digitus/intent/synthetic.hpp"
 
 namespace digitus::node {
+
+namespace {
+// One scalar of a YAML config; ConfigError with file, line and key on a wrong type.
+template <class T>
+void yaml_get(const YAML::Node& n, const char* key, T& out, const std::string& where) {
+  const YAML::Node v = n[key];
+  if (!v) return;
+  try {
+    out = v.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(where + ":" + std::to_string(v.Mark().line + 1) + ": field '" + key +
+                      "' has the wrong type");
+  }
+}
+void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
+                     const std::string& where) {
+  if (!n || n.IsNull()) return;
+  if (!n.IsMap()) throw ConfigError(where + ": expected a mapping of settings");
+  for (const auto& kv : n) {
+    const auto key = kv.first.as<std::string>();
+    bool ok = false;
+    std::string list;
+    for (const char* a : allowed) {
+      ok = ok || key == a;
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    if (!ok)
+      throw ConfigError(where + ":" + std::to_string(kv.first.Mark().line + 1) +
+                        ": unknown field '" + key + "' (allowed: " + list + ")");
+  }
+}
+}  // namespace
 
 void EmgSourceConfig::validate() const {
   if (!file.empty() && format != "uci" && format != "csv")
@@ -23,6 +58,39 @@ void EmgSourceConfig::validate() const {
   if (!(rate_hz >= 0.0) || !std::isfinite(rate_hz))
     throw ConfigError("emg source: rate_hz must be >= 0 (0 = the recording's rate)");
   if (classes < 2) throw ConfigError("emg source: classes must be >= 2");
+}
+
+EmgSourceConfig load_emg_source_config(const std::string& path) {
+  EmgSourceConfig c;
+  const YAML::Node n = load_yaml(path);
+  const std::string where = path.empty() ? "emg source config" : path;
+  yaml_check_keys(n,
+                  {"file", "format", "script", "classes", "electrode_shift", "seed", "channels",
+                   "rate_hz", "frame_samples", "loop"},
+                  where);
+  yaml_get(n, "file", c.file, where);
+  yaml_get(n, "format", c.format, where);
+  yaml_get(n, "script", c.script, where);
+  yaml_get(n, "classes", c.classes, where);
+  yaml_get(n, "electrode_shift", c.electrode_shift, where);
+  yaml_get(n, "seed", c.seed, where);
+  yaml_get(n, "channels", c.channels, where);
+  yaml_get(n, "rate_hz", c.rate_hz, where);
+  yaml_get(n, "frame_samples", c.frame_samples, where);
+  yaml_get(n, "loop", c.loop, where);
+  return c;
+}
+
+std::string to_yaml(const EmgSourceConfig& c) {
+  YAML::Emitter e;
+  e << YAML::BeginMap << YAML::Key << "file" << YAML::Value << c.file << YAML::Key << "format"
+    << YAML::Value << c.format << YAML::Key << "script" << YAML::Value << c.script << YAML::Key
+    << "classes" << YAML::Value << c.classes << YAML::Key << "electrode_shift" << YAML::Value
+    << c.electrode_shift << YAML::Key << "seed" << YAML::Value << c.seed << YAML::Key << "channels"
+    << YAML::Value << c.channels << YAML::Key << "rate_hz" << YAML::Value << c.rate_hz << YAML::Key
+    << "frame_samples" << YAML::Value << c.frame_samples << YAML::Key << "loop" << YAML::Value
+    << c.loop << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
 }
 
 std::vector<std::pair<int, Eigen::Index>> parse_gesture_script(const std::string& script,

@@ -3,10 +3,45 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+
+#include <yaml-cpp/yaml.h>
 
 #include "digitus/common/error.hpp"
 
 namespace digitus::node {
+
+namespace {
+// One scalar of a YAML config; ConfigError with file, line and key on a wrong type.
+template <class T>
+void yaml_get(const YAML::Node& n, const char* key, T& out, const std::string& where) {
+  const YAML::Node v = n[key];
+  if (!v) return;
+  try {
+    out = v.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(where + ":" + std::to_string(v.Mark().line + 1) + ": field '" + key +
+                      "' has the wrong type");
+  }
+}
+void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
+                     const std::string& where) {
+  if (!n || n.IsNull()) return;
+  if (!n.IsMap()) throw ConfigError(where + ": expected a mapping of settings");
+  for (const auto& kv : n) {
+    const auto key = kv.first.as<std::string>();
+    bool ok = false;
+    std::string list;
+    for (const char* a : allowed) {
+      ok = ok || key == a;
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    if (!ok)
+      throw ConfigError(where + ":" + std::to_string(kv.first.Mark().line + 1) +
+                        ": unknown field '" + key + "' (allowed: " + list + ")");
+  }
+}
+}  // namespace
 
 void IntentNodeConfig::validate() const {
   if (strength < 0)
@@ -16,6 +51,45 @@ void IntentNodeConfig::validate() const {
   if (!(status_period_s > 0.0)) throw ConfigError("intent node: status_period_s must be > 0");
   if (!(emg_timeout_s > 0.0)) throw ConfigError("intent node: emg_timeout_s must be > 0");
   pipeline.validate();
+}
+
+IntentNodeConfig load_intent_node_config(const std::string& path) {
+  IntentNodeConfig c;
+  const YAML::Node n = load_yaml(path);
+  const std::string where = path.empty() ? "intent node config" : path;
+  yaml_check_keys(
+      n,
+      {"model", "grasp_map", "classifier", "strength", "source", "reject_below", "vote_window",
+       "onset_on", "onset_off", "onset_hold", "status_period_s", "emg_timeout_s"},
+      where);
+  yaml_get(n, "model", c.model_path, where);
+  yaml_get(n, "grasp_map", c.grasp_map_path, where);
+  yaml_get(n, "classifier", c.classifier, where);
+  yaml_get(n, "strength", c.strength, where);
+  yaml_get(n, "source", c.source, where);
+  yaml_get(n, "reject_below", c.pipeline.reject_below, where);
+  yaml_get(n, "vote_window", c.pipeline.vote_window, where);
+  yaml_get(n, "onset_on", c.pipeline.onset_on, where);
+  yaml_get(n, "onset_off", c.pipeline.onset_off, where);
+  yaml_get(n, "onset_hold", c.pipeline.onset_hold, where);
+  yaml_get(n, "status_period_s", c.status_period_s, where);
+  yaml_get(n, "emg_timeout_s", c.emg_timeout_s, where);
+  return c;
+}
+
+std::string to_yaml(const IntentNodeConfig& c) {
+  YAML::Emitter e;
+  e << YAML::BeginMap << YAML::Key << "model" << YAML::Value << c.model_path << YAML::Key
+    << "grasp_map" << YAML::Value << c.grasp_map_path << YAML::Key << "classifier" << YAML::Value
+    << c.classifier << YAML::Key << "strength" << YAML::Value << c.strength << YAML::Key << "source"
+    << YAML::Value << c.source << YAML::Key << "reject_below" << YAML::Value
+    << c.pipeline.reject_below << YAML::Key << "vote_window" << YAML::Value
+    << c.pipeline.vote_window << YAML::Key << "onset_on" << YAML::Value << c.pipeline.onset_on
+    << YAML::Key << "onset_off" << YAML::Value << c.pipeline.onset_off << YAML::Key << "onset_hold"
+    << YAML::Value << c.pipeline.onset_hold << YAML::Key << "status_period_s" << YAML::Value
+    << c.status_period_s << YAML::Key << "emg_timeout_s" << YAML::Value << c.emg_timeout_s
+    << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
 }
 
 const char* to_string(FrameStatus s) noexcept {

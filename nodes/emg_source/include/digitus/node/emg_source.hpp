@@ -32,6 +32,12 @@ struct EmgSourceConfig {
   void validate() const;
 };
 
+/// The config file (YAML, keys = the field names above; "" = the defaults). Throws
+/// FileError / ConfigError naming the file, line and field (unknown fields included).
+EmgSourceConfig load_emg_source_config(const std::string& path);
+/// The effective config as YAML (--print-config).
+std::string to_yaml(const EmgSourceConfig& c);
+
 /// Parses "label:seconds,..." into (label, samples) segments at rate_hz. Throws ConfigError
 /// naming the entry when it is malformed, a label is outside 1..classes or a duration <= 0.
 std::vector<std::pair<int, Eigen::Index>> parse_gesture_script(const std::string& script,

@@ -18,15 +18,24 @@ namespace digitus::node {
 
 /// Settings of one classifier node.
 struct IntentNodeConfig {
-  std::string classifier;  ///< expected model classifier type ("" = accept any)
-  int strength = 10;       ///< ownership strength on intent/grasp (>= 0)
-  std::string source;      ///< GraspIntent.source and NodeStatus node ("" = intent-<clf>-s<S>)
+  std::string model_path;      ///< intent model file (digitus-train --model); main() loads it
+  std::string grasp_map_path;  ///< gesture -> grasp YAML ("" = the shipped/built-in map)
+  std::string classifier;      ///< expected model classifier type ("" = accept any)
+  int strength = 10;           ///< ownership strength on intent/grasp (>= 0)
+  std::string source;          ///< GraspIntent.source and NodeStatus node ("" = intent-<clf>-s<S>)
   intent::PipelineConfig pipeline;
   double status_period_s = 1.0;  ///< NodeStatus rate
   double emg_timeout_s = 0.5;    ///< no frame for this long -> NodeStatus degraded
   /// Throws ConfigError naming the field.
   void validate() const;
 };
+
+/// The config file (YAML, keys model, grasp_map, classifier, strength, source, reject_below,
+/// vote_window, onset_on, onset_off, onset_hold, status_period_s, emg_timeout_s; "" = the
+/// defaults). Throws FileError / ConfigError naming the file, line and field.
+IntentNodeConfig load_intent_node_config(const std::string& path);
+/// The effective config as YAML (--print-config).
+std::string to_yaml(const IntentNodeConfig& c);
 
 /// What on_frame() did with one EmgFrame.
 enum class FrameStatus : std::uint8_t {
