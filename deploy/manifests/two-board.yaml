@@ -1,0 +1,61 @@
+# Two boards, run on one machine today: "forearm" (intent + trajectory) and "hand"
+# (controllers + gateway + plant). Each board has its own vendor profile; on real boards
+# use deploy/dds/{vendor}-multiboard.xml (unicast peers) and start each board's part with
+# the systemd units of deploy/systemd. Mixed vendors: forearm on Cyclone, hand on Fast DDS.
+#   digitus-launch deploy/manifests/two-board.yaml --duration 10 --report out/report-split.json
+description: forearm board (EMG, intent, trajectory) + hand board (controllers, gateway, plant)
+domain: 0
+ts: 0.01
+plant_csv: "${OUT_DIR}/plant-split.csv"
+log_dir: "${OUT_DIR}/logs-split"
+bin_dirs:
+  - "${BUILD_DIR}/nodes/plant"
+  - "${BUILD_DIR}/nodes/gateway"
+  - "${BUILD_DIR}/nodes/finger"
+  - "${BUILD_DIR}/nodes/trajectory"
+  - "${BUILD_DIR}/nodes/intent"
+  - "${BUILD_DIR}/nodes/emg_source"
+  - "${BUILD_DIR}/tools/digitus-sim"
+  - "${BUILD_DIR}/tools/digitus-train"
+boards:
+  forearm:
+    dds: cyclonedds
+    dds_profile: "${SOURCE_DIR}/deploy/dds/{vendor}-loopback.xml"
+  hand:
+    dds: fastdds
+    dds_profile: "${SOURCE_DIR}/deploy/dds/{vendor}-loopback.xml"
+nodes:
+  # hand board
+  - name: model
+    executable: digitus-sim
+    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
+           --model-out, "${OUT_DIR}/finger-model.json"]
+    bus_args: false
+    critical: true
+  - name: plant
+    board: hand
+    executable: digitus-plant
+    args: [--mode, wall, --ts, "0.01", --log, "${OUT_DIR}/plant-split.csv"]
+    critical: true
+  - name: gateway
+    board: hand
+    executable: digitus-gateway
+    args: [--mode, wall, --ts, "0.01"]
+    depends_on: [plant]
+    restart: on-failure
+    critical: true
+  - name: controllers
+    board: hand
+    executable: digitus-finger
+    args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]
+    depends_on: [model, gateway]
+    restart: on-failure
+    max_restarts: 5
+  # forearm board: the trajectory follows the script; the EMG chain runs beside it (its
+  # intents replan the trajectory when the intent model exists; see docs/launch.md).
+  - name: trajectory
+    board: forearm
+    executable: digitus-trajectory
+    args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv"]
+    depends_on: [controllers]
+    restart: on-failure

@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# run_launch.sh DOMAIN SCENARIO — the real digitus-launch, hermetic like tests/bus/run_isolated.sh:
+# its own domain id, loopback only (a private network namespace when root), a scratch
+# directory, Fast DDS shared-memory files removed. Needs LAUNCH, PROBE in the environment.
+#   standins: sleep / crashing script / SIGTERM-ignoring script: restarts, kill path, logs
+#   sigint:   SIGINT to the launcher stops every child
+#   monitor:  digitus-bus-probe writers (Fast DDS and Cyclone DDS) -> the report
+set -uo pipefail
+if [[ "${1:-}" != "--inside" ]]; then
+  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
+    exec unshare -n -- bash "$0" --inside "$@"
+  fi
+  echo "note: not root, or no unshare/ip: running without a private network namespace"
+  exec bash "$0" --inside "$@"
+fi
+shift
+DOMAIN=$1 SCENARIO=$2
+[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
+unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
+export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
+WORK=$(mktemp -d /tmp/digitus-launch-test.XXXXXX)
+cd "$WORK" || exit 1
+SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
+LPID=
+cleanup() {
+  local rc=$?
+  set +e
+  [[ -n "$LPID" ]] && kill -9 "$LPID" 2>/dev/null && wait "$LPID" 2>/dev/null
+  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
+    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
+  rm -rf "$WORK"
+  exit $rc
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+dead() {  # dead PIDFILE...: every pid written there is gone
+  for f in "$@"; do
+    [[ -s $f ]] || fail "no pid in $f"
+    local p; p=$(cat "$f")
+    kill -0 "$p" 2>/dev/null && fail "process $p ($f) still alive"
+  done
+  return 0
+}
+
+cat > standins.yaml <<YAML
+description: stand-ins for the launcher test
+grace_s: 0.5
+nodes:
+  - name: sleeper
+    executable: sh
+    args: [-c, "echo \$\$ > $WORK/sleeper.pid; echo sleeping; exec sleep 60"]
+    bus_args: false
+  - name: crasher
+    executable: sh
+    args: [-c, "echo about to crash; exit 3"]
+    bus_args: false
+    restart: on-failure
+    max_restarts: 2
+    backoff_s: 0.1
+    depends_on: [sleeper]
+  - name: stubborn
+    executable: sh
+    args: [-c, "trap '' TERM; sleep 60 & echo \$! > $WORK/grandchild.pid; echo \$\$ > $WORK/stubborn.pid; echo READY; while :; do sleep 0.05; done"]
+    bus_args: false
+    ready_log: READY
+YAML
+
+case $SCENARIO in
+standins)
+  "$LAUNCH" standins.yaml --no-monitor --duration 2 --report report.json > out.log 2>&1
+  rc=$?
+  cat out.log
+  [[ $rc -eq 1 ]] || fail "exit $rc, wanted 1 (crasher failed for good)"
+  grep -q '^\[sleeper\] sleeping' out.log || fail "no prefixed line"
+  grep -q '^\[crasher\] about to crash' out.log || fail "no crasher line"
+  grep -q 'stubborn ignored SIGTERM' out.log || fail "no SIGKILL path"
+  [[ $(grep -c 'about to crash' logs/crasher.log) -eq 3 ]] || fail "crasher log: wanted 3 runs"
+  grep -q sleeping logs/sleeper.log || fail "no sleeper log file"
+  tr -d ' \n' < report.json > flat.json
+  grep -q '"crasher":{[^}]*"restarts":2' flat.json || fail "report: crasher restarts != 2"
+  grep -q '"stubborn":{[^}]*"restarts":0' flat.json || fail "report: stubborn restarts"
+  grep -q '"latency_us"' flat.json && grep -q '"fingers"' flat.json || fail "report keys"
+  dead sleeper.pid stubborn.pid grandchild.pid
+  echo "standins ok" ;;
+sigint)
+  "$LAUNCH" standins.yaml --no-monitor > out.log 2>&1 &
+  LPID=$!
+  for _ in $(seq 100); do [[ -s stubborn.pid && -s sleeper.pid ]] && break; sleep 0.05; done
+  kill -INT "$LPID"
+  wait "$LPID"; rc=$?; LPID=
+  cat out.log
+  grep -q 'stop requested' out.log || fail "SIGINT not seen"
+  [[ $rc -eq 1 ]] || fail "exit $rc, wanted 1 (the crasher failed for good)"
+  dead sleeper.pid stubborn.pid grandchild.pid
+  echo "sigint ok" ;;
+monitor)
+  cat > probes.yaml <<YAML
+description: probe writers on both vendors, the monitor on Cyclone DDS
+nodes:
+  - name: states
+    executable: $PROBE
+    args: [--role, writer, --topic, finger/state, --period-ms, "10", --timeout-s, "30"]
+    dds: fastdds
+  - name: status
+    executable: $PROBE
+    args: [--role, writer, --topic, system/status, --period-ms, "50", --timeout-s, "30"]
+    dds: cyclonedds
+    status_name: node_0
+YAML
+  "$LAUNCH" probes.yaml --domain "$DOMAIN" --monitor-dds cyclonedds --duration 4 \
+    --report report.json > out.log 2>&1
+  rc=$?
+  cat out.log; cat report.json
+  [[ $rc -eq 0 ]] || fail "exit $rc"
+  grep -q -- "--dds fastdds --domain $DOMAIN" out.log || fail "bus flags not passed"
+  tr -d ' \n' < report.json > flat.json
+  grep -Eq '"index":{[^}]*"states":[1-9]' flat.json || fail "no FingerState seen by the monitor"
+  grep -q '"status":{[^}]*"step_us":{"max":[0-9.]*,"p50":1.5,"p99":2.5}' flat.json ||
+    fail "NodeStatus of node_0 not matched to the node 'status'"
+  grep -q '"node_1":' flat.json || fail "other NodeStatus instances not reported"
+  echo "monitor ok" ;;
+*) echo "unknown scenario $SCENARIO"; exit 2 ;;
+esac

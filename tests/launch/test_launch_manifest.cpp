@@ -1,0 +1,96 @@
+// Manifest parsing: start order, variables, and errors that name file:line and the field.
+#include <catch2/catch.hpp>
+
+#include "digitus/common/error.hpp"
+#include "digitus/launch/manifest.hpp"
+
+using digitus::ConfigError;
+using digitus::launch::parse_manifest;
+using digitus::launch::RestartPolicy;
+
+namespace {
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_manifest(yaml, "m.yaml", {{"OUT_DIR", "out"}});
+  } catch (const digitus::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("manifest: dependencies start first, fields and variables are read") {
+  const auto m = parse_manifest(R"(
+description: demo
+domain: 7
+grace_s: 1.5
+boards:
+  hand: {dds_profile: "${OUT_DIR}/p.xml", dds: fastdds}
+nodes:
+  - name: ctl
+    executable: digitus-finger
+    args: [--finger, index, --log, "${OUT_DIR}/x.csv"]
+    depends_on: [gw]
+    board: hand
+    restart: on-failure
+    max_restarts: 5
+  - name: gw
+    executable: /bin/true
+    restart: always
+    ready_log: READY
+    env: {A: "1"}
+)", "m.yaml", {{"OUT_DIR", "/tmp/o"}});
+  REQUIRE(m.nodes.size() == 2);
+  CHECK(m.nodes[0].name == "gw");  // dependency first
+  CHECK(m.nodes[1].name == "ctl");
+  CHECK(m.nodes[1].args.back() == "/tmp/o/x.csv");
+  CHECK(m.nodes[1].restart == RestartPolicy::kOnFailure);
+  CHECK(m.nodes[1].max_restarts == 5);
+  CHECK(m.nodes[0].restart == RestartPolicy::kAlways);
+  CHECK(m.nodes[0].env.at("A") == "1");
+  CHECK(m.boards.at("hand").dds_profile == "/tmp/o/p.xml");
+  CHECK(m.boards.at("hand").dds == "fastdds");
+  CHECK(m.domain == 7);
+  CHECK(m.grace_s == 1.5);
+}
+
+TEST_CASE("manifest: bad input names the line, the field and what is allowed") {
+  CHECK_THAT(error_of("nodes:\n  - name: a\n    executable: x\n    restrat: never\n"),
+             Catch::Contains("m.yaml:4") && Catch::Contains("unknown field 'restrat'") &&
+                 Catch::Contains("allowed:"));
+  CHECK_THAT(error_of("nodes:\n  - name: a\n    executable: x\n    restart: sometimes\n"),
+             Catch::Contains("m.yaml:4") && Catch::Contains("never, on-failure, always"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x}\n  - {name: a, executable: y}\n"),
+             Catch::Contains("m.yaml:3") && Catch::Contains("duplicate node name 'a'"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, depends_on: [b]}\n"),
+             Catch::Contains("depends on 'b'"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, depends_on: [b]}\n"
+                      "  - {name: b, executable: x, depends_on: [a]}\n"),
+             Catch::Contains("dependency cycle") && Catch::Contains("a -> b -> a"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, board: hand}\n"),
+             Catch::Contains("board 'hand'"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: \"${NOPE_NOT_SET_X}/x\"}\n"),
+             Catch::Contains("unknown variable '${NOPE_NOT_SET_X}'") && Catch::Contains("OUT_DIR"));
+  CHECK_THAT(error_of("domain: 300\nnodes:\n  - {name: a, executable: x}\n"),
+             Catch::Contains("m.yaml:1") && Catch::Contains("0..232"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, max_restarts: -1}\n"),
+             Catch::Contains("max_restarts"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, backoff_s: -1}\n"),
+             Catch::Contains("backoff_s") && Catch::Contains(">= 0"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a}\n"), Catch::Contains("needs an 'executable'"));
+  CHECK_THAT(error_of("nodes: []\n"), Catch::Contains("non-empty 'nodes'"));
+  CHECK_THAT(error_of("nodes: [\n"), Catch::Contains("not valid YAML"));
+  CHECK_THAT(error_of("nodes:\n  - {name: \"a b\", executable: x}\n"), Catch::Contains("blanks"));
+  CHECK_THROWS_AS(digitus::launch::load_manifest("/nonexistent/m.yaml"), digitus::FileError);
+}
+
+TEST_CASE("manifest: the shipped deploy manifests parse") {
+  for (const char* f : {"hand-wall.yaml", "hand-lockstep.yaml", "two-board.yaml"}) {
+    INFO(f);
+    const auto m = digitus::launch::load_manifest(
+        std::string(DIGITUS_SOURCE_DIR) + "/deploy/manifests/" + f,
+        {{"OUT_DIR", "out"}, {"SOURCE_DIR", DIGITUS_SOURCE_DIR}, {"BUILD_DIR", DIGITUS_BINARY_DIR},
+         {"MANIFEST_DIR", std::string(DIGITUS_SOURCE_DIR) + "/deploy/manifests"}});
+    CHECK(m.nodes.size() >= 4);
+  }
+}

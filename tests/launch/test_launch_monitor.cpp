@@ -1,0 +1,174 @@
+// The monitor over the in-process fake bus: messages with known errors, modes, stamps and
+// intents in; the report's figures checked against sums computed here.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <catch2/catch.hpp>
+
+#include "digitus/bus/participant.hpp"
+#include "digitus/launch/monitor.hpp"
+#include "digitus/launch/plant_log.hpp"
+
+using namespace digitus;
+
+namespace {
+bus::Participant fake(int domain) {
+  bus::ParticipantConfig c;
+  c.vendor = bus::Vendor::kFake;
+  c.domain_id = domain;
+  return bus::Participant(c);
+}
+bus::TrajectoryWindow window(std::uint8_t f, std::uint64_t k, double first, double slope) {
+  bus::TrajectoryWindow w;
+  w.finger = f;
+  w.tick = k;
+  w.dt = 0.01;
+  for (int i = 0; i < 21; ++i) (void)w.setpoints_deg.push_back(first + slope * i);
+  return w;
+}
+}  // namespace
+
+TEST_CASE("percentiles: nearest rank, as a sorted brute force gives it") {
+  std::vector<double> v;
+  for (int i = 100; i >= 1; --i) v.push_back(i);
+  const auto p = launch::percentiles(v);
+  CHECK(p.p50 == 50);
+  CHECK(p.p99 == 99);
+  CHECK(p.max == 100);
+  CHECK(launch::percentiles({7.0}).p99 == 7.0);
+  CHECK(launch::percentiles({}).count == 0);
+}
+
+TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node stats") {
+  bus::Participant p = fake(161);
+  launch::Monitor mon(p);
+  bus::Writer<bus::TrajectoryWindow> ww(p);
+  bus::Writer<bus::FingerState> ws(p);
+  bus::Writer<bus::MotorCommand> wc(p);
+  bus::Writer<bus::Actuation> wa(p);
+  bus::Writer<bus::GatewayStatus> wg(p);
+  bus::Writer<bus::NodeStatus> wn(p);
+  bus::Writer<bus::GraspIntent> wi(p);
+
+  // Index finger (1): w(k) = k, y(k) = k - e(k) with e alternating +2/-1; u(k) = 10 + k.
+  // Ticks 0..99; the command of ticks 10 and 20 never comes.
+  const int n = 100;
+  double iae = 0, se = 0, emax = 0;
+  for (int k = 0; k < n; ++k) {
+    const double e = (k % 2 == 0) ? 2.0 : -1.0;
+    iae += std::abs(e) * 0.01;
+    se += e * e;
+    emax = std::max(emax, std::abs(e));
+    REQUIRE(ww.write(window(1, k, k, 1.0)) == bus::WriteStatus::kOk);
+    bus::FingerState s;
+    s.finger = 1;
+    s.tick = k;
+    s.stamp_ns = 1'000'000 + static_cast<std::uint64_t>(k) * 10'000'000;
+    s.position_deg = k - e;
+    REQUIRE(ws.write(s) == bus::WriteStatus::kOk);
+    if (k != 10 && k != 20) {
+      bus::MotorCommand c;
+      c.finger = 1;
+      c.tick = k;
+      c.duty_pct = 10 + k;
+      REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+    }
+    bus::Actuation a;
+    a.tick = k;
+    a.stamp_ns = s.stamp_ns + 250'000 + static_cast<std::uint64_t>(k) * 1000;  // 250 + k us
+    a.duty_pct[1] = 10 + k;
+    REQUIRE(wa.write(a) == bus::WriteStatus::kOk);
+    REQUIRE(wa.write(a) == bus::WriteStatus::kOk);  // a repeat does not count twice
+    bus::GatewayStatus g;
+    g.mode[1] = (k >= 30 && k < 40) || (k >= 60 && k < 62) ? 2 : 1;  // two SAFE episodes
+    g.invalid_commands = 3;
+    REQUIRE(wg.write(g) == bus::WriteStatus::kOk);
+  }
+  bus::NodeStatus st;
+  (void)st.node.assign("finger-index");
+  st.step_median_us = 12.5;
+  st.step_p99_us = 40.0;
+  REQUIRE(wn.write(st) == bus::WriteStatus::kOk);
+
+  // A new grasp, then a window that merely continues the old plan (not a replan), then one
+  // that changes it, then the command that acts on it: exactly one latency sample.
+  bus::GraspIntent gi;
+  gi.grasp_id = 4;
+  REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);
+  REQUIRE(ww.write(window(1, 100, 100, 1.0)) == bus::WriteStatus::kOk);
+  bus::MotorCommand c;
+  c.finger = 1;
+  c.tick = 100;
+  REQUIRE(wc.write(c) == bus::WriteStatus::kOk);  // before the replan: does not act on it
+  REQUIRE(ww.write(window(1, 101, 101, 0.0)) == bus::WriteStatus::kOk);
+  c.tick = 101;
+  REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+  REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);  // same grasp again: not a new intent
+
+  launch::NodeReport nr;
+  nr.name = "ctl-index";
+  nr.status_name = "finger-index";
+  nr.restarts = 2;
+  const auto rep = mon.report({nr}, nullptr);
+  INFO(rep.dump(2));
+  const auto& f = rep.at("fingers").at("index");
+  CHECK(f.at("samples") == n);
+  CHECK(f.at("iae").get<double>() == Approx(iae).epsilon(1e-12));
+  CHECK(f.at("rmse").get<double>() == Approx(std::sqrt(se / n)).epsilon(1e-12));
+  CHECK(f.at("max_abs_error").get<double>() == emax);
+  CHECK(f.at("deadline_misses") == 2);
+  CHECK(f.at("safe_transitions") == 2);
+  CHECK(f.at("energy_j").is_null());
+  const auto& s2a = rep.at("latency_us").at("state_to_actuation");
+  CHECK(s2a.at("count") == n);
+  CHECK(s2a.at("p50").get<double>() == Approx(250 + 49));  // 250 + k us, k = 0..99
+  CHECK(s2a.at("p99").get<double>() == Approx(250 + 98));
+  const auto& i2c = rep.at("latency_us").at("intent_to_command");
+  CHECK(i2c.at("count") == 1);
+  CHECK(i2c.at("p50").get<double>() >= 0);
+  const auto& node = rep.at("nodes").at("ctl-index");
+  CHECK(node.at("restarts") == 2);
+  CHECK(node.at("step_us").at("p50") == 12.5);
+  CHECK(node.at("step_us").at("p99") == 40.0);
+  CHECK(rep.at("gateway").at("invalid_commands") == 3);
+  CHECK_FALSE(rep.at("fingers").contains("thumb"));  // nothing measured there
+  const std::string table = launch::format_table(rep);
+  CHECK_THAT(table, Catch::Contains("index") && Catch::Contains("ctl-index") &&
+                        Catch::Contains("state_to_actuation"));
+}
+
+TEST_CASE("monitor + plant log: energy from the log, tracking from it when the bus saw nothing") {
+  const std::string dir = std::string(DIGITUS_BINARY_DIR) + "/tests/launch/scratch-plantlog";
+  std::filesystem::create_directories(dir);
+  const std::string csv = dir + "/plant.csv";
+  {
+    std::ofstream out(csv);
+    out << "t,finger,setpoint,position,duty,current,energy\n";
+    for (int k = 0; k < 50; ++k) {  // ring: e = 0.5 always; thumb: set point unknown
+      out << k * 0.02 << ",ring," << k << "," << k - 0.5 << ",1.0,0.1," << 0.01 * k << "\n";
+      out << k * 0.02 << ",0,," << 3.0 << ",0,0," << 0.002 * k << "\n";
+    }
+  }
+  const auto log = launch::read_plant_log(csv);
+  REQUIRE(log.count("ring") == 1);
+  REQUIRE(log.count("thumb") == 1);  // id 0 -> name
+  bus::Participant p = fake(162);
+  launch::Monitor mon(p);
+  const auto rep = mon.report({}, &log);
+  INFO(rep.dump(2));
+  const auto& ring = rep.at("fingers").at("ring");
+  CHECK(ring.at("energy_j").get<double>() == Approx(0.49));
+  CHECK(ring.at("iae").get<double>() == Approx(0.5 * 0.02 * 50));
+  CHECK(ring.at("rmse").get<double>() == Approx(0.5));
+  CHECK(ring.at("source") == "plant_csv");
+  CHECK(rep.at("fingers").at("thumb").at("iae").is_null());
+  CHECK(rep.at("fingers").at("thumb").at("energy_j").get<double>() == Approx(0.098));
+  CHECK(rep.at("latency_us").at("state_to_actuation").at("p50").is_null());
+
+  std::ofstream(dir + "/bad.csv") << "t,finger,setpoint,position,duty,current,energy\n0,ring,1,x,0,0,0\n";
+  CHECK_THROWS_WITH(launch::read_plant_log(dir + "/bad.csv"),
+                    Catch::Contains("bad.csv:2") && Catch::Contains("'position' = 'x'"));
+  std::ofstream(dir + "/hdr.csv") << "t,finger,position\n";
+  CHECK_THROWS_WITH(launch::read_plant_log(dir + "/hdr.csv"), Catch::Contains("column 'setpoint'"));
+}

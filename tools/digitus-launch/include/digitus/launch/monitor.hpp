@@ -1,0 +1,67 @@
+#pragma once
+// The launcher's monitor: a bus participant that reads NodeStatus, GatewayStatus, FingerState,
+// TrajectoryWindow, MotorCommand, Actuation and GraspIntent and turns them into the run report
+// (docs/launch.md, issue 5):
+//   fingers[name]: iae, rmse, max_abs_error (controller::compute_metrics over the ticks where
+//                  w(k) = window{k}[0], y(k) = FingerState{k}, u(k) = Actuation{k}[f] are all
+//                  known), energy_j (plant log), deadline_misses, safe_transitions
+//   nodes[name]:   step_us p50/p99 (last NodeStatus), restarts (supervisor)
+//   latency_us:    intent_to_command, state_to_actuation (p50/p99)
+// Callbacks run on DDS threads and only append to a store under a mutex (the monitor is not
+// on any control path); report() is called once, at the end.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "digitus/bus/participant.hpp"
+#include "digitus/launch/plant_log.hpp"
+#include "digitus/launch/supervisor.hpp"
+
+namespace digitus::launch {
+
+struct MonitorOptions {
+  double ts = 0.01;  ///< sample time for the integrals (the windows' dt wins when present)
+  /// A window differing from the previous plan by more than this (deg) is a replan.
+  double replan_tolerance_deg = 1e-6;
+};
+
+/// Percentiles of a sample set (nearest rank); count 0 gives nulls in JSON.
+struct Percentiles {
+  double p50 = 0, p99 = 0, max = 0;
+  std::size_t count = 0;
+};
+Percentiles percentiles(std::vector<double> v);
+
+class Monitor {
+ public:
+  /// Creates the readers on `participant` (which must outlive the monitor).
+  Monitor(bus::Participant& participant, MonitorOptions options = {});
+  ~Monitor();
+  Monitor(const Monitor&) = delete;
+  Monitor& operator=(const Monitor&) = delete;
+
+  /// The report. `plant` (may be null) gives energy_j, and the tracking metrics of a finger
+  /// the bus showed nothing of.
+  nlohmann::json report(const std::vector<NodeReport>& nodes,
+                        const std::map<std::string, FingerTrace>* plant) const;
+
+  /// Samples received so far (all topics), for progress lines.
+  std::uint64_t samples() const;
+
+ private:
+  struct Store;
+  MonitorOptions options_;
+  std::unique_ptr<Store> store_;
+  struct Readers;
+  std::unique_ptr<Readers> readers_;
+};
+
+/// The report as a plain-text table (fingers, nodes, latencies).
+std::string format_table(const nlohmann::json& report);
+
+}  // namespace digitus::launch

@@ -1,0 +1,148 @@
+// digitus-launch MANIFEST.yaml [--dds V] [--domain N] [--duration S] [--report FILE]: starts,
+// supervises and stops the processes of a deploy manifest, monitors the bus and writes the
+// run report (docs/launch.md).
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include <CLI/CLI.hpp>
+
+#include "digitus/bus/participant.hpp"
+#include "digitus/common/error.hpp"
+#include "digitus/launch/manifest.hpp"
+#include "digitus/launch/monitor.hpp"
+#include "digitus/launch/plant_log.hpp"
+#include "digitus/launch/supervisor.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("digitus-launch: start, supervise and stop the nodes of a deploy manifest, "
+               "monitor the bus, write the run report (docs/launch.md)");
+  std::string manifest_path, dds, report_path, plot_dir, plant_csv, log_dir, monitor_dds;
+  std::string build_dir = DIGITUS_LAUNCH_BUILD_DIR, out_dir = "out";
+  int domain = -1;
+  double duration = -1, grace = -1;
+  bool no_monitor = false, dry_run = false, quiet = false;
+  app.add_option("manifest", manifest_path, "deploy manifest (deploy/manifests/*.yaml)")->required();
+  app.add_option("--dds", dds, "vendor passed to every node without its own (fastdds | cyclonedds)");
+  app.add_option("--domain", domain, "DDS domain id passed to every node, 0..232")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--duration", duration, "stop everything after S seconds (0 = run until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--grace", grace, "SIGTERM -> SIGKILL grace period, s")->check(CLI::NonNegativeNumber);
+  app.add_option("--report", report_path, "write the JSON run report here");
+  app.add_option("--plot", plot_dir, "write set point/position/duty PNGs per finger here");
+  app.add_option("--plant-csv", plant_csv, "plant log for energy and plots (default: manifest's)");
+  app.add_option("--log-dir", log_dir, "per-node log files (default: manifest's, 'logs')");
+  app.add_option("--out-dir", out_dir, "${OUT_DIR} of the manifest (default: out)");
+  app.add_option("--build-dir", build_dir, "${BUILD_DIR} of the manifest (default: this build)");
+  app.add_option("--monitor-dds", monitor_dds, "vendor of the monitor (default: --dds or manifest's)");
+  app.add_flag("--no-monitor", no_monitor, "do not join the bus (no report metrics)");
+  app.add_flag("--dry-run", dry_run, "print the command lines in start order and exit");
+  app.add_flag("--quiet", quiet, "do not echo node output (log files only)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    namespace fs = std::filesystem;
+    const fs::path mp = fs::absolute(manifest_path);
+    digitus::launch::Variables vars{{"MANIFEST_DIR", mp.parent_path().string()},
+                                    {"SOURCE_DIR", DIGITUS_LAUNCH_SOURCE_DIR},
+                                    {"BUILD_DIR", build_dir},
+                                    {"OUT_DIR", out_dir}};
+    digitus::launch::Manifest manifest = digitus::launch::load_manifest(manifest_path, vars);
+    if (plant_csv.empty()) plant_csv = manifest.plant_csv;
+    digitus::launch::SupervisorOptions so;
+    so.dds = dds;
+    so.domain = domain;
+    so.duration_s = duration;
+    so.grace_s = grace;
+    so.log_dir = log_dir;
+    if (quiet) so.sink = [](const std::string& l) {
+      if (l.rfind("[launch]", 0) == 0) std::cout << l << '\n' << std::flush;
+    };
+    digitus::launch::Supervisor sup(manifest, so);
+    if (dry_run) {
+      for (const auto& n : manifest.nodes) {
+        std::cout << n.name << ":";
+        for (const auto& a : sup.command_line(n)) std::cout << ' ' << a;
+        std::cout << '\n';
+      }
+      return 0;
+    }
+    fs::create_directories(out_dir);
+    std::optional<digitus::bus::Participant> participant;
+    std::optional<digitus::launch::Monitor> monitor;
+    if (!no_monitor) {
+      digitus::bus::ParticipantConfig pc;
+      pc.name = "digitus-launch";
+      pc.apply_environment();
+      const std::string v = !monitor_dds.empty() ? monitor_dds : !dds.empty() ? dds : manifest.dds;
+      if (!v.empty()) pc.vendor = digitus::bus::parse_vendor(v);
+      const int d = domain >= 0 ? domain : manifest.domain;
+      if (d >= 0) pc.domain_id = d;
+      pc.validate();
+      participant.emplace(pc);
+      digitus::launch::MonitorOptions mo;
+      mo.ts = manifest.ts;
+      monitor.emplace(*participant, mo);
+    }
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    const int rc = sup.run(g_stop);
+
+    std::map<std::string, digitus::launch::FingerTrace> plant;
+    bool have_plant = false;
+    if (!plant_csv.empty()) {
+      if (fs::exists(plant_csv)) {
+        plant = digitus::launch::read_plant_log(plant_csv);
+        have_plant = true;
+      } else {
+        std::cout << "[launch] plant log '" << plant_csv << "' not found: no energy, no plots\n";
+      }
+    }
+    nlohmann::json report;
+    if (monitor) {
+      report = monitor->report(sup.reports(), have_plant ? &plant : nullptr);
+      monitor.reset();
+    } else {
+      digitus::bus::ParticipantConfig pc;
+      pc.vendor = digitus::bus::Vendor::kFake;
+      pc.domain_id = 232;
+      digitus::bus::Participant fake(pc);
+      digitus::launch::Monitor empty(fake);
+      report = empty.report(sup.reports(), have_plant ? &plant : nullptr);
+    }
+    report["manifest"] = manifest.path;
+    report["exit_code"] = rc;
+    std::cout << digitus::launch::format_table(report);
+    if (!report_path.empty()) {
+      std::ofstream out(report_path);
+      if (!out) throw digitus::FileError("cannot write the report '" + report_path + "'");
+      out << report.dump(2) << '\n';
+      std::cout << "[launch] report written to " << report_path << '\n';
+    }
+    if (!plot_dir.empty() && have_plant) {
+      for (const auto& f : digitus::launch::plot_plant_log(plant, plot_dir)) {
+        std::cout << "[launch] plot " << f << '\n';
+      }
+    }
+    return rc;
+  } catch (const std::exception& e) {
+    std::cerr << "digitus-launch: error: " << e.what() << '\n';
+    return 2;
+  }
+}

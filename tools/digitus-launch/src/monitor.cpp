@@ -1,0 +1,362 @@
+#include "digitus/launch/monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "digitus/controller/metrics.hpp"
+#include "digitus/node/runtime.hpp"
+
+namespace digitus::launch {
+
+using nlohmann::json;
+
+Percentiles percentiles(std::vector<double> v) {
+  Percentiles p;
+  p.count = v.size();
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double q) {  // nearest rank: the smallest value with >= q of the samples
+    const auto r = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+    return v[std::min(v.size(), std::max<std::size_t>(r, 1)) - 1];
+  };
+  p.p50 = rank(0.50);
+  p.p99 = rank(0.99);
+  p.max = v.back();
+  return p;
+}
+
+namespace {
+constexpr std::uint64_t kNoTime = 0;
+
+struct TickRow {
+  double w = std::nan("");
+  std::uint64_t w_age = ~0ULL;  // 0: from the window of this very tick
+  double y = std::nan("");
+  double u = std::nan("");
+  std::uint64_t state_rx = kNoTime, command_rx = kNoTime;
+};
+
+struct FingerStore {
+  std::map<std::uint64_t, TickRow> ticks;
+  bus::TrajectoryWindow last_window{};
+  bool have_window = false;
+  std::uint64_t replan_tick = ~0ULL;  // first tick of the plan made for a pending intent
+  std::uint8_t gw_mode = 0;
+  std::uint64_t safe_transitions = 0;
+  double dt = 0;
+};
+
+json pct_json(const Percentiles& p) {
+  if (p.count == 0) return {{"p50", nullptr}, {"p99", nullptr}, {"count", 0}};
+  return {{"p50", p.p50}, {"p99", p.p99}, {"max", p.max}, {"count", p.count}};
+}
+}  // namespace
+
+struct Monitor::Store {
+  mutable std::mutex mu;
+  std::map<std::uint8_t, FingerStore> fingers;
+  std::map<std::string, bus::NodeStatus> status;
+  bus::GatewayStatus gateway{};
+  bool have_gateway = false;
+  // state_to_actuation: earliest FingerState{k} (stamp and receive time) per tick.
+  std::map<std::uint64_t, std::pair<std::uint64_t, std::uint64_t>> state_time;
+  std::map<std::uint64_t, bool> actuated;
+  std::vector<double> state_to_actuation_us;
+  // intent_to_command
+  bool intent_pending = false;
+  std::uint64_t intent_rx = 0;
+  int last_grasp = -1;
+  std::vector<double> intent_to_command_us;
+  std::uint64_t samples = 0;
+};
+
+struct Monitor::Readers {
+  std::vector<std::shared_ptr<void>> all;  // type-erased owners of the typed readers
+  template <class T>
+  void add(bus::Participant& p, std::function<void(const T&)> f) {
+    bus::ReaderOptions<T> o;
+    o.on_sample = std::move(f);
+    all.push_back(std::make_shared<bus::Reader<T>>(p, std::move(o)));
+  }
+};
+
+Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
+    : options_(options), store_(std::make_unique<Store>()), readers_(std::make_unique<Readers>()) {
+  Store& s = *store_;
+  auto& r = *readers_;
+  r.add<bus::NodeStatus>(participant, [&s](const bus::NodeStatus& m) {
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    s.status[std::string(m.node.view())] = m;
+  });
+  r.add<bus::GatewayStatus>(participant, [&s](const bus::GatewayStatus& m) {
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    s.gateway = m;
+    s.have_gateway = true;
+    for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
+      FingerStore& fs = s.fingers[f];
+      if (m.mode[f] == 2 && fs.gw_mode != 2) ++fs.safe_transitions;  // 2 = SAFE
+      fs.gw_mode = m.mode[f];
+    }
+  });
+  r.add<bus::FingerState>(participant, [&s](const bus::FingerState& m) {
+    const std::uint64_t rx = node::now_ns();
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    TickRow& row = s.fingers[m.finger].ticks[m.tick];
+    row.y = m.position_deg;
+    if (row.state_rx == kNoTime) row.state_rx = rx;
+    auto [it, fresh] = s.state_time.emplace(m.tick, std::make_pair(m.stamp_ns, rx));
+    if (!fresh) it->second = std::min(it->second, std::make_pair(m.stamp_ns, rx));
+  });
+  const double tol = options_.replan_tolerance_deg;
+  r.add<bus::TrajectoryWindow>(participant, [&s, tol](const bus::TrajectoryWindow& m) {
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    FingerStore& fs = s.fingers[m.finger];
+    const std::size_t n = std::min<std::size_t>(m.setpoints_deg.size, bus::kMaxWindow);
+    for (std::size_t i = 0; i < n; ++i) {  // the window of tick k says w(k+i); age i
+      TickRow& row = fs.ticks[m.tick + i];
+      if (i <= row.w_age) {
+        row.w = m.setpoints_deg[i];
+        row.w_age = i;
+      }
+    }
+    if (m.dt > 0) fs.dt = m.dt;
+    if (s.intent_pending && fs.have_window && fs.replan_tick == ~0ULL &&
+        m.tick >= fs.last_window.tick) {  // compare with the previous plan over the overlap
+      const std::uint64_t shift = m.tick - fs.last_window.tick;
+      const std::size_t prev_n = std::min<std::size_t>(fs.last_window.setpoints_deg.size, bus::kMaxWindow);
+      for (std::size_t i = 0; i + shift < prev_n && i < n; ++i) {
+        if (std::abs(m.setpoints_deg[i] - fs.last_window.setpoints_deg[i + shift]) > tol) {
+          fs.replan_tick = m.tick;
+          break;
+        }
+      }
+    }
+    fs.last_window = m;
+    fs.have_window = true;
+  });
+  r.add<bus::MotorCommand>(participant, [&s](const bus::MotorCommand& m) {
+    const std::uint64_t rx = node::now_ns();
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    FingerStore& fs = s.fingers[m.finger];
+    TickRow& row = fs.ticks[m.tick];
+    if (row.command_rx == kNoTime) row.command_rx = rx;
+    if (s.intent_pending && fs.replan_tick != ~0ULL && m.tick >= fs.replan_tick) {
+      s.intent_to_command_us.push_back(static_cast<double>(rx - s.intent_rx) * 1e-3);
+      s.intent_pending = false;
+      for (auto& [f, other] : s.fingers) other.replan_tick = ~0ULL;
+    }
+  });
+  r.add<bus::Actuation>(participant, [&s](const bus::Actuation& m) {
+    const std::uint64_t rx = node::now_ns();
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
+      auto it = s.fingers.find(f);
+      if (it == s.fingers.end()) continue;  // a finger nobody has reported on
+      TickRow& row = it->second.ticks[m.tick];
+      if (std::isnan(row.u)) row.u = m.duty_pct[f];
+    }
+    if (!s.actuated.emplace(m.tick, true).second) return;  // first Actuation of the tick only
+    auto st = s.state_time.find(m.tick);
+    if (st == s.state_time.end()) return;
+    const auto [stamp, state_rx] = st->second;
+    // The gateway stamps both messages with CLOCK_MONOTONIC: use stamps when they are
+    // plausible, else the monitor's receive times (both paths end in this process).
+    double us;
+    if (stamp != 0 && m.stamp_ns >= stamp && m.stamp_ns - stamp < 10'000'000'000ULL) {
+      us = static_cast<double>(m.stamp_ns - stamp) * 1e-3;
+    } else {
+      us = static_cast<double>(rx >= state_rx ? rx - state_rx : 0) * 1e-3;
+    }
+    s.state_to_actuation_us.push_back(us);
+  });
+  r.add<bus::GraspIntent>(participant, [&s](const bus::GraspIntent& m) {
+    const std::uint64_t rx = node::now_ns();
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    if (static_cast<int>(m.grasp_id) == s.last_grasp) return;  // not a new intent
+    s.last_grasp = m.grasp_id;
+    s.intent_pending = true;
+    s.intent_rx = rx;
+    for (auto& [f, fs] : s.fingers) fs.replan_tick = ~0ULL;
+  });
+}
+
+Monitor::~Monitor() {
+  readers_.reset();  // no callback after this
+}
+
+std::uint64_t Monitor::samples() const {
+  std::lock_guard<std::mutex> lk(store_->mu);
+  return store_->samples;
+}
+
+json Monitor::report(const std::vector<NodeReport>& nodes,
+                     const std::map<std::string, FingerTrace>* plant) const {
+  std::lock_guard<std::mutex> lk(store_->mu);
+  const Store& s = *store_;
+  json fingers = json::object();
+  for (const auto& [id, fs] : s.fingers) {
+    const std::string name(bus::finger_name(id));
+    std::vector<double> w, y, u;
+    std::uint64_t misses = 0, states = 0;
+    const double ts = fs.dt > 0 ? fs.dt : options_.ts;
+    for (const auto& [k, row] : fs.ticks) {
+      if (!std::isnan(row.y)) {
+        ++states;
+        // A command that never came, or came a sample period or more after the state.
+        if (row.command_rx == kNoTime ||
+            static_cast<double>(row.command_rx - std::min(row.command_rx, row.state_rx)) >= ts * 1e9) {
+          ++misses;
+        }
+      }
+      if (!std::isnan(row.w) && !std::isnan(row.y) && !std::isnan(row.u)) {
+        w.push_back(row.w);
+        y.push_back(row.y);
+        u.push_back(row.u);
+      }
+    }
+    if (states == 0 && fs.safe_transitions == 0) continue;  // only gateway modes seen
+    json f;
+    f["samples"] = w.size();
+    f["states"] = states;
+    f["deadline_misses"] = misses;
+    f["safe_transitions"] = fs.safe_transitions;
+    f["source"] = "bus";
+    if (!w.empty()) {
+      const controller::RunMetrics m = controller::compute_metrics(w, y, u, ts, 0.0);
+      f["iae"] = m.iae;
+      f["rmse"] = m.rmse;
+      f["max_abs_error"] = m.max_abs_error;
+    } else {
+      f["iae"] = f["rmse"] = f["max_abs_error"] = nullptr;
+    }
+    f["energy_j"] = nullptr;
+    fingers[name] = f;
+  }
+  if (plant) {  // energy from the plant log; tracking too where the bus saw nothing
+    for (const auto& [name, tr] : *plant) {
+      json& f = fingers[name];
+      if (!tr.energy.empty() && !std::isnan(tr.energy.back())) f["energy_j"] = tr.energy.back();
+      if (!f.contains("iae") || f["iae"].is_null()) {
+        std::vector<double> w, y, u;
+        for (std::size_t i = 0; i < tr.t.size(); ++i) {
+          if (std::isnan(tr.setpoint[i])) continue;
+          w.push_back(tr.setpoint[i]);
+          y.push_back(tr.position[i]);
+          u.push_back(tr.duty[i]);
+        }
+        const double ts = tr.t.size() > 1 ? tr.t[1] - tr.t[0] : options_.ts;
+        if (!w.empty()) {
+          const controller::RunMetrics m = controller::compute_metrics(w, y, u, ts, 0.0);
+          f["iae"] = m.iae;
+          f["rmse"] = m.rmse;
+          f["max_abs_error"] = m.max_abs_error;
+          f["samples"] = w.size();
+          f["source"] = "plant_csv";
+        }
+      }
+      for (const char* k : {"iae", "rmse", "max_abs_error", "deadline_misses", "safe_transitions"}) {
+        if (!f.contains(k)) f[k] = nullptr;
+      }
+    }
+  }
+  json jnodes = json::object();
+  auto status_json = [](const bus::NodeStatus& st, json& j) {
+    j["step_us"] = {{"p50", st.step_median_us}, {"p99", st.step_p99_us}, {"max", st.step_max_us}};
+    j["deadline_misses"] = st.deadline_misses;
+    j["mode"] = st.mode;
+    j["text"] = std::string(st.text.view());
+  };
+  std::map<std::string, bool> covered;
+  for (const auto& n : nodes) {
+    json j;
+    j["restarts"] = n.restarts;
+    j["starts"] = n.starts;
+    j["failed"] = n.failed;
+    if (n.last_signal) j["last_signal"] = n.last_signal;
+    else j["last_exit_code"] = n.last_exit_code;
+    if (!n.note.empty()) j["note"] = n.note;
+    if (auto it = s.status.find(n.status_name); it != s.status.end()) {
+      status_json(it->second, j);
+      covered[n.status_name] = true;
+    } else {
+      j["step_us"] = {{"p50", nullptr}, {"p99", nullptr}};
+    }
+    jnodes[n.name] = j;
+  }
+  for (const auto& [name, st] : s.status) {  // nodes the launcher did not start
+    if (covered.count(name)) continue;
+    json j;
+    status_json(st, j);
+    j["restarts"] = nullptr;
+    jnodes[name] = j;
+  }
+  json rep;
+  rep["fingers"] = fingers;
+  rep["nodes"] = jnodes;
+  rep["latency_us"] = {{"intent_to_command", pct_json(percentiles(s.intent_to_command_us))},
+                       {"state_to_actuation", pct_json(percentiles(s.state_to_actuation_us))}};
+  if (s.have_gateway) {
+    rep["gateway"] = {{"stale_commands", s.gateway.stale_commands},
+                      {"invalid_commands", s.gateway.invalid_commands},
+                      {"deadline_misses", s.gateway.deadline_misses},
+                      {"liveliness_losses", s.gateway.liveliness_losses},
+                      {"clamped_commands", s.gateway.clamped_commands}};
+  }
+  return rep;
+}
+
+namespace {
+std::string num(const json& v, const char* fmt = "%.3f") {
+  if (v.is_null()) return "-";
+  char b[64];
+  if (v.is_number_float()) std::snprintf(b, sizeof b, fmt, v.get<double>());
+  else if (v.is_number()) std::snprintf(b, sizeof b, "%lld", static_cast<long long>(v.get<double>()));
+  else return v.dump();
+  return b;
+}
+std::string field(const json& o, const char* k) { return o.contains(k) ? num(o[k]) : "-"; }
+}  // namespace
+
+std::string format_table(const json& r) {
+  std::ostringstream out;
+  char line[256];
+  out << "fingers\n";
+  std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %8s %6s\n", "finger", "iae",
+                "rmse", "max_err", "energy_j", "misses", "safe");
+  out << line;
+  for (const auto& [name, f] : r.at("fingers").items()) {
+    std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %8s %6s\n", name.c_str(),
+                  field(f, "iae").c_str(), field(f, "rmse").c_str(),
+                  field(f, "max_abs_error").c_str(), field(f, "energy_j").c_str(),
+                  field(f, "deadline_misses").c_str(), field(f, "safe_transitions").c_str());
+    out << line;
+  }
+  out << "nodes\n";
+  std::snprintf(line, sizeof line, "  %-20s %12s %12s %9s\n", "node", "step_p50_us",
+                "step_p99_us", "restarts");
+  out << line;
+  for (const auto& [name, n] : r.at("nodes").items()) {
+    const json su = n.value("step_us", json::object());
+    std::snprintf(line, sizeof line, "  %-20s %12s %12s %9s\n", name.c_str(),
+                  field(su, "p50").c_str(), field(su, "p99").c_str(), field(n, "restarts").c_str());
+    out << line;
+  }
+  out << "latency_us\n";
+  for (const auto& [name, l] : r.at("latency_us").items()) {
+    std::snprintf(line, sizeof line, "  %-20s p50 %10s  p99 %10s  (n=%s)\n", name.c_str(),
+                  field(l, "p50").c_str(), field(l, "p99").c_str(), field(l, "count").c_str());
+    out << line;
+  }
+  return out.str();
+}
+
+}  // namespace digitus::launch
