@@ -74,7 +74,7 @@ standins)
   grep -q '^\[sleeper\] sleeping' out.log || fail "no prefixed line"
   grep -q '^\[crasher\] about to crash' out.log || fail "no crasher line"
   grep -q 'stubborn ignored SIGTERM' out.log || fail "no SIGKILL path"
-  [[ $(grep -c 'about to crash' logs/crasher.log) -eq 3 ]] || fail "crasher log: wanted 3 runs"
+  [[ $(grep -c '^about to crash' logs/crasher.log) -eq 3 ]] || fail "crasher log: wanted 3 runs"
   grep -q sleeping logs/sleeper.log || fail "no sleeper log file"
   tr -d ' \n' < report.json > flat.json
   grep -q '"crasher":{[^}]*"restarts":2' flat.json || fail "report: crasher restarts != 2"
@@ -82,15 +82,17 @@ standins)
   grep -q '"latency_us"' flat.json && grep -q '"fingers"' flat.json || fail "report keys"
   dead sleeper.pid stubborn.pid grandchild.pid
   echo "standins ok" ;;
-sigint)
-  "$LAUNCH" standins.yaml --no-monitor > out.log 2>&1 &
+sigint)  # the stand-ins without the crasher: the run ends by SIGINT only
+  sed '/- name: crasher/,/depends_on: \[sleeper\]/d' standins.yaml > sigint.yaml
+  "$LAUNCH" sigint.yaml --no-monitor > out.log 2>&1 &
   LPID=$!
   for _ in $(seq 100); do [[ -s stubborn.pid && -s sleeper.pid ]] && break; sleep 0.05; done
   kill -INT "$LPID"
   wait "$LPID"; rc=$?; LPID=
   cat out.log
   grep -q 'stop requested' out.log || fail "SIGINT not seen"
-  [[ $rc -eq 1 ]] || fail "exit $rc, wanted 1 (the crasher failed for good)"
+  [[ $rc -eq 0 ]] || fail "exit $rc, wanted 0"
+  grep -q crasher out.log && fail "the crasher was not removed"
   dead sleeper.pid stubborn.pid grandchild.pid
   echo "sigint ok" ;;
 monitor)
