@@ -25,6 +25,7 @@ nodes:
     args: [--mode, lockstep, --ts, "0.01"]
     critical: true
   - name: controllers
+    status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     executable: digitus-finger
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview,
            --lockstep]
@@ -42,3 +43,4 @@ nodes:
     args: [--mode, lockstep, --ts, "0.01", --ticks, "800", --log, "${OUT_DIR}/plant-lockstep.csv"]
     depends_on: [gateway, controllers, trajectory]
     critical: true
+    ends_run: true

@@ -35,6 +35,7 @@ nodes:
     max_restarts: 3
     critical: true
   - name: controllers
+    status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     executable: digitus-finger
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]
     depends_on: [model, gateway]

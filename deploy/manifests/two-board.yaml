@@ -45,6 +45,7 @@ nodes:
     restart: on-failure
     critical: true
   - name: controllers
+    status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     board: hand
     executable: digitus-finger
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]

@@ -90,6 +90,9 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   st.step_median_us = 12.5;
   st.step_p99_us = 40.0;
   REQUIRE(wn.write(st) == bus::WriteStatus::kOk);
+  (void)st.node.assign("finger_thumb_ring");
+  st.step_median_us = 7.0;
+  REQUIRE(wn.write(st) == bus::WriteStatus::kOk);
 
   // A new grasp, then a window that merely continues the old plan (not a replan), then one
   // that changes it, then the command that acts on it: exactly one latency sample.
@@ -110,7 +113,10 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   nr.name = "ctl-index";
   nr.status_name = "finger-index";
   nr.restarts = 2;
-  const auto rep = mon.report({nr}, nullptr);
+  launch::NodeReport prefixed;
+  prefixed.name = "controllers";
+  prefixed.status_name = "finger_*";
+  const auto rep = mon.report({nr, prefixed}, nullptr);
   INFO(rep.dump(2));
   const auto& f = rep.at("fingers").at("index");
   CHECK(f.at("samples") == n);
@@ -131,6 +137,8 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   CHECK(node.at("restarts") == 2);
   CHECK(node.at("step_us").at("p50") == 12.5);
   CHECK(node.at("step_us").at("p99") == 40.0);
+  CHECK(rep.at("nodes").at("controllers").at("step_us").at("p50") == 7.0);
+  CHECK_FALSE(rep.at("nodes").contains("finger_thumb_ring"));  // reported as "controllers"
   CHECK(rep.at("gateway").at("invalid_commands") == 3);
   CHECK_FALSE(rep.at("fingers").contains("thumb"));  // nothing measured there
   const std::string table = launch::format_table(rep);

@@ -251,3 +251,16 @@ TEST_CASE("supervisor: the stop flag ends the run promptly") {
   CHECK(rc == 0);
   CHECK(s.reports()[0].last_signal == SIGTERM);
 }
+
+TEST_CASE("supervisor: a node with ends_run ends the run when it exits") {
+  const Run r = run_manifest("endsrun", R"(
+nodes:
+  - {name: server, executable: sleep, args: ["30"], bus_args: false}
+  - {name: experiment, executable: sh, args: [-c, "sleep 0.2; exit 0"], bus_args: false,
+     ends_run: true, depends_on: [server]}
+)", 20.0);
+  CHECK(r.rc == 0);
+  CHECK(r.has("experiment ends the run"));
+  CHECK_FALSE(r.has("duration of"));
+  CHECK(r.reports[0].last_signal == SIGTERM);  // the server was stopped, not left running
+}

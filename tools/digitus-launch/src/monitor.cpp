@@ -284,9 +284,16 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     if (n.last_signal) j["last_signal"] = n.last_signal;
     else j["last_exit_code"] = n.last_exit_code;
     if (!n.note.empty()) j["note"] = n.note;
-    if (auto it = s.status.find(n.status_name); it != s.status.end()) {
+    auto it = s.status.find(n.status_name);
+    if (!n.status_name.empty() && n.status_name.back() == '*') {  // prefix match
+      const std::string prefix = n.status_name.substr(0, n.status_name.size() - 1);
+      it = std::find_if(s.status.begin(), s.status.end(), [&](const auto& kv) {
+        return kv.first.rfind(prefix, 0) == 0 && !covered.count(kv.first);
+      });
+    }
+    if (it != s.status.end()) {
       status_json(it->second, j);
-      covered[n.status_name] = true;
+      covered[it->first] = true;
     } else {
       j["step_us"] = {{"p50", nullptr}, {"p99", nullptr}};
     }

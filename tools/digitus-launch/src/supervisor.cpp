@@ -268,6 +268,16 @@ void Supervisor::reap(double now, bool stopping) {
       continue;
     }
     say(p.spec.name + " " + how);
+    if (p.spec.ends_run) {
+      p.state = failure ? State::kFailed : State::kExited;
+      if (failure) {
+        p.report.failed = true;
+        p.report.note = how;
+      }
+      say(p.spec.name + " ends the run");
+      run_over_ = true;
+      continue;
+    }
     const bool wants = p.spec.restart == RestartPolicy::kAlways ||
                        (p.spec.restart == RestartPolicy::kOnFailure && failure);
     if (p.report.failed) {
@@ -361,7 +371,7 @@ int Supervisor::run(const std::atomic<bool>& stop) {
   std::signal(SIGPIPE, SIG_IGN);
   const double t0 = mono_s();
   bool abort_run = false;
-  while (!stop.load() && !abort_run) {
+  while (!stop.load() && !abort_run && !run_over_) {
     const double now = mono_s();
     if (options_.duration_s > 0 && now - t0 >= options_.duration_s) {
       say("duration of " + std::to_string(options_.duration_s) + " s reached");

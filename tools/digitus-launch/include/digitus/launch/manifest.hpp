@@ -27,7 +27,8 @@ struct NodeSpec {
   std::string dds;  ///< this node's vendor: wins over the board's, --dds and the manifest's
   bool bus_args = true;    ///< append --dds/--domain/--dds-profile (false for non-bus tools)
   bool critical = false;   ///< when it fails for good, stop the whole run
-  std::string status_name; ///< NodeStatus.node it publishes ("" = name)
+  bool ends_run = false;   ///< when it exits (e.g. a lockstep plant after --ticks), stop the run
+  std::string status_name; ///< NodeStatus.node it publishes ("" = name; "prefix*" matches)
   int line = 0;            ///< manifest line, for messages
 };
 

@@ -73,6 +73,7 @@ class Supervisor {
   Manifest manifest_;
   SupervisorOptions options_;
   std::vector<Proc> procs_;
+  bool run_over_ = false;  // a node with ends_run exited
 };
 
 }  // namespace digitus::launch
