@@ -85,6 +85,9 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
     g.invalid_commands = 3;
     REQUIRE(wg.write(g) == bus::WriteStatus::kOk);
   }
+  bus::GatewayStatus g_end;  // SAFE after the last state: the end of the run, counted apart
+  g_end.mode[1] = 2;
+  REQUIRE(wg.write(g_end) == bus::WriteStatus::kOk);
   bus::NodeStatus st;
   (void)st.node.assign("finger-index");
   st.step_median_us = 12.5;
@@ -125,6 +128,7 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   CHECK(f.at("max_abs_error").get<double>() == emax);
   CHECK(f.at("deadline_misses") == 2);
   CHECK(f.at("safe_transitions") == 2);
+  CHECK(f.at("safe_transitions_at_end") == 1);
   CHECK(f.at("energy_j").is_null());
   const auto& s2a = rep.at("latency_us").at("state_to_actuation");
   CHECK(s2a.at("count") == n);

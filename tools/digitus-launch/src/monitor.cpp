@@ -44,7 +44,7 @@ struct FingerStore {
   bool have_window = false;
   std::uint64_t replan_tick = ~0ULL;  // first tick of the plan made for a pending intent
   std::uint8_t gw_mode = 0;
-  std::uint64_t safe_transitions = 0;
+  std::vector<std::uint64_t> safe_rx;  // receive times of transitions into SAFE
   double dt = 0;
 };
 
@@ -70,6 +70,7 @@ struct Monitor::Store {
   int last_grasp = -1;
   std::vector<double> intent_to_command_us;
   std::uint64_t samples = 0;
+  std::uint64_t last_state_rx = 0;  // any finger
 };
 
 struct Monitor::Readers {
@@ -92,13 +93,14 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     s.status[std::string(m.node.view())] = m;
   });
   r.add<bus::GatewayStatus>(participant, [&s](const bus::GatewayStatus& m) {
+    const std::uint64_t rx = node::now_ns();
     std::lock_guard<std::mutex> lk(s.mu);
     ++s.samples;
     s.gateway = m;
     s.have_gateway = true;
     for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
       FingerStore& fs = s.fingers[f];
-      if (m.mode[f] == 2 && fs.gw_mode != 2) ++fs.safe_transitions;  // 2 = SAFE
+      if (m.mode[f] == 2 && fs.gw_mode != 2) fs.safe_rx.push_back(rx);  // 2 = SAFE
       fs.gw_mode = m.mode[f];
     }
   });
@@ -109,6 +111,7 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     TickRow& row = s.fingers[m.finger].ticks[m.tick];
     row.y = m.position_deg;
     if (row.state_rx == kNoTime) row.state_rx = rx;
+    s.last_state_rx = std::max(s.last_state_rx, rx);
     auto [it, fresh] = s.state_time.emplace(m.tick, std::make_pair(m.stamp_ns, rx));
     if (!fresh) it->second = std::min(it->second, std::make_pair(m.stamp_ns, rx));
   });
@@ -223,12 +226,17 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
         u.push_back(row.u);
       }
     }
-    if (states == 0 && fs.safe_transitions == 0) continue;  // only gateway modes seen
+    if (states == 0 && fs.safe_rx.empty()) continue;  // only gateway modes seen
+    // SAFE after the last FingerState is the gateway's answer to the plant stopping at the
+    // end of the run, not a fault during it: counted apart.
+    const auto during = static_cast<std::uint64_t>(std::count_if(
+        fs.safe_rx.begin(), fs.safe_rx.end(), [&](std::uint64_t t) { return t <= s.last_state_rx; }));
     json f;
     f["samples"] = w.size();
     f["states"] = states;
     f["deadline_misses"] = misses;
-    f["safe_transitions"] = fs.safe_transitions;
+    f["safe_transitions"] = during;
+    f["safe_transitions_at_end"] = fs.safe_rx.size() - during;
     f["source"] = "bus";
     if (!w.empty()) {
       const controller::RunMetrics m = controller::compute_metrics(w, y, u, ts, 0.0);
