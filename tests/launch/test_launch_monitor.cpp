@@ -87,6 +87,7 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   }
   bus::GatewayStatus g_end;  // SAFE after the last state: the end of the run, counted apart
   g_end.mode[1] = 2;
+  g_end.invalid_commands = 3;
   REQUIRE(wg.write(g_end) == bus::WriteStatus::kOk);
   bus::NodeStatus st;
   (void)st.node.assign("finger-index");
