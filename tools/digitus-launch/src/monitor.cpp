@@ -100,7 +100,8 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     s.have_gateway = true;
     for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
       FingerStore& fs = s.fingers[f];
-      if (m.mode[f] == 2 && fs.gw_mode != 2) fs.safe_rx.push_back(rx);  // 2 = SAFE
+      // ACTIVE (1) -> SAFE (2): OFF -> SAFE at start-up (no command yet) is not a fault.
+      if (m.mode[f] == 2 && fs.gw_mode == 1) fs.safe_rx.push_back(rx);
       fs.gw_mode = m.mode[f];
     }
   });
