@@ -19,6 +19,7 @@ nodes:
     args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
            --model-out, "${OUT_DIR}/finger-model.json"]
     bus_args: false
+    oneshot: true
     critical: true
   - name: gateway
     executable: digitus-gateway

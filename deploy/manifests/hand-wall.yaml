@@ -21,6 +21,7 @@ nodes:
     args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
            --model-out, "${OUT_DIR}/finger-model.json"]
     bus_args: false
+    oneshot: true
     critical: true
   - name: plant
     executable: digitus-plant

@@ -31,6 +31,7 @@ nodes:
     args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
            --model-out, "${OUT_DIR}/finger-model.json"]
     bus_args: false
+    oneshot: true
     critical: true
   - name: plant
     board: hand
@@ -52,11 +53,39 @@ nodes:
     depends_on: [model, gateway]
     restart: on-failure
     max_restarts: 5
-  # forearm board: the trajectory follows the script; the EMG chain runs beside it (its
-  # intents replan the trajectory when the intent model exists; see docs/launch.md).
+  # forearm board: synthetic EMG -> intent classifier (LDA trained at start-up on a synthetic
+  # recording) -> GraspIntent -> trajectory. Gesture script label:seconds (1 rest/open,
+  # 2 fist/power, 3 tripod, 5 pinch; intent/config/gesture_grasp_map.yaml).
+  - name: emg-data
+    executable: digitus-train
+    args: [--make-synthetic, "${OUT_DIR}/emg-synthetic.csv", --synthetic-classes, "6"]
+    bus_args: false
+    oneshot: true
+    critical: true
+  - name: intent-model
+    executable: digitus-train
+    args: [--train, "${OUT_DIR}/emg-synthetic.csv", --format, csv, --classifier, lda,
+           --model, "${OUT_DIR}/intent-model.json"]
+    depends_on: [emg-data]
+    bus_args: false
+    oneshot: true
+    critical: true
   - name: trajectory
     board: forearm
     executable: digitus-trajectory
-    args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv"]
     depends_on: [controllers]
+    restart: on-failure
+  - name: intent
+    board: forearm
+    executable: digitus-intent
+    args: [--model, "${OUT_DIR}/intent-model.json", --classifier, lda]
+    status_name: "intent*"
+    depends_on: [intent-model, trajectory]
+    restart: on-failure
+  - name: emg
+    board: forearm
+    executable: digitus-emg-source
+    args: [--script, "1:1,2:2.5,1:2,3:2.5,1:1,5:2.5,1:2"]
+    status_name: "emg*"
+    depends_on: [intent]
     restart: on-failure

@@ -264,3 +264,22 @@ nodes:
   CHECK_FALSE(r.has("duration of"));
   CHECK(r.reports[0].last_signal == SIGTERM);  // the server was stopped, not left running
 }
+
+TEST_CASE("supervisor: dependents of a oneshot node wait for its clean exit") {
+  const Run r = run_manifest("oneshot", R"(
+nodes:
+  - {name: user, executable: sh, args: [-c, "cat ${DIR}/made.txt"], bus_args: false,
+     depends_on: [maker]}
+  - {name: maker, executable: sh, args: [-c, "sleep 0.3; echo data > ${DIR}/made.txt"],
+     bus_args: false, oneshot: true}
+  - {name: broken, executable: sh, args: [-c, "exit 1"], bus_args: false, oneshot: true,
+     restart: always}
+  - {name: never, executable: sh, args: [-c, "exit 0"], bus_args: false, depends_on: [broken]}
+)", 10.0);
+  CHECK(r.has("[user] data"));  // started after the file was written
+  CHECK(r.reports[0].name == "maker");
+  CHECK(r.reports[2].name == "broken");
+  CHECK(r.reports[2].starts == 1);  // a oneshot is never restarted
+  CHECK(r.reports[3].starts == 0);
+  CHECK_THAT(r.reports[3].note, Catch::Contains("dependency failed"));
+}

@@ -115,7 +115,7 @@ NodeSpec parse_node(const Ctx& c, const YAML::Node& n) {
   check_keys(c, n, "a node",
              {"name", "executable", "args", "env", "board", "restart", "max_restarts",
               "backoff_s", "backoff_max_s", "depends_on", "ready_log", "ready_timeout_s",
-              "bus_args", "critical", "status_name", "dds", "ends_run"});
+              "bus_args", "critical", "status_name", "dds", "ends_run", "oneshot"});
   NodeSpec s;
   s.line = n.Mark().line + 1;
   if (!n["name"]) throw ConfigError(c.at(n) + ": a node needs a 'name'");
@@ -150,6 +150,7 @@ NodeSpec parse_node(const Ctx& c, const YAML::Node& n) {
   if (n["bus_args"]) s.bus_args = scalar<bool>(c, n["bus_args"], "bus_args", "true or false");
   if (n["critical"]) s.critical = scalar<bool>(c, n["critical"], "critical", "true or false");
   if (n["dds"]) s.dds = str(c, n["dds"], "dds");
+  if (n["oneshot"]) s.oneshot = scalar<bool>(c, n["oneshot"], "oneshot", "true or false");
   if (n["ends_run"]) s.ends_run = scalar<bool>(c, n["ends_run"], "ends_run", "true or false");
   if (n["status_name"]) s.status_name = str(c, n["status_name"], "status_name");
   return s;

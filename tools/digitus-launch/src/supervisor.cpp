@@ -278,7 +278,7 @@ void Supervisor::reap(double now, bool stopping) {
       run_over_ = true;
       continue;
     }
-    const bool wants = p.spec.restart == RestartPolicy::kAlways ||
+    const bool wants = !p.spec.oneshot && p.spec.restart == RestartPolicy::kAlways ||
                        (p.spec.restart == RestartPolicy::kOnFailure && failure);
     if (p.report.failed) {
       p.state = State::kFailed;
@@ -387,6 +387,7 @@ int Supervisor::run(const std::atomic<bool>& stop) {
             p.spec.depends_on.begin(), p.spec.depends_on.end(), [&](const std::string& d) {
               const auto& q = *std::find_if(procs_.begin(), procs_.end(),
                                             [&](const Proc& r) { return r.spec.name == d; });
+              if (q.spec.oneshot) return q.state == State::kExited;  // exited with status 0
               return (q.state == State::kRunning && q.ready) || q.state == State::kExited;
             });
         const bool deps_failed = std::any_of(

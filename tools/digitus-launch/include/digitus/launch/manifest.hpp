@@ -28,6 +28,7 @@ struct NodeSpec {
   bool bus_args = true;    ///< append --dds/--domain/--dds-profile (false for non-bus tools)
   bool critical = false;   ///< when it fails for good, stop the whole run
   bool ends_run = false;   ///< when it exits (e.g. a lockstep plant after --ticks), stop the run
+  bool oneshot = false;    ///< a set-up step: ready once it exited with status 0 (never restarted)
   std::string status_name; ///< NodeStatus.node it publishes ("" = name; "prefix*" matches)
   int line = 0;            ///< manifest line, for messages
 };
