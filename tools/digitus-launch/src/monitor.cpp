@@ -212,14 +212,23 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     std::vector<double> w, y, u;
     std::uint64_t misses = 0, states = 0;
     const double ts = fs.dt > 0 ? fs.dt : options_.ts;
+    // Misses count between the first and the last command of the finger: states before its
+    // controller started or after it stopped are start-up and shutdown, not misses.
+    std::uint64_t first_cmd = ~0ULL, last_cmd = 0;
     for (const auto& [k, row] : fs.ticks) {
-      if (!std::isnan(row.y)) {
-        ++states;
-        // A command that never came, or came a sample period or more after the state.
-        if (row.command_rx == kNoTime ||
-            static_cast<double>(row.command_rx - std::min(row.command_rx, row.state_rx)) >= ts * 1e9) {
-          ++misses;
-        }
+      if (row.command_rx != kNoTime) {
+        first_cmd = std::min(first_cmd, k);
+        last_cmd = std::max(last_cmd, k);
+      }
+    }
+    for (const auto& [k, row] : fs.ticks) {
+      if (!std::isnan(row.y)) ++states;
+      // A command that never came, or came a sample period or more after the state.
+      if (!std::isnan(row.y) && k >= first_cmd && k <= last_cmd &&
+          (row.command_rx == kNoTime ||
+           static_cast<double>(row.command_rx - std::min(row.command_rx, row.state_rx)) >=
+               ts * 1e9)) {
+        ++misses;
       }
       if (!std::isnan(row.w) && !std::isnan(row.y) && !std::isnan(row.u)) {
         w.push_back(row.w);
