@@ -15,3 +15,29 @@ if(TARGET digitus-bus-probe AND DIGITUS_WITH_CYCLONEDDS AND DIGITUS_WITH_FASTDDS
     LABELS integration TIMEOUT 60
     ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;PROBE=$<TARGET_FILE:digitus-bus-probe>;PLOT_RUN=$<TARGET_FILE:digitus-plot-run>;DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# The real stack through the shipped manifests, once the node executables are in this build
+# (they come from the node branches): six DoF, the scripted grasp sequence, tolerances as
+# arguments (rmse, max |e| in deg). Lockstep is deterministic: tight; wall mode runs on a
+# shared 2-core machine: loose.
+if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
+   TARGET digitus-trajectory AND TARGET digitus-sim AND TARGET digitus-launch)
+  # name domain max_rmse max_abs_error max_safe_transitions
+  set(_stack "hand-lockstep-fastdds 163 2.0 6.0 0" "hand-lockstep-cyclonedds 164 2.0 6.0 0"
+             "hand-wall-fastdds 165 4.0 20.0 1" "hand-wall-cyclonedds 166 4.0 20.0 1")
+  if(TARGET digitus-intent AND TARGET digitus-emg-source AND TARGET digitus-train)
+    list(APPEND _stack "hand-split-mixed 167 4.0 20.0 1")
+  endif()
+  foreach(_s IN LISTS _stack)
+    separate_arguments(_a UNIX_COMMAND "${_s}")
+    list(GET _a 0 _name)
+    list(GET _a 1 _dom)
+    list(GET _a 2 _rmse)
+    list(GET _a 3 _err)
+    list(GET _a 4 _safe)
+    add_test(NAME launch_${_name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh ${_dom} ${_name} ${_rmse} ${_err} ${_safe})
+    set_tests_properties(launch_${_name} PROPERTIES LABELS integration TIMEOUT 90
+      ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

@@ -121,5 +121,33 @@ YAML
     fail "NodeStatus of node_0 not matched to the node 'status'"
   grep -q '"node_1":' flat.json || fail "other NodeStatus instances not reported"
   echo "monitor ok" ;;
+hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real nodes
+  # (BUILD_DIR holds them), six DoF, the manifest's grasp sequence, tolerances in the args.
+  read -r _ MODE VENDOR <<<"${SCENARIO//-/ }"
+  MAX_RMSE=$3 MAX_ERR=$4 MAX_SAFE=${5:-0}
+  M="$DIGITUS_SOURCE_DIR/deploy/manifests/hand-$MODE.yaml"
+  [[ $MODE == split ]] && M="$DIGITUS_SOURCE_DIR/deploy/manifests/two-board.yaml"
+  FLAGS=(--domain "$DOMAIN" --build-dir "$BUILD_DIR" --report report.json --quiet)
+  [[ $MODE == wall || $MODE == split ]] && FLAGS+=(--duration 10)
+  [[ $VENDOR != mixed ]] && FLAGS+=(--dds "$VENDOR")
+  "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1
+  rc=$?
+  cat out.log
+  [[ $rc -eq 0 ]] || fail "launcher exit $rc"
+  # Per finger: rmse, max_abs_error below the tolerances; energy known; at most MAX_SAFE
+  # ACTIVE->SAFE transitions (0 in lockstep; wall mode allows the start-up one); no restart.
+  awk -v max_rmse="$MAX_RMSE" -v max_err="$MAX_ERR" -v max_safe="$MAX_SAFE" '
+    /^  "fingers": \{/ { inf = 1; next }
+    inf && /^  \}/ { inf = 0 }
+    inf && /^    "[a-z_]+": \{/ { f = $1; gsub(/[":]/, "", f); n++ }
+    inf && /"rmse":/ { v = $2 + 0; if (v > max_rmse) { print "FAIL: " f " rmse " v " > " max_rmse; bad = 1 } }
+    inf && /"max_abs_error":/ { v = $2 + 0; if (v > max_err) { print "FAIL: " f " max_abs_error " v " > " max_err; bad = 1 } }
+    inf && /"energy_j": null/ { print "FAIL: " f " energy unknown"; bad = 1 }
+    inf && /"iae": null/ { print "FAIL: " f " no tracking samples"; bad = 1 }
+    inf && /"safe_transitions":/ { v = $2 + 0; if (v > max_safe) { print "FAIL: " f " went SAFE " v " times (allowed " max_safe ")"; bad = 1 } }
+    /"restarts": [1-9]/ { print "FAIL: a node restarted: " $0; bad = 1 }
+    END { if (n != 6) { print "FAIL: " n " fingers in the report, wanted 6"; bad = 1 } exit bad }
+  ' report.json || { cat report.json; exit 1; }
+  echo "$SCENARIO ok (rmse <= $MAX_RMSE deg, max error <= $MAX_ERR deg on six fingers)" ;;
 *) echo "unknown scenario $SCENARIO"; exit 2 ;;
 esac
