@@ -283,3 +283,16 @@ nodes:
   CHECK(r.reports[3].starts == 0);
   CHECK_THAT(r.reports[3].note, Catch::Contains("dependency failed"));
 }
+
+TEST_CASE("supervisor: CPU time of each node comes from its rusage") {
+  // A busy loop of known length burns CPU; a sleeper burns (almost) none.
+  const Run r = run_manifest("cpu", R"(
+nodes:
+  - {name: busy, executable: sh, args: [-c, "i=0; while [ $i -lt 200000 ]; do i=$((i+1)); done"],
+     bus_args: false}
+  - {name: idle, executable: sleep, args: ["0.3"], bus_args: false}
+)", 20.0);
+  CHECK(r.reports[0].cpu_s > 0.01);
+  CHECK(r.reports[1].cpu_s < r.reports[0].cpu_s);
+  CHECK(r.reports[0].alive_s >= r.reports[0].cpu_s * 0.5);
+}

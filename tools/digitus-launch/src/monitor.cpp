@@ -299,6 +299,8 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     j["restarts"] = n.restarts;
     j["starts"] = n.starts;
     j["failed"] = n.failed;
+    j["cpu_s"] = n.cpu_s;  // the node's own process (wait4); children it reaped included
+    j["cpu_pct"] = n.alive_s > 0 ? 100.0 * n.cpu_s / n.alive_s : 0.0;  // of one core
     if (n.last_signal) j["last_signal"] = n.last_signal;
     else j["last_exit_code"] = n.last_exit_code;
     if (!n.note.empty()) j["note"] = n.note;
@@ -366,13 +368,14 @@ std::string format_table(const json& r) {
     out << line;
   }
   out << "nodes\n";
-  std::snprintf(line, sizeof line, "  %-20s %12s %12s %9s\n", "node", "step_p50_us",
-                "step_p99_us", "restarts");
+  std::snprintf(line, sizeof line, "  %-20s %12s %12s %9s %8s\n", "node", "step_p50_us",
+                "step_p99_us", "restarts", "cpu_%");
   out << line;
   for (const auto& [name, n] : r.at("nodes").items()) {
     const json su = n.value("step_us", json::object());
-    std::snprintf(line, sizeof line, "  %-20s %12s %12s %9s\n", name.c_str(),
-                  field(su, "p50").c_str(), field(su, "p99").c_str(), field(n, "restarts").c_str());
+    std::snprintf(line, sizeof line, "  %-20s %12s %12s %9s %8s\n", name.c_str(),
+                  field(su, "p50").c_str(), field(su, "p99").c_str(), field(n, "restarts").c_str(),
+                  field(n, "cpu_pct").c_str());
     out << line;
   }
   out << "latency_us\n";

@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -244,12 +245,16 @@ void Supervisor::pump(int timeout_ms) {
 void Supervisor::reap(double now, bool stopping) {
   for (;;) {
     int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    struct rusage ru {};
+    const pid_t pid = ::wait4(-1, &status, WNOHANG, &ru);
     if (pid <= 0) return;
     auto it = std::find_if(procs_.begin(), procs_.end(), [&](const Proc& q) { return q.pid == pid; });
     if (it == procs_.end()) continue;  // an orphaned grandchild (we are its subreaper)
     Proc& p = *it;
     ::kill(-pid, SIGKILL);  // whatever the node left behind in its group
+    p.report.cpu_s += static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                      1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    p.report.alive_s += now - p.started_at;
     pump(0);
     if (p.fd >= 0) {  // output still buffered in the pipe
       ::close(p.fd);

@@ -39,6 +39,8 @@ struct NodeReport {
   int last_signal = 0;        ///< signal that ended the last run (0 = none)
   bool failed = false;        ///< failed for good (exec error, out of restarts, not ready)
   bool killed = false;        ///< needed SIGKILL at stop
+  double cpu_s = 0;           ///< user + system CPU of all its runs (wait4 rusage), s
+  double alive_s = 0;         ///< wall time its runs were alive, s
   std::string note;
 };
 
