@@ -23,7 +23,7 @@ nodes:
     critical: true
   - name: gateway
     executable: digitus-gateway
-    args: [--mode, lockstep, --ts, "0.01"]
+    args: [--mode, lockstep, --ts, "${TS:-0.01}"]
     critical: true
   - name: controllers
     status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
@@ -41,7 +41,7 @@ nodes:
   # run ("always" is not wanted here: a finished plant is the end of the experiment).
   - name: plant
     executable: digitus-plant
-    args: [--mode, lockstep, --ts, "0.01", --ticks, "800", --log, "${OUT_DIR}/plant-lockstep.csv"]
+    args: [--mode, lockstep, --ts, "${TS:-0.01}", --ticks, "800", --log, "${OUT_DIR}/plant-lockstep.csv"]
     depends_on: [gateway, controllers, trajectory]
     critical: true
     ends_run: true

@@ -25,12 +25,12 @@ nodes:
     critical: true
   - name: plant
     executable: digitus-plant
-    args: [--mode, wall, --ts, "0.01", --log, "${OUT_DIR}/plant.csv"]
+    args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant.csv"]
     restart: never
     critical: true
   - name: gateway
     executable: digitus-gateway
-    args: [--mode, wall, --ts, "0.01"]
+    args: [--mode, wall, --ts, "${TS:-0.01}"]
     depends_on: [plant]
     restart: on-failure
     max_restarts: 3

@@ -36,12 +36,12 @@ nodes:
   - name: plant
     board: hand
     executable: digitus-plant
-    args: [--mode, wall, --ts, "0.01", --log, "${OUT_DIR}/plant-split.csv"]
+    args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant-split.csv"]
     critical: true
   - name: gateway
     board: hand
     executable: digitus-gateway
-    args: [--mode, wall, --ts, "0.01"]
+    args: [--mode, wall, --ts, "${TS:-0.01}"]
     depends_on: [plant]
     restart: on-failure
     critical: true

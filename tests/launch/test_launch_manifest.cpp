@@ -44,6 +44,8 @@ nodes:
   CHECK(m.nodes[0].name == "gw");  // dependency first
   CHECK(m.nodes[1].name == "ctl");
   CHECK(m.nodes[1].args.back() == "/tmp/o/x.csv");
+  CHECK(digitus::launch::expand("${TS_UNSET_X:-0.01}/${OUT_DIR:-z}", {{"OUT_DIR", "o"}}, "w") ==
+        "0.01/o");
   CHECK(m.nodes[1].restart == RestartPolicy::kOnFailure);
   CHECK(m.nodes[1].max_restarts == 5);
   CHECK(m.nodes[0].restart == RestartPolicy::kAlways);

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   int domain = -1;
   double duration = -1, grace = -1;
   bool no_monitor = false, dry_run = false, quiet = false;
+  std::vector<std::string> sets;
   app.add_option("manifest", manifest_path, "deploy manifest (deploy/manifests/*.yaml)")->required();
   app.add_option("--dds", dds, "vendor passed to every node without its own (fastdds | cyclonedds)");
   app.add_option("--domain", domain, "DDS domain id passed to every node, 0..232")
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--out-dir", out_dir, "${OUT_DIR} of the manifest (default: out)");
   app.add_option("--build-dir", build_dir, "${BUILD_DIR} of the manifest (default: this build)");
   app.add_option("--monitor-dds", monitor_dds, "vendor of the monitor (default: --dds or manifest's)");
+  app.add_option("--set", sets, "manifest variable NAME=VALUE (repeatable), e.g. --set TS=0.001");
   app.add_flag("--no-monitor", no_monitor, "do not join the bus (no report metrics)");
   app.add_flag("--dry-run", dry_run, "print the command lines in start order and exit");
   app.add_flag("--quiet", quiet, "do not echo node output (log files only)");
@@ -60,6 +62,13 @@ int main(int argc, char** argv) {
                                     {"SOURCE_DIR", DIGITUS_LAUNCH_SOURCE_DIR},
                                     {"BUILD_DIR", build_dir},
                                     {"OUT_DIR", out_dir}};
+    for (const auto& kv : sets) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        throw digitus::ConfigError("--set '" + kv + "': wanted NAME=VALUE");
+      }
+      vars[kv.substr(0, eq)] = kv.substr(eq + 1);
+    }
     digitus::launch::Manifest manifest = digitus::launch::load_manifest(manifest_path, vars);
     if (plant_csv.empty()) plant_csv = manifest.plant_csv;
     digitus::launch::SupervisorOptions so;

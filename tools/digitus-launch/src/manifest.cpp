@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -27,11 +28,18 @@ std::string expand(const std::string& s, const Variables& vars, const std::strin
     if (s.compare(i, 2, "${") == 0) {
       const std::size_t end = s.find('}', i + 2);
       if (end == std::string::npos) throw ConfigError(where + ": unterminated '${' in '" + s + "'");
-      const std::string name = s.substr(i + 2, end - i - 2);
+      std::string name = s.substr(i + 2, end - i - 2);
+      std::optional<std::string> fallback;  // ${NAME:-default}
+      if (const auto d = name.find(":-"); d != std::string::npos) {
+        fallback = name.substr(d + 2);
+        name.resize(d);
+      }
       if (auto it = vars.find(name); it != vars.end()) {
         out += it->second;
       } else if (const char* e = std::getenv(name.c_str())) {
         out += e;
+      } else if (fallback) {
+        out += *fallback;
       } else {
         std::string known;
         for (const auto& [k, v] : vars) known += (known.empty() ? "" : ", ") + k;

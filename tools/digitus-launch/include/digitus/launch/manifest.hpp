@@ -56,7 +56,8 @@ struct Manifest {
 };
 
 /// Variables expanded in executable, args, env, plant_csv, log_dir, bin_dirs and profiles:
-/// ${MANIFEST_DIR}, ${SOURCE_DIR}, ${BIN_DIR}, ${OUT_DIR} and any environment variable.
+/// ${MANIFEST_DIR}, ${SOURCE_DIR}, ${BUILD_DIR}, ${OUT_DIR}, `--set NAME=VALUE`, then any
+/// environment variable; ${NAME:-default} gives a default.
 using Variables = std::map<std::string, std::string>;
 
 /// Parses and validates a manifest. Throws FileError (unreadable, YAML syntax) or ConfigError
@@ -67,7 +68,8 @@ Manifest load_manifest(const std::string& path, const Variables& vars = {});
 Manifest parse_manifest(const std::string& yaml_text, const std::string& origin,
                         const Variables& vars = {});
 
-/// Expands ${NAME} from vars, then the environment; an unknown name throws ConfigError.
+/// Expands ${NAME} / ${NAME:-default} from vars, then the environment, then the default; an
+/// unknown name without default throws ConfigError.
 std::string expand(const std::string& s, const Variables& vars, const std::string& where);
 
 }  // namespace digitus::launch
