@@ -1,0 +1,43 @@
+# digitus-launch tests (docs/launch.md). Unit: manifest, supervisor (stand-in processes:
+# sleep, a crashing script, a SIGTERM-ignoring script), monitor over the fake bus.
+# Integration: the real digitus-launch with stand-ins and digitus-bus-probe writers on a real
+# bus, isolated like the bus tests; domain ids 160..189.
+digitus_add_catch_test(test_launch
+  SOURCES test_launch_manifest.cpp test_launch_supervisor.cpp test_launch_monitor.cpp
+  LIBS digitus::launch digitus::bus
+  LABELS unit)
+
+if(TARGET digitus-bus-probe AND DIGITUS_WITH_CYCLONEDDS AND DIGITUS_WITH_FASTDDS)
+  add_test(NAME launch_standins COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh 160 standins)
+  add_test(NAME launch_sigint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh 161 sigint)
+  add_test(NAME launch_monitor_bus COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh 162 monitor)
+  set_tests_properties(launch_standins launch_sigint launch_monitor_bus PROPERTIES
+    LABELS integration TIMEOUT 60
+    ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;PROBE=$<TARGET_FILE:digitus-bus-probe>;PLOT_RUN=$<TARGET_FILE:digitus-plot-run>;DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
+
+# The real stack through the shipped manifests, once the node executables are in this build
+# (they come from the node branches): six DoF, the scripted grasp sequence, tolerances as
+# arguments (rmse, max |e| in deg). Lockstep is deterministic: tight; wall mode runs on a
+# shared 2-core machine: loose.
+if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
+   TARGET digitus-trajectory AND TARGET digitus-sim AND TARGET digitus-launch)
+  # name domain max_rmse max_abs_error max_safe_transitions
+  set(_stack "hand-lockstep-fastdds 163 2.0 6.0 0" "hand-lockstep-cyclonedds 164 2.0 6.0 0"
+             "hand-wall-fastdds 165 4.0 20.0 1" "hand-wall-cyclonedds 166 4.0 20.0 1")
+  if(TARGET digitus-intent AND TARGET digitus-emg-source AND TARGET digitus-train)
+    list(APPEND _stack "hand-split-mixed 167 4.0 20.0 1")
+  endif()
+  foreach(_s IN LISTS _stack)
+    separate_arguments(_a UNIX_COMMAND "${_s}")
+    list(GET _a 0 _name)
+    list(GET _a 1 _dom)
+    list(GET _a 2 _rmse)
+    list(GET _a 3 _err)
+    list(GET _a 4 _safe)
+    add_test(NAME launch_${_name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh ${_dom} ${_name} ${_rmse} ${_err} ${_safe})
+    set_tests_properties(launch_${_name} PROPERTIES LABELS integration TIMEOUT 90
+      ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()
