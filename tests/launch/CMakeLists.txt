@@ -39,5 +39,10 @@ if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh ${_dom} ${_name} ${_rmse} ${_err} ${_safe})
     set_tests_properties(launch_${_name} PROPERTIES LABELS integration TIMEOUT 90
       ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    if(NOT _name MATCHES "lockstep")
+      # Real time on 2 shared cores: a wall-clock run beside other tests misses deadlines
+      # that it would not miss alone (seen: every finger SAFE twice under ctest -j2).
+      set_tests_properties(launch_${_name} PROPERTIES RUN_SERIAL TRUE)
+    endif()
   endforeach()
 endif()

@@ -283,7 +283,7 @@ void Supervisor::reap(double now, bool stopping) {
       run_over_ = true;
       continue;
     }
-    const bool wants = !p.spec.oneshot && p.spec.restart == RestartPolicy::kAlways ||
+    const bool wants = (!p.spec.oneshot && p.spec.restart == RestartPolicy::kAlways) ||
                        (p.spec.restart == RestartPolicy::kOnFailure && failure);
     if (p.report.failed) {
       p.state = State::kFailed;
