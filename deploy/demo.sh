@@ -1,8 +1,17 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build, and run the paper's seed-ramp experiment on the
-# simulated finger with four controllers (PID, PI, GPC, GPC with preview). Writes out/.
+# The main job: install what is missing, build, then
+#  1. the paper's pipeline offline on the simulated finger (identification experiment, Table 1,
+#     seed-ramp test with PID, PI, GPC, GPC with preview): out/seed-ramp.{json,csv}, figures;
+#  2. the whole stack on localhost: the six-DoF simulated hand, gateway, per-finger GPC and
+#     trajectory as separate DDS processes under digitus-launch, a scripted grasp sequence;
+#     the run report (table + out/report.json) and per-finger plots in out/plots.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash deploy/build.sh
+bash deploy/install-deps.sh
+cmake --preset default >/dev/null
+cmake --build --preset default
 mkdir -p out
 build/tools/digitus-sim/digitus-sim --scenario seed-ramp --json out/seed-ramp.json --csv out --plot out
+# A domain of its own, so that the demo never meets another DDS application on this host.
+build/tools/digitus-launch/digitus-launch deploy/manifests/hand-wall.yaml --domain 42 \
+  --duration 12 --report out/report.json --plot out/plots
