@@ -8,7 +8,7 @@ digitus_add_catch_test(test_nodes_control
 # Own executable: it replaces the global operator new to count allocations.
 digitus_add_catch_test(test_nodes_control_no_alloc
   SOURCES test_no_alloc.cpp
-  LIBS digitus::finger digitus::trajectory_node
+  LIBS digitus_test_alloc digitus::finger digitus::trajectory_node
   LABELS unit)
 
 add_executable(digitus-test-hand stand_in_hand.cpp)

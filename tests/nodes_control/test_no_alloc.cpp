@@ -1,9 +1,7 @@
 // The per-cycle path of the finger and trajectory nodes allocates nothing: FingerChannel::
 // on_state, FingerNode::spin_once (state + window in, command out over the fake bus), and
-// TrajectoryNode::spin_once (SimClock in, six windows out). Counts with a replaced global
-// operator new (not under AddressSanitizer).
-#pragma GCC diagnostic ignored \
-    "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
+// TrajectoryNode::spin_once (SimClock in, six windows out). Counts every allocation with
+// tests/support/alloc_counter (not under AddressSanitizer).
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -11,32 +9,11 @@
 #include <cstdlib>
 #include <new>
 
+#include "alloc_counter.hpp"
+
 #include "digitus/finger/finger_node.hpp"
 #include "digitus/trajectory_node/trajectory_node.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-#if defined(__SANITIZE_ADDRESS__)
-#define DIGITUS_COUNT_ALLOCATIONS 0
-#else
-#define DIGITUS_COUNT_ALLOCATIONS 1
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#endif
 
 using namespace digitus;
 using Clock = bus::Trigger::Clock;
@@ -72,10 +49,10 @@ TEST_CASE("finger node and trajectory node ticks allocate nothing", "[no_alloc]"
     REQUIRE(fing.spin_once(Clock::now() + std::chrono::milliseconds(100)) == 6);
   };
   for (std::uint64_t k = 0; k < 20; ++k) one_tick(k);  // warm-up (first samples may allocate)
-  const long before = g_allocations.load();
+  const long before = digitus::testing::allocations();
   for (std::uint64_t k = 20; k < 220; ++k) one_tick(k);
-  const long during = g_allocations.load() - before;
-  if (DIGITUS_COUNT_ALLOCATIONS) CHECK(during == 0);
+  const long during = digitus::testing::allocations() - before;
+  if (digitus::testing::allocation_counting_available()) CHECK(during == 0);
   bus::MotorCommand m;
   CHECK(commands.latest(m));
   CHECK(m.tick == 219);

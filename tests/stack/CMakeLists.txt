@@ -40,5 +40,5 @@ digitus_stack_test(stack_gw_estop 105 estop cyclonedds cyclonedds)
 # Its own executable: it replaces the global operator new to count allocations.
 digitus_add_catch_test(test_stack_no_alloc
   SOURCES test_stack_no_alloc.cpp
-  LIBS digitus::gateway digitus::plant_node
+  LIBS digitus_test_alloc digitus::gateway digitus::plant_node
   LABELS unit)

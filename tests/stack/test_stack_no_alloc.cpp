@@ -1,6 +1,5 @@
 // Counts heap allocations on the per-cycle paths: GatewayCore (valid and rogue commands,
 // deadlines, e-stop), GatewayNode::spin_once over the fake bus, PlantCore::step with a CSV log.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free back the replaced new/delete
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -9,27 +8,11 @@
 #include <cstdlib>
 #include <new>
 
+#include "alloc_counter.hpp"
+
 #include "digitus/gateway/gateway_node.hpp"
 #include "digitus/plant/plant_node.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace digitus;
 
@@ -39,7 +22,7 @@ TEST_CASE("gateway core - 10000 ticks of valid and rogue commands allocate nothi
   bus::Actuation a;
   bus::GatewayStatus gs;
   std::uint64_t now = 1'000'000'000, seq = 0;
-  const long before = g_allocations.load();
+  const long before = digitus::testing::allocations();
   for (std::uint64_t k = 0; k < 10000; ++k, now += 10'000'000) {
     bus::EncoderSample e;
     e.tick = k;
@@ -61,7 +44,7 @@ TEST_CASE("gateway core - 10000 ticks of valid and rogue commands allocate nothi
     core.actuation(a);
     core.status(gs);
   }
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(digitus::testing::allocations() - before == 0);
   CHECK(core.counters(4).safe_transitions > 10);  // the loop did exercise the SAFE path
 }
 
@@ -78,7 +61,7 @@ TEST_CASE("gateway node spin_once over the fake bus allocates nothing after warm
   std::uint64_t now = 1'000'000'000, seq = 0;
   long before = 0;
   for (std::uint64_t k = 0; k < 3000; ++k, now += 10'000'000) {
-    if (k == 100) before = g_allocations.load();
+    if (k == 100) before = digitus::testing::allocations();
     bus::EncoderSample e;
     e.tick = k;
     (void)enc.write(e);
@@ -93,7 +76,7 @@ TEST_CASE("gateway node spin_once over the fake bus allocates nothing after warm
     }
     node.spin_once(now + 200'000);
   }
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(digitus::testing::allocations() - before == 0);
 }
 
 TEST_CASE("plant core - 10000 steps with a CSV log allocate nothing", "[alloc]") {
@@ -108,7 +91,7 @@ TEST_CASE("plant core - 10000 steps with a CSV log allocate nothing", "[alloc]")
   w.finger = 1;
   for (int i = 0; i < 64; ++i) (void)w.setpoints_deg.push_back(i);
   std::fprintf(log, "warm-up %g\n", 1.5);
-  const long before = g_allocations.load();
+  const long before = digitus::testing::allocations();
   for (std::uint64_t k = 0; k < 10000; ++k) {
     bus::EncoderSample e;
     bus::SimClock clk;
@@ -121,6 +104,6 @@ TEST_CASE("plant core - 10000 steps with a CSV log allocate nothing", "[alloc]")
     core.set_window(w);
     core.step(log);
   }
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(digitus::testing::allocations() - before == 0);
   std::fclose(log);
 }
