@@ -4,48 +4,11 @@
 # (unshare -n, only lo), a scratch working directory, every child reaped, and the Fast DDS
 # shared-memory files it created removed. Needs PROBE (and TOPIC_TOOL, BENCH) in the env.
 set -uo pipefail
-if [[ "${1:-}" != "--inside" ]]; then
-  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
-    exec unshare -n -- bash "$0" --inside "$@"
-  fi
-  echo "note: not root, or no unshare/ip: running without a private network namespace"
-  exec bash "$0" --inside "$@"
-fi
+source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
 DOMAIN=$1 SCENARIO=$2 VA=$3 VB=$4
-[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
-unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
-export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
-WORK=$(mktemp -d /tmp/digitus-bus-test.XXXXXX)
-cd "$WORK" || exit 1
-SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
-PIDS=()
-cleanup() {
-  local rc=$?
-  set +e
-  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
-  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
-  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
-    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
-  rm -rf "$WORK"
-  exit $rc
-}
-trap cleanup EXIT
+isolation_enter "$DOMAIN" bus
 
-start() {  # start LOGNAME cmd... : background, remembered, output to LOGNAME
-  local log=$1; shift
-  "$@" >"$log" 2>&1 &
-  PIDS+=($!)
-  LAST=$!
-}
-wait_for_line() {  # wait_for_line FILE PATTERN SECONDS
-  local deadline=$((SECONDS + $3))
-  while ((SECONDS < deadline)); do
-    grep -q "$2" "$1" 2>/dev/null && return 0
-    sleep 0.05
-  done
-  echo "timeout waiting for '$2' in $1:"; cat "$1"; return 1
-}
 finish() {  # finish PID LOG : wait for a reader, show its output, return its status
   wait "$1"; local rc=$?
   cat "$2"

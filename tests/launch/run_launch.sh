@@ -6,32 +6,12 @@
 #   sigint:   SIGINT to the launcher stops every child
 #   monitor:  digitus-bus-probe writers (Fast DDS and Cyclone DDS) -> the report
 set -uo pipefail
-if [[ "${1:-}" != "--inside" ]]; then
-  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
-    exec unshare -n -- bash "$0" --inside "$@"
-  fi
-  echo "note: not root, or no unshare/ip: running without a private network namespace"
-  exec bash "$0" --inside "$@"
-fi
+source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
 DOMAIN=$1 SCENARIO=$2
-[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
-unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
-export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
-WORK=$(mktemp -d /tmp/digitus-launch-test.XXXXXX)
-cd "$WORK" || exit 1
-SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
+isolation_enter "$DOMAIN" launch
 LPID=
-cleanup() {
-  local rc=$?
-  set +e
-  [[ -n "$LPID" ]] && kill -9 "$LPID" 2>/dev/null && wait "$LPID" 2>/dev/null
-  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
-    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
-  rm -rf "$WORK"
-  exit $rc
-}
-trap cleanup EXIT
+isolation_on_exit() { [[ -n "$LPID" ]] && kill -9 "$LPID" 2>/dev/null && wait "$LPID" 2>/dev/null; }
 fail() { echo "FAIL: $*"; exit 1; }
 dead() {  # dead PIDFILE...: every pid written there is gone
   for f in "$@"; do

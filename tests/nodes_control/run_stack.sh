@@ -5,37 +5,11 @@
 # a scratch directory, every child stopped, new Fast DDS /dev/shm files removed.
 # Needs FINGER, TRAJECTORY, HAND (executables) in the environment.
 set -uo pipefail
-if [[ "${1:-}" != "--inside" ]]; then
-  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
-    exec unshare -n -- bash "$0" --inside "$@"
-  fi
-  echo "note: not root, or no unshare/ip: running without a private network namespace"
-  exec bash "$0" --inside "$@"
-fi
+source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
 DOMAIN=$1 VCTL=$2 VHAND=$3
-[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
-unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
-export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
-WORK=$(mktemp -d /tmp/digitus-ctl-test.XXXXXX)
-cd "$WORK" || exit 1
-SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
-PIDS=()
-cleanup() {
-  local rc=$?
-  set +e
-  for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
-  sleep 0.5
-  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
-  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
-    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
-  if [[ $rc -ne 0 ]]; then
-    for l in *.log; do echo "--- $l"; tail -20 "$l"; done
-  fi
-  rm -rf "$WORK"
-  exit $rc
-}
-trap cleanup EXIT
+ISOLATION_GRACE_S=0.5
+isolation_enter "$DOMAIN" ctl
 
 "$HAND" --write-model model.json || exit 2
 # Two grasps, every finger moving: power (linear ramps) at 0.2 s, spherical (minimum jerk) at

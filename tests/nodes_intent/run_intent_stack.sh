@@ -8,48 +8,10 @@
 #   swap:     old classifier (lda, 10) running; start a new one (knn, 30): it takes over,
 #             the old one stays alive but silent on the bus, nothing else restarts.
 set -uo pipefail
-if [[ "${1:-}" != "--inside" ]]; then
-  if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
-    exec unshare -n -- bash "$0" --inside "$@"
-  fi
-  echo "note: not root, or no unshare/ip: running without a private network namespace"
-  exec bash "$0" --inside "$@"
-fi
+source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
 DOMAIN=$1 SCENARIO=$2 VS=$3 VI=$4 GAP_MS=${5:-700}
-[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
-unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
-export SKIP_DEFAULT_XML_FILE=1 DIGITUS_DDS_DOMAIN=$DOMAIN
-WORK=$(mktemp -d /tmp/digitus-intent-test.XXXXXX)
-cd "$WORK" || exit 1
-SHM_BEFORE=$(ls /dev/shm 2>/dev/null | sort)
-PIDS=()
-cleanup() {
-  local rc=$?
-  set +e
-  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
-  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
-  if [[ $rc -ne 0 ]]; then for f in *.log; do echo "--- $f"; tail -n 20 "$f"; done; fi
-  comm -13 <(echo "$SHM_BEFORE") <(ls /dev/shm 2>/dev/null | sort) |
-    grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | while read -r f; do rm -f "/dev/shm/$f"; done
-  rm -rf "$WORK"
-  exit $rc
-}
-trap cleanup EXIT
-start() {  # start LOGNAME cmd... : background, remembered, output to LOGNAME
-  local log=$1; shift
-  "$@" >"$log" 2>&1 &
-  PIDS+=($!)
-  LAST=$!
-}
-wait_for_line() {  # wait_for_line FILE PATTERN SECONDS
-  local deadline=$((SECONDS + $3))
-  while ((SECONDS < deadline)); do
-    grep -q "$2" "$1" 2>/dev/null && return 0
-    sleep 0.05
-  done
-  echo "timeout waiting for '$2' in $1"; return 1
-}
+isolation_enter "$DOMAIN" intent
 alive() { kill -0 "$1" 2>/dev/null || { echo "FAIL: $2 (pid $1) is not running"; exit 1; }; }
 
 # Models trained on synthetic EMG (a different seed than the source plays).
