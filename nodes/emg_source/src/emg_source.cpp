@@ -14,38 +14,6 @@
 
 namespace digitus::node {
 
-namespace {
-// One scalar of a YAML config; ConfigError with file, line and key on a wrong type.
-template <class T>
-void yaml_get(const YAML::Node& n, const char* key, T& out, const std::string& where) {
-  const YAML::Node v = n[key];
-  if (!v) return;
-  try {
-    out = v.as<T>();
-  } catch (const YAML::Exception&) {
-    throw ConfigError(where + ":" + std::to_string(v.Mark().line + 1) + ": field '" + key +
-                      "' has the wrong type");
-  }
-}
-void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
-                     const std::string& where) {
-  if (!n || n.IsNull()) return;
-  if (!n.IsMap()) throw ConfigError(where + ": expected a mapping of settings");
-  for (const auto& kv : n) {
-    const auto key = kv.first.as<std::string>();
-    bool ok = false;
-    std::string list;
-    for (const char* a : allowed) {
-      ok = ok || key == a;
-      list += (list.empty() ? "" : ", ") + std::string(a);
-    }
-    if (!ok)
-      throw ConfigError(where + ":" + std::to_string(kv.first.Mark().line + 1) +
-                        ": unknown field '" + key + "' (allowed: " + list + ")");
-  }
-}
-}  // namespace
-
 void EmgSourceConfig::validate() const {
   if (!file.empty() && format != "uci" && format != "csv")
     throw ConfigError("emg source: format '" + format + "' unknown (allowed: uci, csv)");

@@ -80,4 +80,23 @@ YAML::Node load_yaml(const std::string& path) {
   }
 }
 
+void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
+                     const std::string& where) {
+  if (!n || n.IsNull()) return;
+  if (!n.IsMap()) throw ConfigError(where + ": expected a mapping of settings");
+  for (const auto& kv : n) {
+    const auto key = kv.first.as<std::string>();
+    bool ok = false;
+    std::string list;
+    for (const char* a : allowed) {
+      ok = ok || key == a;
+      list += (list.empty() ? "" : ", ") + std::string(a);
+    }
+    if (!ok) {
+      throw ConfigError(where + ":" + std::to_string(kv.first.Mark().line + 1) +
+                        ": unknown field '" + key + "' (allowed: " + list + ")");
+    }
+  }
+}
+
 }  // namespace digitus::node

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,7 @@
 
 #include "digitus/bus/cli.hpp"
 #include "digitus/bus/participant.hpp"
+#include "digitus/common/error.hpp"
 
 namespace digitus::node {
 
@@ -90,5 +92,23 @@ class StepStats {
 /// Loads a YAML config file (FileError naming the path when missing or unparsable); an empty
 /// path gives an empty node (the embedded defaults apply).
 YAML::Node load_yaml(const std::string& path);
+
+/// Reads the scalar `key` of a config mapping into `out` when present; ConfigError naming
+/// `where` (the file), the line and the key when it has the wrong type.
+template <class T>
+void yaml_get(const YAML::Node& n, const char* key, T& out, const std::string& where) {
+  const YAML::Node v = n[key];
+  if (!v) return;
+  try {
+    out = v.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(where + ":" + std::to_string(v.Mark().line + 1) + ": field '" + key +
+                      "' has the wrong type");
+  }
+}
+
+/// ConfigError naming file, line and the allowed keys for a key of `n` not in `allowed`.
+void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
+                     const std::string& where);
 
 }  // namespace digitus::node
