@@ -42,3 +42,8 @@ digitus_add_catch_test(test_stack_no_alloc
   SOURCES test_stack_no_alloc.cpp
   LIBS digitus_test_alloc digitus::gateway digitus::plant_node
   LABELS unit)
+
+# Timed to the tick (wall clock, 2 Ts limits) on 2 shared cores: run them alone, as the
+# launcher's wall-clock tests (one deadline test failed once beside the parallel suite).
+set_tests_properties(stack_gw_deadline stack_gw_deadline_cyclonedds stack_gw_stall
+                     PROPERTIES RUN_SERIAL TRUE)
