@@ -11,7 +11,7 @@ target_include_directories(digitus_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(digitus_sim
-  PUBLIC digitus::controller digitus::plant_sim digitus::ident
+  PUBLIC digitus::controller digitus::plant_sim digitus::ident digitus::trajectory
   PRIVATE digitus::warnings)
 install(TARGETS digitus_sim EXPORT digitusTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -14,6 +14,7 @@ add_library(digitus_trajectory
   src/grasp_library.cpp
   src/planner.cpp
   src/script.cpp
+  src/setpoints.cpp
   src/window_align.cpp
   src/generator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp

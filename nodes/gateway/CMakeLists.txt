@@ -5,7 +5,7 @@ target_include_directories(digitus_gateway PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(digitus_gateway
-  PUBLIC digitus::bus digitus::node_runtime digitus::common
+  PUBLIC digitus::bus digitus::node_runtime digitus::common digitus::controller
   PRIVATE digitus::warnings)
 install(TARGETS digitus_gateway EXPORT digitusTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

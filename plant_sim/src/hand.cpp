@@ -4,19 +4,20 @@
 
 namespace digitus::plant_sim {
 namespace {
-FingerParams with_supply(FingerParams f, const HandParams& h) {
-  f.battery_v = h.battery_v;
-  f.supply_resistance_ohm = h.supply_resistance_ohm;
-  f.step_s = h.step_s;
-  return f;
-}
-
 template <std::size_t... I>
 std::array<Finger, kNumFingers> make_fingers(const HandParams& h, std::uint64_t seed,
                                              std::index_sequence<I...>) {
-  return {Finger(with_supply(h.fingers[I], h), h.posture, seed + I)...};
+  return {Finger(h.finger(I), h.posture, seed + I)...};
 }
 }  // namespace
+
+FingerParams HandParams::finger(std::size_t i) const {
+  FingerParams f = fingers.at(i);
+  f.battery_v = battery_v;
+  f.supply_resistance_ohm = supply_resistance_ohm;
+  f.step_s = step_s;
+  return f;
+}
 
 Hand::Hand(const HandParams& params, std::uint64_t seed)
     : params_((params.validate(), params)),

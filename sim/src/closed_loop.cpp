@@ -8,7 +8,8 @@ controller::CarimaModel plant_linear_model(const plant_sim::FingerParams& p,
                                            plant_sim::Posture posture, double ts) {
   const plant_sim::Finger finger(p, posture);
   const plant_sim::LinearApprox la = finger.linear_approx();
-  controller::CarimaModel m = controller::zoh_integrator_lag(la.gain_deg_per_s_per_pct, la.tau_s, ts);
+  controller::CarimaModel m =
+      controller::zoh_integrator_lag(la.gain_deg_per_s_per_pct, la.tau_s, ts);
   m.source = {{"method", "plant_linear_approx"},
               {"gain_deg_per_s_per_pct", la.gain_deg_per_s_per_pct},
               {"tau_s", la.tau_s}};
@@ -34,12 +35,21 @@ RunResult run_closed_loop(const Scenario& sc, controller::ControllerKind kind,
   r.y_true.reserve(n);
   ctl->reset(plant.measured_deg(), 0.0);
   std::vector<double> window(static_cast<std::size_t>(opt.window) + 1);
+  double u_applied = 0.0;  // duty held over the previous tick
   for (int k = 0; k < n; ++k) {
     const double t = k * sc.ts;
     for (int i = 0; i <= opt.window; ++i) window[i] = sc.reference.at((k + i) * sc.ts);
     const double y = plant.measured_deg();
     double u = 0.0;
     (void)ctl->step(y, window.data(), static_cast<int>(window.size()), u);
+    if (opt.gateway_limits) {
+      // The stack's path: the gateway shapes the command, the finger node feeds what was
+      // applied back before the next step (nodes/finger FingerChannel, nodes/gateway).
+      const double applied = controller::shape_duty(*opt.gateway_limits, u, u_applied, y).duty;
+      if (applied != u) ctl->set_applied_input(applied);
+      u = applied;
+    }
+    u_applied = u;
     r.t.push_back(t);
     r.w.push_back(window[0]);
     r.y.push_back(y);

@@ -6,19 +6,6 @@
 
 namespace digitus::sim {
 
-double Profile::at(double t) const {
-  if (points.empty()) return 0.0;
-  if (t <= points.front().first) return points.front().second;
-  for (std::size_t i = 1; i < points.size(); ++i) {
-    const auto& [t1, v1] = points[i];
-    if (t <= t1) {
-      const auto& [t0, v0] = points[i - 1];
-      return t1 > t0 ? v0 + (v1 - v0) * (t - t0) / (t1 - t0) : v1;
-    }
-  }
-  return points.back().second;
-}
-
 int Scenario::ticks() const { return static_cast<int>(std::lround(duration / ts)) + 1; }
 
 plant_sim::FingerParams Scenario::plant_params(const plant_sim::FingerParams& base) const {

@@ -1,5 +1,6 @@
 digitus_add_catch_test(test_controller
   SOURCES test_poly.cpp test_carima.cpp test_gpc.cpp test_qp.cpp test_pid.cpp test_metrics.cpp
+          test_duty_rules.cpp
   LIBS digitus::controller
   LABELS unit)
 

@@ -129,6 +129,7 @@ int run(const node::NodeContext& ctx, const Options& o) {
   std::array<int, bus::kFingerCount> n_err{};
   const int kill_tick = o.kill_at_s >= 0 ? static_cast<int>(std::lround(o.kill_at_s / ts)) : -1;
   std::array<double, bus::kFingerCount> y_after_kill{}, max_drift{}, max_step{}, y_prev{};
+  std::array<double, bus::kFingerCount> applied{};  // duty held over the last tick
   const auto t0 = Clock::now();
   const auto ts_dur =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
@@ -154,6 +155,7 @@ int run(const node::NodeContext& ctx, const Options& o) {
       s.position_deg = plant[i].measured_deg();
       s.velocity_deg_s = plant[i].velocity_deg_s();
       s.current_a = plant[i].current_a();
+      s.applied_duty_pct = applied[fingers[i]];
       s.stamp_ns = node::now_ns();
       (void)state.write(s);
     }
@@ -223,6 +225,7 @@ int run(const node::NodeContext& ctx, const Options& o) {
       }
       y_prev[f] = y;
       (void)plant[i].step(duty[f], ts);  // zero-order hold of u(k) over [k, k+1)
+      applied[f] = duty[f];
     }
   }
   // Final checks.

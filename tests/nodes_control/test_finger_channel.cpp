@@ -167,3 +167,35 @@ TEST_CASE("after a hold, or a gap of ticks, the controller restarts bumplessly f
     CHECK_FALSE(ch.on_state(state(k, y), &w).restarted);
   }
 }
+
+TEST_CASE("the duty the gateway applied is fed back; an unchanged one changes nothing",
+          "[finger_channel]") {
+  FingerChannel ch(1, make(controller::ControllerKind::kGpcPreview), ChannelConfig{});
+  auto plain = make(controller::ControllerKind::kGpcPreview);     // never told
+  auto informed = make(controller::ControllerKind::kGpcPreview);  // told by hand, as the doc says
+  plain->reset(5.0, 0.0);
+  informed->reset(5.0, 0.0);
+  double y = 5.0, last = 0.0, u_plain = 0.0, u_informed = 0.0;
+  int corrected = 0;
+  for (std::uint64_t k = 0; k < 60; ++k) {
+    const auto w = window(k, 21, ramp);
+    std::vector<double> wr(21);
+    for (int i = 0; i < 21; ++i) wr[i] = ramp(static_cast<double>(k + i));
+    auto s = state(k, y);
+    // From tick 20 to 29 the gateway rate-limits us to half of each command; else as sent.
+    const bool limited = k >= 21 && k <= 30;
+    s.applied_duty_pct = limited ? 0.5 * last : last;
+    if (k > 0 && limited) informed->set_applied_input(s.applied_duty_pct);
+    const auto r = ch.on_state(s, &w);
+    (void)plain->step(y, wr.data(), 21, u_plain);
+    (void)informed->step(y, wr.data(), 21, u_informed);
+    REQUIRE(r.hold == HoldReason::kNone);
+    REQUIRE(r.duty == u_informed);            // bit for bit: the same calls in the same order
+    if (k <= 21) REQUIRE(r.duty == u_plain);  // nothing changed before the first correction
+    corrected += limited ? 1 : 0;
+    last = r.duty;
+    y += 0.02 * r.duty;  // a crude integrating plant, enough to move the finger
+  }
+  CHECK(ch.counters().applied_corrections == static_cast<std::uint64_t>(corrected));
+  CHECK(u_plain != u_informed);  // the feedback made a difference the test can see
+}

@@ -32,8 +32,7 @@ double mean_abs_error(const sim::RunResult& r, double t0, double t1) {
 }
 }  // namespace
 
-TEST_CASE("seed ramp: GPC with preview moves before the set point, GPC without cannot",
-          "[sim]") {
+TEST_CASE("seed ramp: GPC with preview moves before the set point, GPC without cannot", "[sim]") {
   const auto sc = sim::seed_ramp();
   const auto preview = run(sc, ControllerKind::kGpcPreview);
   const auto plain = run(sc, ControllerKind::kGpc);
@@ -78,4 +77,40 @@ TEST_CASE("profile interpolates its breakpoints", "[sim]") {
   CHECK(sc.reference.at(13.9) == Approx(50.0));
   CHECK(sc.reference.at(20.0) == Approx(0.0));
   CHECK(sc.ticks() == 1601);
+}
+
+TEST_CASE("with the gateway's limits, applied duties obey them and the law continues from them",
+          "[sim]") {
+  const auto sc = sim::seed_ramp();
+  const auto model =
+      sim::plant_linear_model(index_finger(), plant_sim::Posture::kPalmPerpendicular, sc.ts);
+  sim::RunOptions wide;  // limits that never act: the run equals the one without
+  wide.gateway_limits = controller::DutyLimits{100.0, 200.0, false, -1e9, 1e9};
+  const auto free_run = sim::run_closed_loop(sc, ControllerKind::kPid, model, {}, index_finger());
+  const auto wide_run =
+      sim::run_closed_loop(sc, ControllerKind::kPid, model, {}, index_finger(), wide);
+  REQUIRE(free_run.u == wide_run.u);
+  REQUIRE(free_run.y == wide_run.y);
+
+  sim::RunOptions tight;
+  tight.gateway_limits = controller::DutyLimits{100.0, 2.0, true, 0.0, 110.0};
+  const auto r =
+      sim::run_closed_loop(sc, ControllerKind::kGpcPreview, model, {}, index_finger(), tight);
+  const auto gpc_free =
+      sim::run_closed_loop(sc, ControllerKind::kGpcPreview, model, {}, index_finger());
+  double prev = 0.0;
+  int limited = 0;
+  for (std::size_t k = 0; k < r.u.size(); ++k) {
+    // At most 2 %/tick, except the guard's cut to 0 at a stop (zero duty is always safe).
+    if (r.u[k] != 0.0) REQUIRE(std::abs(r.u[k] - prev) <= 2.0 + 1e-12);
+    if (r.y[k] <= 0.0) REQUIRE(r.u[k] >= 0.0);  // never pushed into the open stop
+    limited += std::abs(gpc_free.u[k] - r.u[k]) > 1e-9 ? 1 : 0;
+    prev = r.u[k];
+  }
+  CHECK(limited > 100);  // the limit acted
+  // The law ran on what was applied: slower on the ramps, but it settles at the hold (no
+  // wind-up) and returns to the open stop.
+  INFO("hold error " << mean_abs_error(r, 8.0, 13.0) << " limited " << limited);
+  CHECK(mean_abs_error(r, 8.0, 13.0) < 2.0);
+  CHECK(std::abs(r.y.back()) < 3.0);
 }

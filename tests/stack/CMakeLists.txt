@@ -47,3 +47,20 @@ digitus_add_catch_test(test_stack_no_alloc
 # launcher's wall-clock tests (one deadline test failed once beside the parallel suite).
 set_tests_properties(stack_gw_deadline stack_gw_deadline_cyclonedds stack_gw_stall
                      PROPERTIES RUN_SERIAL TRUE)
+
+# Lockstep equivalence: the seed ramp on one finger, distributed (plant, gateway, trajectory
+# replaying the reference, finger controller; real processes) == digitus-sim offline, every
+# tick's set point, position and duty to 1e-9. One vendor, and mixed (hand on Fast DDS,
+# control on Cyclone DDS).
+if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
+  set(_eq_env "${_env};SIM=$<TARGET_FILE:digitus-sim>;FINGER=$<TARGET_FILE:digitus-finger>;TRAJECTORY=$<TARGET_FILE:digitus-trajectory>")
+  foreach(_eq "stack_equivalence_cyclonedds 106 cyclonedds cyclonedds gpc_preview"
+              "stack_equivalence_mixed 107 fastdds cyclonedds gpc_preview"
+              "stack_equivalence_pid_fastdds 108 fastdds fastdds pid")
+    separate_arguments(_a UNIX_COMMAND "${_eq}")
+    list(GET _a 0 _name)
+    list(SUBLIST _a 1 -1 _args)
+    add_test(NAME ${_name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_equivalence.sh ${_args})
+    set_tests_properties(${_name} PROPERTIES LABELS "integration" TIMEOUT 120 ENVIRONMENT "${_eq_env}")
+  endforeach()
+endif()

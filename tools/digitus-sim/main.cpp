@@ -8,8 +8,8 @@
 #include <CLI/CLI.hpp>
 
 #include "digitus/common/error.hpp"
-#include "digitus/plot/plot.hpp"
 #include "digitus/plant_sim/params.hpp"
+#include "digitus/plot/plot.hpp"
 #include "digitus/sim/closed_loop.hpp"
 #include "digitus/sim/identify.hpp"
 #include "plot.hpp"  // identification figures, shared with digitus-ident
@@ -22,10 +22,11 @@ struct Options {
   std::string scenario = "seed-ramp";
   std::vector<std::string> controllers = {"pid", "pi", "gpc", "gpc_preview"};
   std::string model_path = "identified", hand_path, finger = "index";
-  std::string model_out;
+  std::string model_out, setpoints_out;
+  double ts = 0.01;
   std::string json_path, csv_dir, plot_dir;
   int window = 20;
-  bool constrained = false;
+  bool constrained = false, gateway_limits = false;
   std::vector<double> tfilter;
   std::uint64_t seed = 1;
 };
@@ -33,7 +34,7 @@ struct Options {
 void write_csv(const std::string& path, const std::vector<sim::RunResult>& runs) {
   std::ofstream out(path);
   if (!out) throw FileError("cannot write " + path);
-  out.precision(12);
+  out.precision(17);  // full double precision: runs are compared sample for sample
   out << "t,w";
   for (const auto& r : runs) out << ",y_" << r.controller << ",u_" << r.controller;
   out << "\n";
@@ -70,19 +71,23 @@ void print_table(const std::vector<sim::RunResult>& runs, std::ostream& os) {
   os << line;
   for (const auto& r : runs) {
     const auto& m = r.metrics;
-    std::snprintf(line, sizeof line, "%-12s %9.3f %9.1f %8.3f %8.3f %9.3f %10.1f %9.1f %7.2f %8.2f%%\n",
+    std::snprintf(line, sizeof line,
+                  "%-12s %9.3f %9.1f %8.3f %8.3f %9.3f %10.1f %9.1f %7.2f %8.2f%%\n",
                   r.controller.c_str(), m.iae, m.ise, m.rmse, m.max_abs_error, m.energy_j,
                   m.effort_u2, m.total_variation_du, m.lead_s, m.overshoot);
     os << line;
   }
 }
 
-void write_json(const std::string& path, const nlohmann::json& j) {
+void write_text(const std::string& path, const std::string& text) {
   const auto parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   std::ofstream out(path);
-  if (!out) throw FileError("cannot write " + path);
-  out << j.dump(2) << "\n";
+  if (!out || !(out << text)) throw FileError("cannot write " + path);
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  write_text(path, j.dump(2) + "\n");
   std::cout << "wrote " << path << "\n";
 }
 
@@ -100,7 +105,7 @@ sim::IdentifyResult identify(const plant_sim::FingerParams& fp, double ts, bool 
 }
 
 int run_identify(const Options& o, const plant_sim::FingerParams& fp) {
-  const sim::IdentifyResult r = identify(fp, 0.01, true);
+  const sim::IdentifyResult r = identify(fp, o.ts, true);
   if (!o.csv_dir.empty()) {
     std::filesystem::create_directories(o.csv_dir);
     for (const auto& [posture, log] : r.logs) {
@@ -122,11 +127,17 @@ int run_identify(const Options& o, const plant_sim::FingerParams& fp) {
 }
 
 int run(const Options& o) {
-  const plant_sim::HandParams hand =
-      o.hand_path.empty() ? plant_sim::default_hand_params() : plant_sim::load_hand_params(o.hand_path);
-  const plant_sim::FingerParams& fp = hand.fingers.at(digitus::finger_id(o.finger));
+  const plant_sim::HandParams hand = o.hand_path.empty() ? plant_sim::default_hand_params()
+                                                         : plant_sim::load_hand_params(o.hand_path);
+  const std::size_t finger = digitus::finger_id(o.finger);
+  const plant_sim::FingerParams fp = hand.finger(finger);
   if (o.scenario == "identify") return run_identify(o, fp);
-  const sim::Scenario sc = sim::make_scenario(o.scenario);
+  sim::Scenario sc = sim::make_scenario(o.scenario);
+  sc.ts = o.ts;
+  if (!o.setpoints_out.empty()) {
+    write_text(o.setpoints_out, trajectory::to_setpoints_csv(sc.reference, {finger}));
+    std::cout << "wrote " << o.setpoints_out << "\n";
+  }
   // The model the controllers are designed on, never the scenario's changed plant:
   // "identified" runs the PRBS experiment on the nominal finger first (the whole pipeline),
   // "linear" takes the plant's physics linearised, anything else is a model file.
@@ -147,9 +158,16 @@ int run(const Options& o) {
   sim::RunOptions ro;
   ro.window = o.window;
   ro.seed = o.seed;
+  if (o.gateway_limits) {  // the gateway's defaults (docs/gateway.md), this finger's range
+    controller::DutyLimits l;
+    l.min_deg = fp.min_deg;
+    l.max_deg = fp.max_deg;
+    ro.gateway_limits = l;
+  }
   std::vector<sim::RunResult> runs;
   for (const auto& c : o.controllers) {
-    runs.push_back(sim::run_closed_loop(sc, controller::parse_controller_kind(c), design_model, cfg, fp, ro));
+    runs.push_back(
+        sim::run_closed_loop(sc, controller::parse_controller_kind(c), design_model, cfg, fp, ro));
   }
   std::cout << "scenario " << sc.name << " (" << sc.description << "), finger " << o.finger
             << ", Ts " << sc.ts << " s, model " << model.source.value("method", "file") << "\n";
@@ -164,8 +182,10 @@ int run(const Options& o) {
   for (const auto& r : runs) {
     nlohmann::json rj = controller::to_json(r.metrics);
     const nlohmann::json tj = controller::to_json(r.metrics_true);
-    rj["true_position"] = {{"iae", tj["iae"]}, {"rmse", tj["rmse"]},
-                           {"max_abs_error", tj["max_abs_error"]}, {"overshoot", tj["overshoot"]}};
+    rj["true_position"] = {{"iae", tj["iae"]},
+                           {"rmse", tj["rmse"]},
+                           {"max_abs_error", tj["max_abs_error"]},
+                           {"overshoot", tj["overshoot"]}};
     rj["design"] = r.design;
     j["runs"][r.controller] = rj;
   }
@@ -188,8 +208,9 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"digitus-sim: closed-loop finger experiments offline (the paper's seed ramp and "
-               "variations) with PID, PI, GPC and GPC with preview"};
+  CLI::App app{
+      "digitus-sim: closed-loop finger experiments offline (the paper's seed ramp and "
+      "variations) with PID, PI, GPC and GPC with preview"};
   std::string names;
   for (const auto& n : sim::scenario_names()) names += (names.empty() ? "" : ", ") + n;
   names += ", identify (the PRBS experiment and Table 1 only)";
@@ -202,14 +223,26 @@ int main(int argc, char** argv) {
                  "simulated finger, then identification), linear (the plant's linearised "
                  "physics) or a CARIMA model file (JSON)")
       ->capture_default_str();
-  app.add_option("--model-out", o.model_out, "write the design model (or, with --scenario "
+  app.add_option("--model-out", o.model_out,
+                 "write the design model (or, with --scenario "
                  "identify, the identified model) as a model file");
+  app.add_option("--ts", o.ts,
+                 "controller sample time, s (the model is designed or identified "
+                 "at it; the paper's is 0.01)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-4, 1.0));
+  app.add_option("--setpoints-out", o.setpoints_out,
+                 "write the scenario's reference as a set-point file for the finger "
+                 "(digitus-trajectory --setpoints replays it)");
   app.add_option("--hand", o.hand_path, "hand parameter YAML (default: embedded defaults)");
   app.add_option("--finger", o.finger, "finger of the hand to simulate")->capture_default_str();
   app.add_option("--window", o.window, "future set points given to the controller")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
   app.add_flag("--constrained", o.constrained, "GPC with duty limits solved as a QP");
+  app.add_flag("--gateway-limits", o.gateway_limits,
+               "put the gateway's duty rules (clamp, rate limit 100 %/tick, joint guard) between "
+               "controller and plant, as in the distributed stack");
   app.add_option("--tfilter", o.tfilter,
                  "T filter polynomial of the GPC designs (default 1,-1.6,0.64 = (1-0.8z^-1)^2; "
                  "1 = the paper's C = 1)")

@@ -155,11 +155,22 @@ std::string_view to_string(TickStatus s) noexcept {
 }
 
 TrajectoryGenerator::TrajectoryGenerator(const GraspLibrary& library, const GeneratorConfig& config,
-                                         std::vector<ScriptEvent> script)
+                                         std::vector<ScriptEvent> script, SetpointProfile setpoints)
     : config_((config.validate(), config)),
       planner_(library, config.planner),
-      script_(std::move(script), lookahead_of(config)) {
+      script_(std::move(script), lookahead_of(config)),
+      setpoints_(std::move(setpoints)) {
   measured_ = config_.planner.initial_deg;
+  for (std::size_t f = 0; f < kFingerCount; ++f) {
+    if (!setpoints_.fingers[f]) continue;
+    const JointLimits& lim = config_.planner.limits[f];
+    for (const auto& [t, v] : setpoints_.fingers[f]->points)
+      if (v < lim.min_deg || v > lim.max_deg)
+        throw ConfigError("set points: " + std::string(kFingerNames[f]) + " at " +
+                          std::to_string(t) + " s is " + std::to_string(v) +
+                          " deg, outside its joint limits [" + std::to_string(lim.min_deg) + ", " +
+                          std::to_string(lim.max_deg) + "] deg");
+  }
 }
 
 void TrajectoryGenerator::on_intent(int grasp_id, double confidence) noexcept {
@@ -211,6 +222,15 @@ TickStatus TrajectoryGenerator::tick(std::int64_t k, TickOutput& out) noexcept {
   out.n = config_.window;
   for (std::size_t f = 0; f < kFingerCount; ++f) {
     out.flags[f] = planner_.window(f, k, config_.ts, config_.window, out.w[f].data());
+    if (setpoints_.fingers[f]) {  // a replayed reference: the same expression as sim/
+      bool holding = true;
+      for (int i = 0; i < config_.window; ++i) {
+        out.w[f][i] = setpoints_.fingers[f]->at(static_cast<double>(k + i) * config_.ts);
+        holding = holding && out.w[f][i] == out.w[f][0];
+      }
+      out.flags[f] = WindowFlags{};
+      out.flags[f].set(holding ? WindowFlag::kHolding : WindowFlag::kMoving);
+    }
   }
   return status;
 }

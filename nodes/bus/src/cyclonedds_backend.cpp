@@ -105,6 +105,7 @@ void to_c(const FingerState& p, digitus_msg_FingerState& g) {
   g.position_deg = p.position_deg;
   g.velocity_deg_s = p.velocity_deg_s;
   g.current_a = p.current_a;
+  g.applied_duty_pct = p.applied_duty_pct;
 }
 bool from_c(const digitus_msg_FingerState& g, FingerState& p) {
   STAMP_SEQ(g, p) p.finger = g.finger;
@@ -112,6 +113,7 @@ bool from_c(const digitus_msg_FingerState& g, FingerState& p) {
   p.position_deg = g.position_deg;
   p.velocity_deg_s = g.velocity_deg_s;
   p.current_a = g.current_a;
+  p.applied_duty_pct = g.applied_duty_pct;
   return true;
 }
 void to_c(const Actuation& p, digitus_msg_Actuation& g) {

@@ -133,6 +133,7 @@ void to_gen(const FingerState& p, gen::FingerState& g) {
   g.position_deg(p.position_deg);
   g.velocity_deg_s(p.velocity_deg_s);
   g.current_a(p.current_a);
+  g.applied_duty_pct(p.applied_duty_pct);
 }
 bool from_gen(const gen::FingerState& g, FingerState& p) {
   p.finger = g.finger();
@@ -142,6 +143,7 @@ bool from_gen(const gen::FingerState& g, FingerState& p) {
   p.position_deg = g.position_deg();
   p.velocity_deg_s = g.velocity_deg_s();
   p.current_a = g.current_a();
+  p.applied_duty_pct = g.applied_duty_pct();
   return true;
 }
 void to_gen(const Actuation& p, gen::Actuation& g) {

@@ -181,6 +181,7 @@ void fields(M& m, F& f) {
     f("position_deg", m.position_deg);
     f("velocity_deg_s", m.velocity_deg_s);
     f("current_a", m.current_a);
+    f("applied_duty_pct", m.applied_duty_pct);
   } else if constexpr (std::is_same_v<T, Actuation>) {
     f("stamp_ns", m.stamp_ns);
     f("seq", m.seq);

@@ -56,6 +56,7 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
     return s;
   }
   const std::int64_t gap = last_tick_ < 0 ? 0 : k - last_tick_ - 1;
+  const std::int64_t previous_tick = last_tick_;
   last_tick_ = k;
   if (!std::isfinite(state.position_deg)) return hold(HoldReason::kInvalidState);
   if (window == nullptr) return hold(HoldReason::kNoWindow);
@@ -87,6 +88,13 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
     ctl_->reset(state.position_deg, 0.0);
     s.restarted = true;
     ++counters_.restarts;
+  } else if (previous_tick == k - 1 && std::isfinite(state.applied_duty_pct) &&
+             state.applied_duty_pct != last_duty_) {
+    // The gateway changed our last command (clamp, rate limit, joint guard, SAFE), or it came
+    // too late for the plant: the law continues from what the plant really got. Equal duties
+    // change nothing, bit for bit.
+    ctl_->set_applied_input(state.applied_duty_pct);
+    ++counters_.applied_corrections;
   }
   s.step = ctl_->step(state.position_deg, aligned_.data(), n, s.duty);
   if (s.step == controller::StepStatus::kInvalidInput) return hold(HoldReason::kInvalidState);
@@ -94,6 +102,7 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
       s.step == controller::StepStatus::kConstrained)
     ++counters_.saturated;
   running_ = true;
+  last_duty_ = s.duty;
   hold_ = HoldReason::kNone;
   ++counters_.commands;
   return s;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "digitus/common/error.hpp"
+#include "digitus/controller/duty_rules.hpp"
 
 namespace digitus::gateway {
 
@@ -15,26 +16,40 @@ const char* to_string(ClockMode m) { return m == ClockMode::kWall ? "wall" : "lo
 
 const char* to_string(SafeCause c) {
   switch (c) {
-    case SafeCause::kNone: return "none";
-    case SafeCause::kDeadline: return "deadline";
-    case SafeCause::kLiveliness: return "liveliness";
-    case SafeCause::kEmergencyStop: return "estop";
+    case SafeCause::kNone:
+      return "none";
+    case SafeCause::kDeadline:
+      return "deadline";
+    case SafeCause::kLiveliness:
+      return "liveliness";
+    case SafeCause::kEmergencyStop:
+      return "estop";
   }
   return "?";
 }
 
 const char* to_string(Verdict v) {
   switch (v) {
-    case Verdict::kAccepted: return "accepted";
-    case Verdict::kAcceptedSafe: return "accepted_safe";
-    case Verdict::kUnknownFinger: return "unknown_finger";
-    case Verdict::kNotFinite: return "not_finite";
-    case Verdict::kOutOfRange: return "out_of_range";
-    case Verdict::kStale: return "stale";
-    case Verdict::kFuture: return "future";
-    case Verdict::kOutOfSequence: return "out_of_sequence";
-    case Verdict::kWrongOwner: return "wrong_owner";
-    case Verdict::kNoState: return "no_state";
+    case Verdict::kAccepted:
+      return "accepted";
+    case Verdict::kAcceptedSafe:
+      return "accepted_safe";
+    case Verdict::kUnknownFinger:
+      return "unknown_finger";
+    case Verdict::kNotFinite:
+      return "not_finite";
+    case Verdict::kOutOfRange:
+      return "out_of_range";
+    case Verdict::kStale:
+      return "stale";
+    case Verdict::kFuture:
+      return "future";
+    case Verdict::kOutOfSequence:
+      return "out_of_sequence";
+    case Verdict::kWrongOwner:
+      return "wrong_owner";
+    case Verdict::kNoState:
+      return "no_state";
   }
   return "?";
 }
@@ -94,6 +109,7 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
     st.position_deg = pos;
     st.velocity_deg_s = first ? 0.0 : (pos - slot.position_deg) / config_.ts_s;
     st.current_a = s.current_a[f];
+    st.applied_duty_pct = applied_duty(f);  // what the plant held up to this tick
     slot.position_deg = pos;
     if (!slot.pending && !(slot.has_tick && slot.last_tick == tick_)) {
       slot.pending = true;
@@ -106,10 +122,20 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
 
 Verdict GatewayCore::reject(FingerSlot& s, Verdict v) noexcept {
   switch (v) {
-    case Verdict::kStale: ++s.n.stale; break;
-    case Verdict::kOutOfSequence: ++s.n.out_of_sequence; ++s.n.invalid; break;
-    case Verdict::kWrongOwner: ++s.n.wrong_owner; ++s.n.invalid; break;
-    default: ++s.n.invalid; break;
+    case Verdict::kStale:
+      ++s.n.stale;
+      break;
+    case Verdict::kOutOfSequence:
+      ++s.n.out_of_sequence;
+      ++s.n.invalid;
+      break;
+    case Verdict::kWrongOwner:
+      ++s.n.wrong_owner;
+      ++s.n.invalid;
+      break;
+    default:
+      ++s.n.invalid;
+      break;
   }
   s.valid_streak = 0;  // recovery needs *consecutive* valid commands
   return v;
@@ -131,8 +157,7 @@ Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns
   if (c.tick > tick_) return reject(s, Verdict::kFuture);
   // Fresh: the command for the plant's tick k (wall mode also k-1, which the plant still
   // holds over [k, k+1) when it arrives late); never older, never twice for the same tick.
-  const std::uint64_t oldest =
-      config_.mode == ClockMode::kWall && tick_ > 0 ? tick_ - 1 : tick_;
+  const std::uint64_t oldest = config_.mode == ClockMode::kWall && tick_ > 0 ? tick_ - 1 : tick_;
   if (c.tick < oldest) return reject(s, Verdict::kStale);
   // Owner: the first writer of the finger; a new controller takes over only once the old
   // one is not live (the finger is not ACTIVE: SAFE after deadline/liveliness, or OFF).
@@ -176,22 +201,13 @@ Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns
 
 double GatewayCore::shape_duty(std::size_t f, double duty) noexcept {
   FingerSlot& s = fingers_[f];
-  const double lim = config_.duty_limit_pct;
-  if (duty > lim || duty < -lim) {
-    duty = duty > lim ? lim : -lim;
-    ++s.n.clamped;
-  }
-  const double r = config_.rate_limit_pct_per_tick;
-  if (duty > s.duty + r || duty < s.duty - r) {
-    duty = duty > s.duty + r ? s.duty + r : s.duty - r;
-    ++s.n.rate_limited;
-  }
-  if (config_.joint_guard && ((s.position_deg >= config_.max_deg[f] && duty > 0.0) ||
-                              (s.position_deg <= config_.min_deg[f] && duty < 0.0))) {
-    duty = 0.0;  // never drive further into a joint limit
-    ++s.n.joint_guarded;
-  }
-  return duty;
+  const controller::DutyLimits limits{config_.duty_limit_pct, config_.rate_limit_pct_per_tick,
+                                      config_.joint_guard, config_.min_deg[f], config_.max_deg[f]};
+  const controller::DutyShaped r = controller::shape_duty(limits, duty, s.duty, s.position_deg);
+  s.n.clamped += r.clamped ? 1 : 0;
+  s.n.rate_limited += r.rate_limited ? 1 : 0;
+  s.n.joint_guarded += r.joint_guarded ? 1 : 0;
+  return r.duty;
 }
 
 void GatewayCore::go_safe(FingerSlot& s, SafeCause cause) noexcept {
@@ -221,7 +237,8 @@ void GatewayCore::on_estop(bool engaged) noexcept {
 
 int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
   if (!started_) return 0;
-  const auto deadline = static_cast<std::uint64_t>(std::llround(config_.deadline_ts * config_.ts_s * 1e9));
+  const auto deadline =
+      static_cast<std::uint64_t>(std::llround(config_.deadline_ts * config_.ts_s * 1e9));
   const auto grace = static_cast<std::uint64_t>(std::llround(config_.startup_grace_s * 1e9));
   int n = 0;
   for (std::size_t f = 0; f < kFingers; ++f) {
@@ -244,7 +261,8 @@ int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
 
 bool GatewayCore::ready(std::uint64_t now_ns) const noexcept {
   if (!has_tick_) return false;
-  const auto deadline = static_cast<std::uint64_t>(std::llround(config_.deadline_ts * config_.ts_s * 1e9));
+  const auto deadline =
+      static_cast<std::uint64_t>(std::llround(config_.deadline_ts * config_.ts_s * 1e9));
   for (std::size_t f = 0; f < kFingers; ++f) {
     const FingerSlot& s = fingers_[f];
     if (!config_.active[f]) continue;
@@ -257,14 +275,19 @@ bool GatewayCore::ready(std::uint64_t now_ns) const noexcept {
   return true;
 }
 
+double GatewayCore::applied_duty(std::size_t f) const noexcept {
+  const FingerSlot& s = fingers_[f];
+  return config_.active[f] && s.mode == FingerMode::kActive ? s.duty : 0.0;
+}
+
 void GatewayCore::actuation(bus::Actuation& out) const noexcept {
   out.tick = tick_;
   out.flags = config_.mode == ClockMode::kLockstep ? bus::Actuation::kFlagLockstep : 0U;
   for (std::size_t f = 0; f < kFingers; ++f) {
     const FingerSlot& s = fingers_[f];
-    const bool on = config_.active[f] && s.mode == FingerMode::kActive;
-    out.duty_pct[f] = on ? s.duty : 0.0;
-    if (config_.active[f] && s.mode == FingerMode::kSafe) out.flags |= bus::Actuation::kFlagSafeState;
+    out.duty_pct[f] = applied_duty(f);
+    if (config_.active[f] && s.mode == FingerMode::kSafe)
+      out.flags |= bus::Actuation::kFlagSafeState;
   }
 }
 

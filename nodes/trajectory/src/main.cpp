@@ -8,10 +8,14 @@
 int main(int argc, char** argv) {
   using namespace digitus;
   node::NodeCli cli("digitus-trajectory", "grasp trajectories with lookahead, per finger");
-  std::string library_path, script_path, fingers;
-  double status_period = 0.5;
+  std::string library_path, script_path, setpoints_path, fingers;
+  double status_period = 0.5, ts = 0.0;
   cli.app().add_option("--library", library_path, "grasp library YAML (default: embedded)");
   cli.app().add_option("--script", script_path, "scripted grasp sequence (.csv or .yaml)");
+  cli.app().add_option("--setpoints", setpoints_path,
+                       "replay a set-point file (time_s,<finger>...: piecewise linear) for the "
+                       "fingers it names, instead of planning grasps for them");
+  cli.app().add_option("--ts", ts, "sample time in s (overrides the config's ts)");
   cli.app().add_option("--fingers", fingers,
                        "publish windows for these fingers (a,b; default all)");
   cli.app().add_option("--status-period", status_period, "NodeStatus period, s");
@@ -20,8 +24,11 @@ int main(int argc, char** argv) {
                                 : trajectory::GraspLibrary::load_file(library_path);
   };
   auto generator_config = [&](const trajectory::GraspLibrary& lib, const std::string& path) {
-    return path.empty() ? trajectory::make_generator_config(lib)
-                        : trajectory::load_generator_config(path, lib);
+    trajectory::GeneratorConfig g = path.empty() ? trajectory::make_generator_config(lib)
+                                                 : trajectory::load_generator_config(path, lib);
+    if (ts != 0.0) g.ts = ts;
+    g.validate();
+    return g;
   };
   cli.set_config_printer([&](const std::string& path) {
     const auto lib = library();
@@ -36,6 +43,8 @@ int main(int argc, char** argv) {
     const trajectory::GeneratorConfig g = generator_config(lib, ctx.config_path);
     std::vector<trajectory::ScriptEvent> script;
     if (!script_path.empty()) script = trajectory::load_script(script_path, lib);
+    trajectory::SetpointProfile setpoints;
+    if (!setpoints_path.empty()) setpoints = trajectory::load_setpoints(setpoints_path);
     trajectory_node::TrajectoryNodeConfig c;
     c.status_period_s = status_period;
     if (!fingers.empty()) {
@@ -51,10 +60,11 @@ int main(int argc, char** argv) {
       }
     }
     bus::Participant p(ctx.bus);
-    trajectory_node::TrajectoryNode node(p, lib, g, std::move(script), c);
+    trajectory_node::TrajectoryNode node(p, lib, g, std::move(script), c, std::move(setpoints));
     std::cerr << "digitus-trajectory: up (ts " << g.ts << " s, window " << g.window << ", "
-              << (script_path.empty() ? "no script" : script_path) << ", domain " << p.domain_id()
-              << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
+              << (script_path.empty() ? "no script" : script_path)
+              << (setpoints_path.empty() ? "" : ", set points " + setpoints_path) << ", domain "
+              << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
     return node.run(ctx.stop);
   });
 }

@@ -27,9 +27,10 @@ void TrajectoryNodeConfig::validate() const {
 TrajectoryNode::TrajectoryNode(bus::Participant& p, const trajectory::GraspLibrary& library,
                                const trajectory::GeneratorConfig& generator,
                                std::vector<trajectory::ScriptEvent> script,
-                               TrajectoryNodeConfig config)
+                               TrajectoryNodeConfig config,
+                               trajectory::SetpointProfile setpoints)
     : config_(std::move(config)),
-      generator_(library, generator, std::move(script)),
+      generator_(library, generator, std::move(script), std::move(setpoints)),
       window_writer_(p),
       status_writer_(p) {
   config_.validate();

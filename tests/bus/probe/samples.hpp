@@ -51,6 +51,7 @@ inline void fill(FingerState& m, int k, std::uint64_t s) {
   m.position_deg = 1.5 * k + static_cast<double>(s);
   m.velocity_deg_s = -static_cast<double>(s);
   m.current_a = 0.125 * k;
+  m.applied_duty_pct = -0.25 * static_cast<double>(s % 400);
 }
 inline void fill(Actuation& m, int, std::uint64_t s) {
   m.tick = s;

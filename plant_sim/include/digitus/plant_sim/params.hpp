@@ -86,6 +86,10 @@ struct HandParams {
 
   /// Validates the hand fields and every finger (errors name fingers.<name>.<field>).
   void validate() const;
+  /// Finger i as the Hand simulates it: its own parameters with the hand's supply (battery,
+  /// channel resistance) and integration step. Offline runs use this too, so that they
+  /// simulate the very finger the plant node does.
+  [[nodiscard]] FingerParams finger(std::size_t i) const;
 };
 bool operator==(const HandParams& a, const HandParams& b);
 

@@ -2,11 +2,14 @@
 // The offline closed loop, with the timing of the distributed stack (docs/architecture.md,
 // "Control timing"): at tick k the plant is sampled, y(k); the controller computes u(k) from
 // y(k) and the window w(k), w(k+1), ..., w(k+P); the plant holds u(k) over [k Ts, (k+1) Ts).
+// With RunOptions::gateway_limits the gateway's rules shape u(k) first, as in the stack.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "digitus/controller/duty_rules.hpp"
 #include "digitus/controller/finger_controller.hpp"
 #include "digitus/controller/metrics.hpp"
 #include "digitus/plant_sim/finger.hpp"
@@ -17,6 +20,9 @@ namespace digitus::sim {
 struct RunOptions {
   int window = 20;                 ///< future set points after w(k) handed to the controller
   std::uint64_t seed = 1;          ///< plant noise seed
+  /// The gateway's duty rules between controller and plant (clamp, rate limit, joint guard),
+  /// the applied duty fed back to the controller as the finger node does; none: u straight in.
+  std::optional<controller::DutyLimits> gateway_limits;
 };
 
 struct RunResult {

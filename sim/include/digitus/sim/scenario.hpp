@@ -6,14 +6,13 @@
 #include <vector>
 
 #include "digitus/plant_sim/params.hpp"
+#include "digitus/trajectory/setpoints.hpp"
 
 namespace digitus::sim {
 
 /// Piecewise-linear set point through (time s, angle deg) breakpoints; held outside them.
-struct Profile {
-  std::vector<std::pair<double, double>> points;
-  [[nodiscard]] double at(double t) const;
-};
+/// The trajectory node replays the same breakpoints (`--setpoints`) with the same function.
+using Profile = trajectory::Breakpoints;
 
 struct Scenario {
   std::string name;

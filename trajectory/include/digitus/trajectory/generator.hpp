@@ -14,6 +14,7 @@
 #include "digitus/trajectory/grasp_library.hpp"
 #include "digitus/trajectory/planner.hpp"
 #include "digitus/trajectory/script.hpp"
+#include "digitus/trajectory/setpoints.hpp"
 
 namespace digitus::trajectory {
 
@@ -65,9 +66,11 @@ std::string_view to_string(TickStatus s) noexcept;
 /// Latest-value inputs, a planner, an optional script; tick() never throws nor allocates.
 class TrajectoryGenerator {
  public:
-  /// Validates `config`; `library` must outlive the generator.
+  /// Validates `config`; `library` must outlive the generator. Fingers `setpoints` names
+  /// replay their breakpoints (w(k + i) = at((k + i) ts)) instead of the planner's grasps;
+  /// ConfigError if a breakpoint lies outside that finger's joint limits.
   TrajectoryGenerator(const GraspLibrary& library, const GeneratorConfig& config,
-                      std::vector<ScriptEvent> script = {});
+                      std::vector<ScriptEvent> script = {}, SetpointProfile setpoints = {});
 
   /// Latest GraspIntent (grasp id as on the bus: kCanonicalGrasps order). Taken at the next tick.
   void on_intent(int grasp_id, double confidence) noexcept;
@@ -84,6 +87,7 @@ class TrajectoryGenerator {
   GeneratorConfig config_;
   TrajectoryPlanner planner_;
   ScriptedIntent script_;
+  SetpointProfile setpoints_;
   FingerArray measured_{};
   std::array<bool, kFingerCount> have_state_{};
   bool intent_pending_ = false;

@@ -119,6 +119,9 @@ struct FingerState {
   double position_deg = 0.0;
   double velocity_deg_s = 0.0;
   double current_a = 0.0;
+  /// The duty the plant held over [tick - 1, tick) for this finger, as the gateway sent it
+  /// (after its clamp, rate limit, joint guard or SAFE): controllers continue from it.
+  double applied_duty_pct = 0.0;
 };
 
 /// plant/actuation: the gateway's validated duty per finger.

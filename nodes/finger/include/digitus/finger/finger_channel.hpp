@@ -5,6 +5,9 @@
 // the last value past its end); with no usable window or no state the channel commands a safe
 // hold (duty 0) and records why; a channel that was holding, or that skipped ticks, restarts
 // its controller bumplessly from the measured position and duty 0 (the gateway's SAFE duty).
+// The duty the gateway actually applied over the last tick (FingerState.applied_duty_pct: after
+// its clamp, rate limit, joint guard or SAFE) is fed back into the controller before the next
+// step, so that the law's past input is the plant's, not the command's (anti-windup).
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -50,6 +53,7 @@ struct [[nodiscard]] ChannelStep {
 struct ChannelCounters {
   std::uint64_t commands = 0, holds = 0, restarts = 0, held_past_end = 0, saturated = 0,
                 duplicates = 0, state_timeouts = 0;
+  std::uint64_t applied_corrections = 0;  ///< steps whose past input the gateway had changed
 };
 
 /// The control channel of one finger. on_state() never throws nor allocates.
@@ -80,6 +84,7 @@ class FingerChannel {
   std::array<double, bus::kMaxWindow> aligned_{};
   std::int64_t last_tick_ = -1;
   bool running_ = false;  // the law ran at last_tick_
+  double last_duty_ = 0.0;  // the law's command at last_tick_
   HoldReason hold_ = HoldReason::kNotStarted;
   ChannelCounters counters_;
 };

@@ -110,6 +110,8 @@ class GatewayCore {
   [[nodiscard]] bool ready(std::uint64_t now_ns) const noexcept;
   /// The Actuation for the current tick with the validated duties (0 for SAFE/OFF fingers).
   void actuation(bus::Actuation& out) const noexcept;
+  /// Finger f's duty in that Actuation (FingerState.applied_duty_pct of the next tick).
+  [[nodiscard]] double applied_duty(std::size_t f) const noexcept;
   /// Fills mode and counters.
   void status(bus::GatewayStatus& out) const noexcept;
 

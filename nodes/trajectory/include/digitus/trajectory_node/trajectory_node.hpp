@@ -30,7 +30,8 @@ class TrajectoryNode {
   /// `library` must outlive the node.
   TrajectoryNode(bus::Participant& p, const trajectory::GraspLibrary& library,
                  const trajectory::GeneratorConfig& generator,
-                 std::vector<trajectory::ScriptEvent> script, TrajectoryNodeConfig config = {});
+                 std::vector<trajectory::ScriptEvent> script, TrajectoryNodeConfig config = {},
+                 trajectory::SetpointProfile setpoints = {});
   ~TrajectoryNode();
   TrajectoryNode(const TrajectoryNode&) = delete;
   TrajectoryNode& operator=(const TrajectoryNode&) = delete;
