@@ -18,7 +18,7 @@ nodes:
   # One-shot: the design model the controllers load (the plant's linearised physics).
   - name: model
     executable: digitus-sim
-    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
+    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear, --ts, "${TS:-0.01}",
            --model-out, "${OUT_DIR}/finger-model.json"]
     bus_args: false
     oneshot: true
@@ -45,6 +45,6 @@ nodes:
     backoff_s: 0.2
   - name: trajectory
     executable: digitus-trajectory
-    args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv"]
+    args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv", --ts, "${TS:-0.01}"]
     depends_on: [controllers]
     restart: on-failure

@@ -1,6 +1,6 @@
 digitus_add_catch_test(test_trajectory
   SOURCES test_profile.cpp test_grasp_library.cpp test_planner.cpp test_script.cpp
-          test_window_align.cpp test_generator.cpp
+          test_window_align.cpp test_generator.cpp test_setpoints.cpp
   LIBS digitus::trajectory
   LABELS unit)
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <cstring>
 #include <string_view>
 
@@ -121,7 +122,8 @@ struct FingerState {
   double current_a = 0.0;
   /// The duty the plant held over [tick - 1, tick) for this finger, as the gateway sent it
   /// (after its clamp, rate limit, joint guard or SAFE): controllers continue from it.
-  double applied_duty_pct = 0.0;
+  /// NaN: not reported (a source that does not know it); controllers then keep their own.
+  double applied_duty_pct = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// plant/actuation: the gateway's validated duty per finger.

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# bench_stack.sh [BUILD_DIR] [SECONDS] [VENDOR] — benchmark, not a test (issue 5): the whole
+# six-DoF stack of deploy/manifests/hand-wall.yaml (plant, gateway, six GPC-with-preview
+# controllers in one digitus-finger, trajectory; real processes on DDS) in wall mode, for
+# SECONDS (default 60) at Ts = 10 ms (100 Hz) and then at Ts = 1 ms (1 kHz), under
+# digitus-launch. Prints, per rate: deadline misses (per finger, the gateway's; per node),
+# per-node step time, CPU use of each node, the latencies FingerState -> Actuation and
+# GraspIntent -> MotorCommand (p50/p99), the plant's overruns. Reports in OUT (default
+# out/bench-stack). Loopback only in a private network namespace and SCHED_FIFO 20 when root,
+# domain 90. Targets: zero deadline misses at 100 Hz, state->actuation p99 < 1 ms at 100 Hz.
+set -uo pipefail
+if [[ "${1:-}" != "--inside" ]]; then
+  if [[ $(id -u) -eq 0 ]] && unshare -n true 2>/dev/null; then exec unshare -n -- bash "$0" --inside "$@"; fi
+  exec bash "$0" --inside "$@"
+fi
+shift
+HERE=$(cd "$(dirname "$0")" && pwd)
+SRC=$(cd "$HERE/../.." && pwd)
+B=$(cd "${1:-$SRC/build}" && pwd) SEC=${2:-60} V=${3:-cyclonedds}
+OUT=${OUT:-$SRC/out/bench-stack}
+mkdir -p "$OUT"
+[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
+unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
+export SKIP_DEFAULT_XML_FILE=1
+RT=(); chrt -f 20 true 2>/dev/null && RT=(chrt -f 20)
+echo "host: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), vendor $V, ${SEC} s per rate," \
+  "${RT[*]:-no real-time priority}"
+for TS in 0.01 0.001; do
+  HZ=$(awk -v t="$TS" 'BEGIN { printf "%d", 1 / t + 0.5 }')
+  R="$OUT/$HZ-hz"
+  rm -rf "$R"; mkdir -p "$R"
+  echo
+  echo "===== wall mode, Ts $TS s ($HZ Hz), $SEC s"
+  "${RT[@]}" "$B/tools/digitus-launch/digitus-launch" "$SRC/deploy/manifests/hand-wall.yaml" \
+    --build-dir "$B" --out-dir "$R" --dds "$V" --domain 90 --set TS="$TS" --duration "$SEC" \
+    --report "$R/report.json" --quiet
+  echo "rc $?; node summaries (from their logs):"
+  grep -h "stopped" "$R"/logs/*.log | sed 's/^/  /'
+done
+echo
+echo "reports: $OUT/{100,1000}-hz/report.json"
