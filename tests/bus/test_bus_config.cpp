@@ -81,3 +81,24 @@ TEST_CASE("the topic table has one row per type with its key", "[bus][config]") 
   CHECK_FALSE(topic_info(TypeId::kActuation).keyed);
   CHECK_FALSE(find_topic("no/such").has_value());
 }
+
+TEST_CASE("intent/grasp: exclusive, lease and deadline in the table, so every reader fails over",
+          "[bus][config]") {
+  const Qos& q = topic_info(TypeId::kGraspIntent).qos;
+  CHECK(q.ownership == Ownership::kExclusive);
+  CHECK(q.reliability == Reliability::kReliable);
+  CHECK(q.durability == Durability::kTransientLocal);
+  CHECK(q.lease_ns == 200 * kMs);
+  CHECK(q.deadline_ns == 150 * kMs);  // Fast DDS hands ownership over at a missed deadline
+  CHECK(q.deadline_ns == kGraspDeadlineNs);
+  CHECK(q.lease_ns == kGraspLeaseNs);
+  // The classifier writes every window increment (50 ms at 20 Hz): three per deadline.
+  CHECK(q.deadline_ns >= 3 * 50 * kMs);
+  // A writer and a reader with the table's QoS match; a writer offering no deadline does not
+  // match the table's reader (a classifier must keep publishing).
+  CHECK(std::string(incompatible_policy(q, q)).empty());
+  Qos no_deadline = q;
+  no_deadline.deadline_ns = kInfinite;
+  CHECK(std::string(incompatible_policy(no_deadline, q)) == "DEADLINE");
+  CHECK(to_string(q).find("deadline 150 ms") != std::string::npos);
+}

@@ -26,7 +26,9 @@ if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
   set(_stack "hand-lockstep-fastdds 163 2.0 6.0 0" "hand-lockstep-cyclonedds 164 2.0 6.0 0"
              "hand-wall-fastdds 165 4.0 20.0 1" "hand-wall-cyclonedds 166 4.0 20.0 1")
   if(TARGET digitus-intent AND TARGET digitus-emg-source AND TARGET digitus-train)
-    list(APPEND _stack "hand-split-mixed 167 4.0 20.0 1")
+    # The intent-driven runs (two-board.yaml mixed vendors, hand-emg.yaml one vendor) also
+    # assert that intent_to_command and intent_to_motion were measured.
+    list(APPEND _stack "hand-split-mixed 167 4.0 20.0 1" "hand-emg-fastdds 168 4.0 20.0 1")
   endif()
   foreach(_s IN LISTS _stack)
     separate_arguments(_a UNIX_COMMAND "${_s}")

@@ -5,6 +5,8 @@
 #   standins: sleep / crashing script / SIGTERM-ignoring script: restarts, kill path, logs
 #   sigint:   SIGINT to the launcher stops every child
 #   monitor:  digitus-bus-probe writers (Fast DDS and Cyclone DDS) -> the report
+#   hand-MODE-VENDOR: a shipped manifest with the real nodes (hand-wall, hand-lockstep,
+#             hand-emg; split = two-board.yaml), tolerances as arguments
 set -uo pipefail
 source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
@@ -108,7 +110,7 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   M="$DIGITUS_SOURCE_DIR/deploy/manifests/hand-$MODE.yaml"
   [[ $MODE == split ]] && M="$DIGITUS_SOURCE_DIR/deploy/manifests/two-board.yaml"
   FLAGS=(--domain "$DOMAIN" --build-dir "$BUILD_DIR" --report report.json --quiet)
-  [[ $MODE == wall || $MODE == split ]] && FLAGS+=(--duration 10)
+  [[ $MODE == wall || $MODE == split || $MODE == emg ]] && FLAGS+=(--duration 10)
   [[ $VENDOR != mixed ]] && FLAGS+=(--dds "$VENDOR")
   "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1
   rc=$?
@@ -128,6 +130,13 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
     /"restarts": [1-9]/ { print "FAIL: a node restarted: " $0; bad = 1 }
     END { if (n != 6) { print "FAIL: " n " fingers in the report, wanted 6"; bad = 1 } exit bad }
   ' report.json || { cat report.json; exit 1; }
+  if [[ $MODE == split || $MODE == emg ]]; then  # EMG-driven: the chain's latencies measured
+    tr -d ' \n' < report.json > flat.json
+    for l in intent_to_command intent_to_motion; do
+      grep -Eq "\"$l\":\{[^}]*\"p50\":[0-9]" flat.json || { cat report.json; fail "latency_us.$l not measured"; }
+      echo "$l: $(grep -Eo "\"$l\":\{[^}]*\}" flat.json)"
+    done
+  fi
   echo "$SCENARIO ok (rmse <= $MAX_RMSE deg, max error <= $MAX_ERR deg on six fingers)" ;;
 *) echo "unknown scenario $SCENARIO"; exit 2 ;;
 esac

@@ -138,6 +138,7 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   const auto& i2c = rep.at("latency_us").at("intent_to_command");
   CHECK(i2c.at("count") == 1);
   CHECK(i2c.at("p50").get<double>() >= 0);
+  CHECK(rep.at("latency_us").at("intent_to_motion").at("count") == 0);  // nothing moved after it
   const auto& node = rep.at("nodes").at("ctl-index");
   CHECK(node.at("restarts") == 2);
   CHECK(node.at("step_us").at("p50") == 12.5);
@@ -149,6 +150,94 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   const std::string table = launch::format_table(rep);
   CHECK_THAT(table, Catch::Contains("index") && Catch::Contains("ctl-index") &&
                         Catch::Contains("state_to_actuation"));
+}
+
+TEST_CASE("monitor: intent_to_motion from the intent's receipt to the first FingerState one "
+          "encoder count towards the new plan (any direction without windows)") {
+  // The monitor's receive clock is the test's: every latency below is a difference of times
+  // chosen here.
+  std::uint64_t now = 1'000'000'000ULL;
+  launch::MonitorOptions opt;
+  opt.clock = [&now] { return now; };
+  bus::Participant p = fake(163);
+  launch::Monitor mon(p, opt);
+  bus::Writer<bus::TrajectoryWindow> ww(p);
+  bus::Writer<bus::FingerState> ws(p);
+  bus::Writer<bus::GraspIntent> wi(p);
+  const double count = launch::kEncoderCountDeg;
+  CHECK(count == Approx(1.44));
+  std::uint64_t tick[6] = {};
+  auto state = [&](std::uint8_t f, double pos) {
+    bus::FingerState st;
+    st.finger = f;
+    st.tick = ++tick[f];
+    st.position_deg = pos;
+    REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
+  };
+  const std::uint64_t ms = 1'000'000ULL;
+  // The old plans: index holds 10 deg; the thumb still rises towards 30 deg (+1 deg/tick).
+  REQUIRE(ww.write(window(1, 0, 10.0, 0.0)) == bus::WriteStatus::kOk);
+  REQUIRE(ww.write(window(0, 0, 20.0, 1.0)) == bus::WriteStatus::kOk);
+  state(1, 10.0);
+  state(0, 20.0);
+  state(3, 50.0);  // ring: no window of it ever
+
+  // Intent 1 (new grasp) at t1. The thumb keeps rising on its old plan (3 counts): that is
+  // not a response to the intent. The new plans: index 10 -> up, thumb -> down.
+  const std::uint64_t t1 = now = 2'000'000'000ULL;
+  bus::GraspIntent gi;
+  gi.grasp_id = 4;
+  REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);
+  now = t1 + 5 * ms;
+  state(0, 20.0 + 3 * count);
+  REQUIRE(ww.write(window(0, 1, 21.0, 1.0)) == bus::WriteStatus::kOk);  // old plan, shifted
+  now = t1 + 10 * ms;
+  REQUIRE(ww.write(window(1, 1, 10.0, 0.5)) == bus::WriteStatus::kOk);   // replan: up
+  REQUIRE(ww.write(window(0, 2, 24.0, -1.0)) == bus::WriteStatus::kOk);  // replan: down
+  now = t1 + 15 * ms;
+  state(0, 20.0 + 4 * count);  // the thumb overshoots upwards: the wrong way for its new plan
+  now = t1 + 20 * ms;
+  state(1, 10.0 + 0.5 * count);  // half a count: not yet
+  now = t1 + 30 * ms;
+  state(1, 10.0 - count);  // a count the wrong way
+  now = t1 + 40 * ms;
+  state(1, 10.0 + count);  // one count towards the new plan: 40 ms
+  now = t1 + 45 * ms;
+  state(1, 10.0 + 2 * count);  // later motion of the same intent: no second sample
+  REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);  // the same grasp again: not a new intent
+  now = t1 + 60 * ms;
+  state(1, 10.0 + 4 * count);
+
+  // Intent 2 at t2: no new window for index or thumb (their plans do not change), so their
+  // motion does not count; the ring, of which the monitor saw no window, counts in any
+  // direction: 70 ms.
+  const std::uint64_t t2 = now = 3'000'000'000ULL;
+  gi.grasp_id = 2;
+  REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);
+  now = t2 + 30 * ms;
+  state(1, 10.0 + 8 * count);
+  now = t2 + 50 * ms;
+  state(3, 50.0 - 0.9 * count);
+  now = t2 + 70 * ms;
+  state(3, 50.0 - count);
+  now = t2 + 90 * ms;
+  state(3, 50.0 - 3 * count);
+
+  // Intent 3 at t3: nothing moves before the run ends: no sample.
+  now = 4'000'000'000ULL;
+  gi.grasp_id = 1;
+  REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);
+
+  const auto rep = mon.report({}, nullptr);
+  INFO(rep.dump(2));
+  const auto& i2m = rep.at("latency_us").at("intent_to_motion");
+  const double first_us = static_cast<double>((t1 + 40 * ms) - t1) / 1e3;
+  const double second_us = static_cast<double>((t2 + 70 * ms) - t2) / 1e3;
+  CHECK(i2m.at("count") == 2);
+  CHECK(i2m.at("p50").get<double>() == Approx(first_us));   // nearest rank of 2: the first
+  CHECK(i2m.at("p99").get<double>() == Approx(second_us));
+  CHECK(i2m.at("max").get<double>() == Approx(second_us));
+  CHECK_THAT(launch::format_table(rep), Catch::Contains("intent_to_motion"));
 }
 
 TEST_CASE("monitor + plant log: energy from the log, tracking from it when the bus saw nothing") {

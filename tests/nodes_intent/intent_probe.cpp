@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   digitus::node::NodeCli cli("digitus-intent-probe", "Watches intent/grasp ownership changes");
   std::string expect;
   int hold = 5;
-  double after_s = 1.0, timeout_s = 30.0, max_gap_ms = 1000.0, deadline_ms = 150.0;
+  double after_s = 1.0, timeout_s = 30.0, max_gap_ms = 1000.0, deadline_ms = -1.0;
   auto& app = cli.app();
   app.add_option("--expect", expect, "Owners in the order they must appear (a,b,...)")->required();
   app.add_option("--hold", hold, "Samples a source must deliver to count as READY");
@@ -48,16 +48,18 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-s", timeout_s, "Give up after this long");
   app.add_option("--max-switch-gap-ms", max_gap_ms, "Largest allowed gap at an owner switch");
   app.add_option("--deadline-ms", deadline_ms,
-                 "Requested deadline on intent/grasp (0 = the topic table's: none)");
+                 "Requested deadline on intent/grasp in ms (0 = none; default the topic "
+                 "table's, 150 ms)");
   return cli.run(argc, argv, [&](const digitus::node::NodeContext& ctx) {
     const auto want = split(expect);
     std::mutex m;
     std::vector<Event> events;
     digitus::bus::Participant p(ctx.bus);
     digitus::bus::ReaderOptions<digitus::bus::GraspIntent> o;
-    // Fast DDS hands exclusive ownership over at the owner's missed deadline (docs/bus.md).
+    // Fast DDS hands exclusive ownership over at the owner's missed deadline (docs/bus.md):
+    // the topic table's deadline is what every reader of intent/grasp requests.
     digitus::bus::Qos q = digitus::bus::topic_info(digitus::bus::TypeId::kGraspIntent).qos;
-    q.deadline_ns = static_cast<std::int64_t>(deadline_ms * 1e6);
+    if (deadline_ms >= 0) q.deadline_ns = static_cast<std::int64_t>(deadline_ms * 1e6);
     o.qos = q;
     o.on_sample = [&](const digitus::bus::GraspIntent& g) {
       const auto t = digitus::node::now_ns();

@@ -182,6 +182,72 @@ TEST_CASE("intent node: one GraspIntent per window, grasp from the map, stamp of
   CHECK(power >= windows * 9 / 10);  // separable synthetic data: nearly every window right
 }
 
+TEST_CASE("intent node: a GraspIntent every window increment, also for a held or rejected "
+          "decision: the topic table's deadline holds for the writer", "[nodes_intent]") {
+  // The writer offers the table's QoS (deadline, lease, exclusive) at its strength, and a
+  // reader with the table's QoS matches it.
+  const bus::Qos table = bus::topic_info(bus::TypeId::kGraspIntent).qos;
+  const bus::Qos offered = digitus::node::grasp_writer_qos(20);
+  CHECK(offered.ownership_strength == 20);
+  CHECK(offered.deadline_ns == table.deadline_ns);
+  CHECK(offered.lease_ns == table.lease_ns);
+  CHECK(std::string(bus::incompatible_policy(offered, table)).empty());
+
+  // Three gestures (decisions change twice, hold in between), frames of 10 samples stamped
+  // 10 ms apart (1 kHz). First pass without rejection: the confidences of every window.
+  di::SyntheticEmgConfig s;
+  s.seed = 5;
+  di::SyntheticEmg gen(s);
+  const auto rec = gen.recording({{2, 700}, {1, 700}, {4, 700}});
+  auto play = [&](IntentNodeConfig cfg, int domain, std::vector<bus::GraspIntent>& out) {
+    bus::Participant p(fake(domain));
+    bus::ReaderOptions<bus::GraspIntent> ro;
+    ro.queue_depth = 256;
+    bus::Reader<bus::GraspIntent> intents(p, ro);
+    IntentNode node(p, synthetic_lda(), di::GraspMap::uci_default(), cfg);
+    EmgSourceConfig sc;
+    sc.frame_samples = 10;
+    sc.loop = false;
+    EmgSource src(p, rec, sc);
+    bus::EmgFrame f;
+    std::uint64_t t = 1'000'000'000ULL;
+    while (src.next_frame(f, t)) {
+      REQUIRE(node.on_frame(f) == FrameStatus::kOk);
+      t += 10'000'000ULL;
+    }
+    bus::GraspIntent g;
+    while (intents.take(g)) out.push_back(g);
+    return node.counters();
+  };
+  std::vector<bus::GraspIntent> all;
+  const auto c0 = play(IntentNodeConfig{}, 195, all);
+  const int windows = (2100 - 200) / 50 + 1;
+  REQUIRE(all.size() == static_cast<std::size_t>(windows));
+  std::vector<float> conf;
+  for (const auto& g : all) conf.push_back(g.confidence);
+  std::sort(conf.begin(), conf.end());
+  REQUIRE(conf.front() < conf.back());  // else no threshold rejects some windows and not all
+  CHECK(c0.rejected == 0);
+
+  // Second pass: reject the windows below the median confidence (but not the first one).
+  IntentNodeConfig cfg;
+  cfg.pipeline.reject_below = std::min<double>(conf[conf.size() / 2], all.front().confidence);
+  if (!(cfg.pipeline.reject_below > conf.front())) cfg.pipeline.reject_below = conf.back();
+  std::vector<bus::GraspIntent> held;
+  const auto c1 = play(cfg, 196, held);
+  INFO("reject_below " << cfg.pipeline.reject_below << ", rejected " << c1.rejected);
+  REQUIRE(c1.rejected > 0);
+  REQUIRE(held.size() >= 2);
+  // Every window after the first decision published: stamps exactly one increment apart,
+  // well inside the offered deadline.
+  CHECK(held.size() == static_cast<std::size_t>(windows) - (held.front().stamp_ns - all.front().stamp_ns) / 50'000'000ULL);
+  for (std::size_t i = 1; i < held.size(); ++i) {
+    INFO("intent " << i);
+    CHECK(held[i].stamp_ns - held[i - 1].stamp_ns == 50'000'000ULL);
+  }
+  CHECK(3 * 50 * bus::kMs <= table.deadline_ns);
+}
+
 TEST_CASE("intent node: bad frames are dropped and counted, nothing published", "[nodes_intent]") {
   bus::Participant p(fake(193));
   bus::ReaderOptions<bus::GraspIntent> ro;

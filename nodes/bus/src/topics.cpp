@@ -25,7 +25,8 @@ std::array<TopicInfo, kTypeCount> make_table() {
   emg.depth = 4;
   Qos grasp = reliable_last(true);
   grasp.ownership = Ownership::kExclusive;
-  grasp.lease_ns = 200 * kMs;  // a dead primary classifier is replaced within ~lease
+  grasp.lease_ns = kGraspLeaseNs;        // a dead primary classifier is replaced within ~lease
+  grasp.deadline_ns = kGraspDeadlineNs;  // Fast DDS hands ownership over at a missed deadline
   Qos command = control_stream();
   command.lease_ns = 100 * kMs;
   return {{

@@ -77,7 +77,6 @@ const char* to_string(FrameStatus s) noexcept {
 bus::Qos grasp_writer_qos(int strength) {
   bus::Qos q = bus::topic_info(bus::TypeId::kGraspIntent).qos;
   q.ownership_strength = strength;
-  q.deadline_ns = kGraspDeadlineNs;
   return q;
 }
 

@@ -43,6 +43,14 @@ struct FingerStore {
   bus::TrajectoryWindow last_window{};
   bool have_window = false;
   std::uint64_t replan_tick = ~0ULL;  // first tick of the plan made for a pending intent
+  // intent_to_motion: the latest position, the position when the pending intent arrived, and
+  // the direction of the new plan (+1/-1, 0 while unknown) once a window has departed from
+  // the previous plan.
+  double last_y = std::nan("");
+  std::uint64_t last_y_tick = 0;
+  double motion_start = std::nan("");
+  bool motion_replanned = false;
+  int motion_dir = 0;
   std::uint8_t gw_mode = 0;
   std::vector<std::uint64_t> safe_rx;  // receive times of transitions into SAFE
   double dt = 0;
@@ -69,6 +77,11 @@ struct Monitor::Store {
   std::uint64_t intent_rx = 0;
   int last_grasp = -1;
   std::vector<double> intent_to_command_us;
+  // intent_to_motion
+  bool motion_pending = false;
+  std::uint64_t motion_intent_rx = 0;
+  std::vector<double> intent_to_motion_us;
+  std::function<std::uint64_t()> clock;
   std::uint64_t samples = 0;
   std::uint64_t last_state_rx = 0;  // any finger
 };
@@ -86,6 +99,7 @@ struct Monitor::Readers {
 Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     : options_(options), store_(std::make_unique<Store>()), readers_(std::make_unique<Readers>()) {
   Store& s = *store_;
+  s.clock = options_.clock ? options_.clock : [] { return node::now_ns(); };
   auto& r = *readers_;
   r.add<bus::NodeStatus>(participant, [&s](const bus::NodeStatus& m) {
     std::lock_guard<std::mutex> lk(s.mu);
@@ -93,7 +107,7 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     s.status[std::string(m.node.view())] = m;
   });
   r.add<bus::GatewayStatus>(participant, [&s](const bus::GatewayStatus& m) {
-    const std::uint64_t rx = node::now_ns();
+    const std::uint64_t rx = s.clock();
     std::lock_guard<std::mutex> lk(s.mu);
     ++s.samples;
     s.gateway = m;
@@ -105,8 +119,9 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
       fs.gw_mode = m.mode[f];
     }
   });
-  r.add<bus::FingerState>(participant, [&s](const bus::FingerState& m) {
-    const std::uint64_t rx = node::now_ns();
+  const double thr = options_.motion_threshold_deg;
+  r.add<bus::FingerState>(participant, [&s, thr](const bus::FingerState& m) {
+    const std::uint64_t rx = s.clock();
     std::lock_guard<std::mutex> lk(s.mu);
     ++s.samples;
     TickRow& row = s.fingers[m.finger].ticks[m.tick];
@@ -115,6 +130,23 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     s.last_state_rx = std::max(s.last_state_rx, rx);
     auto [it, fresh] = s.state_time.emplace(m.tick, std::make_pair(m.stamp_ns, rx));
     if (!fresh) it->second = std::min(it->second, std::make_pair(m.stamp_ns, rx));
+    FingerStore& fs = s.fingers[m.finger];
+    if (std::isnan(fs.last_y) || m.tick >= fs.last_y_tick) {
+      fs.last_y = m.position_deg;
+      fs.last_y_tick = m.tick;
+    }
+    if (!s.motion_pending) return;
+    // A finger without a state before the intent starts from its first state after it.
+    if (std::isnan(fs.motion_start)) fs.motion_start = m.position_deg;
+    const double moved = m.position_deg - fs.motion_start;
+    // Towards the new plan when the windows tell it; any direction for a finger the monitor
+    // has seen no window of. 1e-9: positions are whole counts times 1.44 deg, in floating point.
+    const bool hit = fs.have_window ? fs.motion_dir != 0 && moved * fs.motion_dir >= thr - 1e-9
+                                    : std::abs(moved) >= thr - 1e-9;
+    if (hit) {
+      s.intent_to_motion_us.push_back(static_cast<double>(rx - s.motion_intent_rx) * 1e-3);
+      s.motion_pending = false;
+    }
   });
   const double tol = options_.replan_tolerance_deg;
   r.add<bus::TrajectoryWindow>(participant, [&s, tol](const bus::TrajectoryWindow& m) {
@@ -130,22 +162,32 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
       }
     }
     if (m.dt > 0) fs.dt = m.dt;
-    if (s.intent_pending && fs.have_window && fs.replan_tick == ~0ULL &&
-        m.tick >= fs.last_window.tick) {  // compare with the previous plan over the overlap
+    bool departs = false;  // from the previous plan, over the overlap
+    if ((s.intent_pending || s.motion_pending) && fs.have_window && m.tick >= fs.last_window.tick) {
       const std::uint64_t shift = m.tick - fs.last_window.tick;
       const std::size_t prev_n = std::min<std::size_t>(fs.last_window.setpoints_deg.size, bus::kMaxWindow);
       for (std::size_t i = 0; i + shift < prev_n && i < n; ++i) {
         if (std::abs(m.setpoints_deg[i] - fs.last_window.setpoints_deg[i + shift]) > tol) {
-          fs.replan_tick = m.tick;
+          departs = true;
           break;
         }
+      }
+    }
+    if (s.intent_pending && departs && fs.replan_tick == ~0ULL) fs.replan_tick = m.tick;
+    if (s.motion_pending) {
+      if (departs) fs.motion_replanned = true;
+      // The direction of the new plan: its farthest set point against the start position
+      // (updated by every later window: a delayed finger's plan starts moving later).
+      if (fs.motion_replanned && n > 0 && !std::isnan(fs.motion_start)) {
+        const double d = m.setpoints_deg[n - 1] - fs.motion_start;
+        if (std::abs(d) > tol) fs.motion_dir = d > 0 ? 1 : -1;
       }
     }
     fs.last_window = m;
     fs.have_window = true;
   });
   r.add<bus::MotorCommand>(participant, [&s](const bus::MotorCommand& m) {
-    const std::uint64_t rx = node::now_ns();
+    const std::uint64_t rx = s.clock();
     std::lock_guard<std::mutex> lk(s.mu);
     ++s.samples;
     FingerStore& fs = s.fingers[m.finger];
@@ -158,7 +200,7 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     }
   });
   r.add<bus::Actuation>(participant, [&s](const bus::Actuation& m) {
-    const std::uint64_t rx = node::now_ns();
+    const std::uint64_t rx = s.clock();
     std::lock_guard<std::mutex> lk(s.mu);
     ++s.samples;
     for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
@@ -182,14 +224,22 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     s.state_to_actuation_us.push_back(us);
   });
   r.add<bus::GraspIntent>(participant, [&s](const bus::GraspIntent& m) {
-    const std::uint64_t rx = node::now_ns();
+    const std::uint64_t rx = s.clock();
     std::lock_guard<std::mutex> lk(s.mu);
     ++s.samples;
     if (static_cast<int>(m.grasp_id) == s.last_grasp) return;  // not a new intent
     s.last_grasp = m.grasp_id;
     s.intent_pending = true;
     s.intent_rx = rx;
-    for (auto& [f, fs] : s.fingers) fs.replan_tick = ~0ULL;
+    // intent_to_motion: a pending intent that no finger acted on yet is superseded.
+    s.motion_pending = true;
+    s.motion_intent_rx = rx;
+    for (auto& [f, fs] : s.fingers) {
+      fs.replan_tick = ~0ULL;
+      fs.motion_start = fs.last_y;
+      fs.motion_replanned = false;
+      fs.motion_dir = 0;
+    }
   });
 }
 
@@ -330,6 +380,7 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
   rep["fingers"] = fingers;
   rep["nodes"] = jnodes;
   rep["latency_us"] = {{"intent_to_command", pct_json(percentiles(s.intent_to_command_us))},
+                       {"intent_to_motion", pct_json(percentiles(s.intent_to_motion_us))},
                        {"state_to_actuation", pct_json(percentiles(s.state_to_actuation_us))}};
   if (s.have_gateway) {
     rep["gateway"] = {{"stale_commands", s.gateway.stale_commands},

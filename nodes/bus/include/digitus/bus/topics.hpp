@@ -37,6 +37,15 @@ struct TopicInfo {
   Qos qos;  ///< default QoS for a control period of 10 ms
 };
 
+/// intent/grasp (EXCLUSIVE ownership): liveliness lease and deadline of the topic table.
+/// The classifier node publishes one GraspIntent per window increment (50 ms at 20 Hz), also
+/// when the decision does not change (a rejected window re-sends the held decision), so the
+/// offered deadline of three increments holds while EMG flows. Fast DDS 2.9 moves exclusive
+/// ownership away from a dead writer at the *reader's* missed deadline, Cyclone DDS at the
+/// lease (docs/bus.md): both are in the table so that every reader fails over quickly.
+inline constexpr std::int64_t kGraspLeaseNs = 200 * kMs;
+inline constexpr std::int64_t kGraspDeadlineNs = 150 * kMs;
+
 /// The table, indexed by TypeId.
 const std::array<TopicInfo, kTypeCount>& topic_table();
 const TopicInfo& topic_info(TypeId t);

@@ -93,14 +93,9 @@ class IntentNode {
   std::uint64_t status_seq_ = 0;
 };
 
-/// Offered deadline of the intent/grasp writer: three window increments at 20 Hz. Fast DDS
-/// 2.9 moves exclusive ownership away from a dead writer at the reader's missed deadline,
-/// not at the liveliness lease (docs/bus.md), so readers that want a fast failover on Fast DDS
-/// request this deadline too (the probe does; docs/intent-nodes.md).
-inline constexpr std::int64_t kGraspDeadlineNs = 150 * bus::kMs;
-
-/// The QoS of intent/grasp from the topic table with this writer's strength and the offered
-/// deadline kGraspDeadlineNs.
+/// The QoS of intent/grasp from the topic table (EXCLUSIVE ownership, lease
+/// bus::kGraspLeaseNs, deadline bus::kGraspDeadlineNs: one GraspIntent per window increment
+/// keeps the offered deadline) with this writer's strength.
 bus::Qos grasp_writer_qos(int strength);
 
 }  // namespace digitus::node

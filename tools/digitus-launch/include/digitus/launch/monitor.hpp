@@ -6,10 +6,11 @@
 //                  w(k) = window{k}[0], y(k) = FingerState{k}, u(k) = Actuation{k}[f] are all
 //                  known), energy_j (plant log), deadline_misses, safe_transitions
 //   nodes[name]:   step_us p50/p99 (last NodeStatus), restarts (supervisor)
-//   latency_us:    intent_to_command, state_to_actuation (p50/p99)
+//   latency_us:    intent_to_command, intent_to_motion, state_to_actuation (p50/p99)
 // Callbacks run on DDS threads and only append to a store under a mutex (the monitor is not
 // on any control path); report() is called once, at the end.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,10 +25,20 @@
 
 namespace digitus::launch {
 
+/// One encoder count of the finger: 250 counts per output turn, 360 / 250 = 1.44 deg
+/// (plant_sim's encoder, the paper's finger). The smallest change of position a FingerState
+/// can show, so intent_to_motion ends at the first FingerState of a finger that has moved by
+/// at least this much since the intent arrived.
+inline constexpr double kEncoderCountDeg = 360.0 / 250.0;
+
 struct MonitorOptions {
   double ts = 0.01;  ///< sample time for the integrals (the windows' dt wins when present)
   /// A window differing from the previous plan by more than this (deg) is a replan.
   double replan_tolerance_deg = 1e-6;
+  /// intent_to_motion: a finger has moved once it is this far (deg) from where it was.
+  double motion_threshold_deg = kEncoderCountDeg;
+  /// Receive-time clock in ns (default node::now_ns, CLOCK_MONOTONIC); tests inject their own.
+  std::function<std::uint64_t()> clock;
 };
 
 /// Percentiles of a sample set (nearest rank); count 0 gives nulls in JSON.
