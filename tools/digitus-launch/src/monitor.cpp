@@ -135,7 +135,8 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
       fs.last_y = m.position_deg;
       fs.last_y_tick = m.tick;
     }
-    if (!s.motion_pending) return;
+    // rx < intent: read before the intent's callback took the lock, so older than it.
+    if (!s.motion_pending || rx < s.motion_intent_rx) return;
     // A finger without a state before the intent starts from its first state after it.
     if (std::isnan(fs.motion_start)) fs.motion_start = m.position_deg;
     const double moved = m.position_deg - fs.motion_start;
