@@ -64,3 +64,12 @@ if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
     set_tests_properties(${_name} PROPERTIES LABELS "integration" TIMEOUT 120 ENVIRONMENT "${_eq_env}")
   endforeach()
 endif()
+
+# kill -9 a real finger controller, then restart it: SAFE, the other finger unaffected, a
+# bumpless take-over by the new process. Wall clock: run alone.
+if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
+  add_test(NAME stack_restart_bumpless
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_restart.sh 109 cyclonedds fastdds)
+  set_tests_properties(stack_restart_bumpless PROPERTIES
+    LABELS "integration" TIMEOUT 90 ENVIRONMENT "${_eq_env}" RUN_SERIAL TRUE)
+endif()

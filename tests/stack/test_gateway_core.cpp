@@ -114,12 +114,12 @@ TEST_CASE("invalid commands are rejected - counted - and never reach the actuati
   CHECK(r.cmd(1, 11, -inf) == Verdict::kNotFinite);
   CHECK(r.cmd(1, 11, 100.5) == Verdict::kOutOfRange);
   CHECK(r.cmd(1, 11, -250.0) == Verdict::kOutOfRange);
-  CHECK(r.cmd(1, 9, 30.0) == Verdict::kStale);      // k-2
-  CHECK(r.cmd(1, 10, 30.0) == Verdict::kStale);     // k-1 but already commanded
-  CHECK(r.cmd(1, 12, 30.0) == Verdict::kFuture);    // ahead of the plant
+  CHECK(r.cmd(1, 9, 30.0) == Verdict::kStale);                  // k-2
+  CHECK(r.cmd(1, 10, 30.0) == Verdict::kStale);                 // k-1 but already commanded
+  CHECK(r.cmd(1, 12, 30.0) == Verdict::kFuture);                // ahead of the plant
   CHECK(r.cmd_seq(1, 11, 30.0, 1) == Verdict::kOutOfSequence);  // seq went back
   CHECK(r.cmd(1, 11, 30.0, 99) == Verdict::kWrongOwner);        // another writer, owner live
-  CHECK(r.act(1) == 20.0);  // still the last valid value
+  CHECK(r.act(1) == 20.0);                                      // still the last valid value
   const auto& n = r.core.counters(1);
   CHECK(n.invalid == 7);  // nan, inf, 2x range, future, sequence, owner
   CHECK(n.stale == 2);
@@ -235,6 +235,29 @@ TEST_CASE("a restarted controller (new id - seq from 1) takes over a SAFE finger
   r.now += kTsNs;
   r.encoder(5);
   CHECK(r.cmd_seq(2, 5, 5.0, 501, 1) == Verdict::kWrongOwner);
+}
+
+TEST_CASE("the same controller restarted (same id, seq from 1) takes its SAFE finger back") {
+  GatewayConfig c;
+  c.recover_count = 2;
+  Rig r(c);
+  r.encoder(0);
+  REQUIRE(r.cmd_seq(2, 0, 5.0, 500, 1) == Verdict::kAccepted);
+  // While ACTIVE a sequence that starts again is out of sequence (a replay, not a restart).
+  r.now += kTsNs;
+  r.encoder(1);
+  CHECK(r.cmd_seq(2, 1, 5.0, 1, 1) == Verdict::kOutOfSequence);
+  CHECK(r.core.check_deadlines(r.now + 3 * kTsNs) == 1);  // then the controller dies: SAFE
+  r.now += 3 * kTsNs;
+  r.encoder(4);
+  CHECK(r.cmd_seq(2, 4, 5.0, 1, 1) == Verdict::kAcceptedSafe);  // the new process, seq 1
+  r.now += kTsNs;
+  r.encoder(5);
+  CHECK(r.cmd_seq(2, 5, 5.0, 2, 1) == Verdict::kAccepted);
+  CHECK(r.core.mode(2) == FingerMode::kActive);
+  r.now += kTsNs;
+  r.encoder(6);
+  CHECK(r.cmd_seq(2, 6, 5.0, 2, 1) == Verdict::kOutOfSequence);  // ACTIVE again: rising only
 }
 
 TEST_CASE("emergency stop latches every finger SAFE until released and recovered") {

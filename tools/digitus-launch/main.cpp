@@ -24,28 +24,33 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app("digitus-launch: start, supervise and stop the nodes of a deploy manifest, "
-               "monitor the bus, write the run report (docs/launch.md)");
+  CLI::App app(
+      "digitus-launch: start, supervise and stop the nodes of a deploy manifest, "
+      "monitor the bus, write the run report (docs/launch.md)");
   std::string manifest_path, dds, report_path, plot_dir, plant_csv, log_dir, monitor_dds;
   std::string build_dir = DIGITUS_LAUNCH_BUILD_DIR, out_dir = "out";
   int domain = -1;
   double duration = -1, grace = -1;
   bool no_monitor = false, dry_run = false, quiet = false;
   std::vector<std::string> sets;
-  app.add_option("manifest", manifest_path, "deploy manifest (deploy/manifests/*.yaml)")->required();
-  app.add_option("--dds", dds, "vendor passed to every node without its own (fastdds | cyclonedds)");
+  app.add_option("manifest", manifest_path, "deploy manifest (deploy/manifests/*.yaml)")
+      ->required();
+  app.add_option("--dds", dds,
+                 "vendor passed to every node without its own (fastdds | cyclonedds)");
   app.add_option("--domain", domain, "DDS domain id passed to every node, 0..232")
       ->check(CLI::Range(0, 232));
   app.add_option("--duration", duration, "stop everything after S seconds (0 = run until Ctrl-C)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--grace", grace, "SIGTERM -> SIGKILL grace period, s")->check(CLI::NonNegativeNumber);
+  app.add_option("--grace", grace, "SIGTERM -> SIGKILL grace period, s")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--report", report_path, "write the JSON run report here");
   app.add_option("--plot", plot_dir, "write set point/position/duty PNGs per finger here");
   app.add_option("--plant-csv", plant_csv, "plant log for energy and plots (default: manifest's)");
   app.add_option("--log-dir", log_dir, "per-node log files (default: manifest's, 'logs')");
   app.add_option("--out-dir", out_dir, "${OUT_DIR} of the manifest (default: out)");
   app.add_option("--build-dir", build_dir, "${BUILD_DIR} of the manifest (default: this build)");
-  app.add_option("--monitor-dds", monitor_dds, "vendor of the monitor (default: --dds or manifest's)");
+  app.add_option("--monitor-dds", monitor_dds,
+                 "vendor of the monitor (default: --dds or manifest's)");
   app.add_option("--set", sets, "manifest variable NAME=VALUE (repeatable), e.g. --set TS=0.001");
   app.add_flag("--no-monitor", no_monitor, "do not join the bus (no report metrics)");
   app.add_flag("--dry-run", dry_run, "print the command lines in start order and exit");
@@ -71,15 +76,21 @@ int main(int argc, char** argv) {
     }
     digitus::launch::Manifest manifest = digitus::launch::load_manifest(manifest_path, vars);
     if (plant_csv.empty()) plant_csv = manifest.plant_csv;
+    std::optional<digitus::bus::Participant> participant;
+    std::optional<digitus::launch::Monitor> monitor;
     digitus::launch::SupervisorOptions so;
+    so.on_stopping = [&monitor] {  // the report covers the run, not the nodes' shutdown
+      if (monitor) monitor->freeze();
+    };
     so.dds = dds;
     so.domain = domain;
     so.duration_s = duration;
     so.grace_s = grace;
     so.log_dir = log_dir;
-    if (quiet) so.sink = [](const std::string& l) {
-      if (l.rfind("[launch]", 0) == 0) std::cout << l << '\n' << std::flush;
-    };
+    if (quiet)
+      so.sink = [](const std::string& l) {
+        if (l.rfind("[launch]", 0) == 0) std::cout << l << '\n' << std::flush;
+      };
     digitus::launch::Supervisor sup(manifest, so);
     if (dry_run) {
       for (const auto& n : manifest.nodes) {
@@ -90,8 +101,6 @@ int main(int argc, char** argv) {
       return 0;
     }
     fs::create_directories(out_dir);
-    std::optional<digitus::bus::Participant> participant;
-    std::optional<digitus::launch::Monitor> monitor;
     if (!no_monitor) {
       digitus::bus::ParticipantConfig pc;
       pc.name = "digitus-launch";

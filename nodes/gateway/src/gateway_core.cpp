@@ -160,10 +160,13 @@ Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns
   const std::uint64_t oldest = config_.mode == ClockMode::kWall && tick_ > 0 ? tick_ - 1 : tick_;
   if (c.tick < oldest) return reject(s, Verdict::kStale);
   // Owner: the first writer of the finger; a new controller takes over only once the old
-  // one is not live (the finger is not ACTIVE: SAFE after deadline/liveliness, or OFF).
+  // one is not live (the finger is not ACTIVE: SAFE after deadline/liveliness, or OFF). A
+  // restarted controller (same id, its sequence counting from 1 again) is such a new one.
   bool new_owner = !s.has_owner;
   if (s.has_owner && c.controller_id != s.owner) {
     if (s.mode == FingerMode::kActive) return reject(s, Verdict::kWrongOwner);
+    new_owner = true;
+  } else if (s.has_owner && s.mode != FingerMode::kActive && s.has_seq && c.seq <= s.last_seq) {
     new_owner = true;
   }
   if (!new_owner) {

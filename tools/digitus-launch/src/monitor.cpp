@@ -1,6 +1,7 @@
 #include "digitus/launch/monitor.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -88,10 +89,13 @@ struct Monitor::Store {
 
 struct Monitor::Readers {
   std::vector<std::shared_ptr<void>> all;  // type-erased owners of the typed readers
+  std::atomic<bool> frozen{false};         // freeze(): samples are dropped from then on
   template <class T>
   void add(bus::Participant& p, std::function<void(const T&)> f) {
     bus::ReaderOptions<T> o;
-    o.on_sample = std::move(f);
+    o.on_sample = [this, f = std::move(f)](const T& m) {
+      if (!frozen.load(std::memory_order_acquire)) f(m);
+    };
     all.push_back(std::make_shared<bus::Reader<T>>(p, std::move(o)));
   }
 };
@@ -166,7 +170,8 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     bool departs = false;  // from the previous plan, over the overlap
     if ((s.intent_pending || s.motion_pending) && fs.have_window && m.tick >= fs.last_window.tick) {
       const std::uint64_t shift = m.tick - fs.last_window.tick;
-      const std::size_t prev_n = std::min<std::size_t>(fs.last_window.setpoints_deg.size, bus::kMaxWindow);
+      const std::size_t prev_n =
+          std::min<std::size_t>(fs.last_window.setpoints_deg.size, bus::kMaxWindow);
       for (std::size_t i = 0; i + shift < prev_n && i < n; ++i) {
         if (std::abs(m.setpoints_deg[i] - fs.last_window.setpoints_deg[i + shift]) > tol) {
           departs = true;
@@ -248,6 +253,8 @@ Monitor::~Monitor() {
   readers_.reset();  // no callback after this
 }
 
+void Monitor::freeze() { readers_->frozen.store(true, std::memory_order_release); }
+
 std::uint64_t Monitor::samples() const {
   std::lock_guard<std::mutex> lk(store_->mu);
   return store_->samples;
@@ -290,8 +297,9 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     if (states == 0 && fs.safe_rx.empty()) continue;  // only gateway modes seen
     // SAFE after the last FingerState is the gateway's answer to the plant stopping at the
     // end of the run, not a fault during it: counted apart.
-    const auto during = static_cast<std::uint64_t>(std::count_if(
-        fs.safe_rx.begin(), fs.safe_rx.end(), [&](std::uint64_t t) { return t <= s.last_state_rx; }));
+    const auto during = static_cast<std::uint64_t>(
+        std::count_if(fs.safe_rx.begin(), fs.safe_rx.end(),
+                      [&](std::uint64_t t) { return t <= s.last_state_rx; }));
     json f;
     f["samples"] = w.size();
     f["states"] = states;
@@ -332,7 +340,8 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
           f["source"] = "plant_csv";
         }
       }
-      for (const char* k : {"iae", "rmse", "max_abs_error", "deadline_misses", "safe_transitions"}) {
+      for (const char* k :
+           {"iae", "rmse", "max_abs_error", "deadline_misses", "safe_transitions"}) {
         if (!f.contains(k)) f[k] = nullptr;
       }
     }
@@ -352,8 +361,10 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     j["failed"] = n.failed;
     j["cpu_s"] = n.cpu_s;  // the node's own process (wait4); children it reaped included
     j["cpu_pct"] = n.alive_s > 0 ? 100.0 * n.cpu_s / n.alive_s : 0.0;  // of one core
-    if (n.last_signal) j["last_signal"] = n.last_signal;
-    else j["last_exit_code"] = n.last_exit_code;
+    if (n.last_signal)
+      j["last_signal"] = n.last_signal;
+    else
+      j["last_exit_code"] = n.last_exit_code;
     if (!n.note.empty()) j["note"] = n.note;
     auto it = s.status.find(n.status_name);
     if (!n.status_name.empty() && n.status_name.back() == '*') {  // prefix match
@@ -397,9 +408,12 @@ namespace {
 std::string num(const json& v, const char* fmt = "%.3f") {
   if (v.is_null()) return "-";
   char b[64];
-  if (v.is_number_float()) std::snprintf(b, sizeof b, fmt, v.get<double>());
-  else if (v.is_number()) std::snprintf(b, sizeof b, "%lld", static_cast<long long>(v.get<double>()));
-  else return v.dump();
+  if (v.is_number_float())
+    std::snprintf(b, sizeof b, fmt, v.get<double>());
+  else if (v.is_number())
+    std::snprintf(b, sizeof b, "%lld", static_cast<long long>(v.get<double>()));
+  else
+    return v.dump();
   return b;
 }
 std::string field(const json& o, const char* k) { return o.contains(k) ? num(o[k]) : "-"; }
@@ -409,8 +423,8 @@ std::string format_table(const json& r) {
   std::ostringstream out;
   char line[256];
   out << "fingers\n";
-  std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %8s %6s\n", "finger", "iae",
-                "rmse", "max_err", "energy_j", "misses", "safe");
+  std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %8s %6s\n", "finger", "iae", "rmse",
+                "max_err", "energy_j", "misses", "safe");
   out << line;
   for (const auto& [name, f] : r.at("fingers").items()) {
     std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %8s %6s\n", name.c_str(),

@@ -3,12 +3,13 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/prctl.h>
-#include <sys/stat.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -18,7 +19,6 @@
 #include <iostream>
 #include <map>
 #include <sstream>
-#include <cctype>
 
 #include "digitus/common/error.hpp"
 
@@ -29,8 +29,7 @@ namespace digitus::launch {
 namespace {
 
 double mono_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 bool is_executable(const std::string& p) {
@@ -62,7 +61,8 @@ Supervisor::Supervisor(Manifest manifest, SupervisorOptions options)
   if (options_.log_dir.empty()) options_.log_dir = manifest_.log_dir;
   if (options_.dds.empty()) options_.dds = manifest_.dds;
   if (options_.domain < 0) options_.domain = manifest_.domain;
-  if (!options_.sink) options_.sink = [](const std::string& l) { std::cout << l << '\n' << std::flush; };
+  if (!options_.sink)
+    options_.sink = [](const std::string& l) { std::cout << l << '\n' << std::flush; };
   procs_.resize(manifest_.nodes.size());
   for (std::size_t i = 0; i < procs_.size(); ++i) {
     procs_[i].spec = manifest_.nodes[i];
@@ -97,10 +97,12 @@ std::vector<std::string> Supervisor::command_line(const NodeSpec& node) const {
   argv.insert(argv.end(), node.args.begin(), node.args.end());
   if (node.bus_args) {
     std::string dds = options_.dds;
-    if (!node.board.empty() && !manifest_.boards.at(node.board).dds.empty()) dds = manifest_.boards.at(node.board).dds;
+    if (!node.board.empty() && !manifest_.boards.at(node.board).dds.empty())
+      dds = manifest_.boards.at(node.board).dds;
     if (!node.dds.empty()) dds = node.dds;
     if (!dds.empty()) argv.insert(argv.end(), {"--dds", dds});
-    if (options_.domain >= 0) argv.insert(argv.end(), {"--domain", std::to_string(options_.domain)});
+    if (options_.domain >= 0)
+      argv.insert(argv.end(), {"--domain", std::to_string(options_.domain)});
     if (!node.board.empty()) {
       const BoardSpec& b = manifest_.boards.at(node.board);
       if (!b.dds_profile.empty()) argv.insert(argv.end(), {"--dds-profile", b.dds_profile});
@@ -248,7 +250,8 @@ void Supervisor::reap(double now, bool stopping) {
     struct rusage ru {};
     const pid_t pid = ::wait4(-1, &status, WNOHANG, &ru);
     if (pid <= 0) return;
-    auto it = std::find_if(procs_.begin(), procs_.end(), [&](const Proc& q) { return q.pid == pid; });
+    auto it =
+        std::find_if(procs_.begin(), procs_.end(), [&](const Proc& q) { return q.pid == pid; });
     if (it == procs_.end()) continue;  // an orphaned grandchild (we are its subreaper)
     Proc& p = *it;
     ::kill(-pid, SIGKILL);  // whatever the node left behind in its group
@@ -264,9 +267,10 @@ void Supervisor::reap(double now, bool stopping) {
     p.report.last_exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 0;
     p.report.last_signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
     const bool failure = !WIFEXITED(status) || WEXITSTATUS(status) != 0;
-    std::string how = WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status))
-                                        : "killed by signal " + std::to_string(WTERMSIG(status)) +
-                                              " (" + strsignal(WTERMSIG(status)) + ")";
+    std::string how = WIFEXITED(status)
+                          ? "exited with status " + std::to_string(WEXITSTATUS(status))
+                          : "killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+                                strsignal(WTERMSIG(status)) + ")";
     p.log << "--- " << how << '\n' << std::flush;
     if (stopping) {
       p.state = State::kExited;
@@ -335,6 +339,10 @@ void Supervisor::reap_adopted() {
 }
 
 void Supervisor::stop_all() {
+  if (options_.on_stopping) {
+    options_.on_stopping();
+    options_.on_stopping = nullptr;
+  }
   bool any = false;
   for (auto& p : procs_) {
     if (p.pid > 0) {
@@ -358,8 +366,7 @@ void Supervisor::stop_all() {
   }
   for (auto& p : procs_) {
     if (p.pid > 0) {
-      say(p.spec.name + " ignored SIGTERM for " + std::to_string(options_.grace_s) +
-          " s: SIGKILL");
+      say(p.spec.name + " ignored SIGTERM for " + std::to_string(options_.grace_s) + " s: SIGKILL");
       p.report.killed = true;
       ::kill(-p.pid, SIGKILL);
     }
@@ -436,8 +443,8 @@ int Supervisor::run(const std::atomic<bool>& stop) {
   }
   if (stop.load()) say("stop requested");
   stop_all();
-  const bool failed = std::any_of(procs_.begin(), procs_.end(),
-                                  [](const Proc& p) { return p.report.failed; });
+  const bool failed =
+      std::any_of(procs_.begin(), procs_.end(), [](const Proc& p) { return p.report.failed; });
   return failed ? 1 : 0;
 }
 

@@ -61,6 +61,11 @@ class Monitor {
   nlohmann::json report(const std::vector<NodeReport>& nodes,
                         const std::map<std::string, FingerTrace>* plant) const;
 
+  /// From now on samples are ignored: the report covers the run up to here. The launcher
+  /// calls it when it starts stopping the nodes, so that their shutdown (controllers gone
+  /// before the plant, states gone before the controllers) is not counted as deadline misses.
+  void freeze();
+
   /// Samples received so far (all topics), for progress lines.
   std::uint64_t samples() const;
 

@@ -27,6 +27,8 @@ struct SupervisorOptions {
   std::string log_dir;      ///< "" = manifest's
   /// Receives every output line ("[name] text" and "[launch] ..."); default: stdout.
   std::function<void(const std::string&)> sink;
+  /// Called once when the run starts stopping, before the first SIGTERM.
+  std::function<void()> on_stopping;
 };
 
 /// What happened to one node.
