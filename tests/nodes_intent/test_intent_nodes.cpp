@@ -92,6 +92,22 @@ TEST_CASE("emg source: frames are channel-major copies of the recording rows", "
   }
 }
 
+TEST_CASE("emg source: NodeStatus names the node, the frame and the label", "[nodes_intent]") {
+  bus::Participant p(fake(192));
+  EmgSourceConfig cfg;
+  cfg.frame_samples = 4;
+  EmgSource src(p, ramp_recording(10, 3), cfg);
+  CHECK(src.make_status().mode == bus::NodeStatus::kInit);  // nothing sent yet
+  bus::EmgFrame f;
+  REQUIRE(src.next_frame(f, 1));
+  REQUIRE(src.next_frame(f, 2));
+  const bus::NodeStatus st = src.make_status();
+  CHECK(st.node.view() == "emg_source");
+  CHECK(st.mode == bus::NodeStatus::kRunning);
+  CHECK_THAT(std::string(st.text.view()), Catch::StartsWith("frame 2, label "));
+  CHECK(st.deadline_misses == 0);
+}
+
 TEST_CASE("emg source: a non-looping recording ends with a short, compact frame",
           "[nodes_intent]") {
   bus::Participant p(fake(191));
@@ -182,8 +198,10 @@ TEST_CASE("intent node: one GraspIntent per window, grasp from the map, stamp of
   CHECK(power >= windows * 9 / 10);  // separable synthetic data: nearly every window right
 }
 
-TEST_CASE("intent node: a GraspIntent every window increment, also for a held or rejected "
-          "decision: the topic table's deadline holds for the writer", "[nodes_intent]") {
+TEST_CASE(
+    "intent node: a GraspIntent every window increment, also for a held or rejected "
+    "decision: the topic table's deadline holds for the writer",
+    "[nodes_intent]") {
   // The writer offers the table's QoS (deadline, lease, exclusive) at its strength, and a
   // reader with the table's QoS matches it.
   const bus::Qos table = bus::topic_info(bus::TypeId::kGraspIntent).qos;
@@ -240,7 +258,8 @@ TEST_CASE("intent node: a GraspIntent every window increment, also for a held or
   REQUIRE(held.size() >= 2);
   // Every window after the first decision published: stamps exactly one increment apart,
   // well inside the offered deadline.
-  CHECK(held.size() == static_cast<std::size_t>(windows) - (held.front().stamp_ns - all.front().stamp_ns) / 50'000'000ULL);
+  CHECK(held.size() == static_cast<std::size_t>(windows) -
+                           (held.front().stamp_ns - all.front().stamp_ns) / 50'000'000ULL);
   for (std::size_t i = 1; i < held.size(); ++i) {
     INFO("intent " << i);
     CHECK(held[i].stamp_ns - held[i - 1].stamp_ns == 50'000'000ULL);

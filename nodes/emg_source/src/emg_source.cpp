@@ -1,7 +1,9 @@
 #include "digitus/node/emg_source.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <initializer_list>
 #include <sstream>
 #include <stdexcept>
@@ -120,6 +122,7 @@ double recording_rate(const intent::Recording& rec, double configured) {
 EmgSource::EmgSource(bus::Participant& p, intent::Recording rec, const EmgSourceConfig& cfg)
     : rec_(std::move(rec)),
       writer_(p),
+      status_writer_(p),
       rate_hz_(recording_rate(rec_, cfg.rate_hz)),
       frame_samples_(cfg.frame_samples),
       loop_(cfg.loop) {
@@ -169,6 +172,26 @@ bool EmgSource::next_frame(bus::EmgFrame& f, std::uint64_t stamp_ns) noexcept {
   return n > 0;
 }
 
+bus::NodeStatus EmgSource::make_status() {
+  bus::NodeStatus st;
+  (void)st.node.assign("emg_source");
+  st.stamp_ns = now_ns();
+  st.seq = ++status_seq_;
+  const auto s = step_stats_.summary();
+  st.step_median_us = s.median_us;
+  st.step_p99_us = s.p99_us;
+  st.step_max_us = s.max_us;
+  st.deadline_misses = overruns_;
+  st.mode = seq_ == 0
+                ? bus::NodeStatus::kInit
+                : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);
+  char text[128];
+  std::snprintf(text, sizeof text, "frame %llu, label %d, %s",
+                static_cast<unsigned long long>(seq_), label_, rec_.source.c_str());
+  (void)st.text.assign(std::string_view(text, std::min<std::size_t>(std::strlen(text), 127)));
+  return st;
+}
+
 int EmgSource::run(const StopFlag& stop, double duration_s) {
   using Clock = std::chrono::steady_clock;
   const auto period = std::chrono::duration_cast<Clock::duration>(
@@ -182,13 +205,20 @@ int EmgSource::run(const StopFlag& stop, double duration_s) {
   const auto start = Clock::now();
   auto next = start + period;  // absolute deadlines: no drift from the write time
   int last_label = -2;
+  auto next_status = start;
   while (!stop.load()) {
     std::this_thread::sleep_until(next);
     if (stop.load()) break;
     if (duration_s > 0.0 && Clock::now() - start >= std::chrono::duration<double>(duration_s))
       break;
-    if (!next_frame(frame, now_ns())) break;
+    const std::uint64_t t0 = now_ns();
+    if (!next_frame(frame, t0)) break;
     if (writer_.write(frame) != bus::WriteStatus::kOk) ++write_errors_;
+    step_stats_.add(static_cast<double>(now_ns() - t0) * 1e-3);
+    if (Clock::now() >= next_status) {  // NodeStatus at 2 Hz, not per frame
+      (void)status_writer_.write(make_status());
+      next_status = Clock::now() + std::chrono::milliseconds(500);
+    }
     if (label_ != last_label) {
       std::fprintf(stderr, "digitus-emg-source: frame %llu: gesture label %d\n",
                    static_cast<unsigned long long>(seq_), label_);
@@ -196,8 +226,12 @@ int EmgSource::run(const StopFlag& stop, double duration_s) {
     }
     next += period;
     const auto now = Clock::now();
-    if (next < now) next = now;  // overran (preempted): resume from now, do not burst
+    if (next < now) {  // overran (preempted): resume from now, do not burst
+      next = now;
+      ++overruns_;
+    }
   }
+  (void)status_writer_.write(make_status());
   std::fprintf(stderr, "digitus-emg-source: sent %llu frames, %llu write errors\n",
                static_cast<unsigned long long>(seq_),
                static_cast<unsigned long long>(write_errors_));

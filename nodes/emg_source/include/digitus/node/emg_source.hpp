@@ -62,10 +62,16 @@ class EmgSource {
   [[nodiscard]] int current_label() const noexcept { return label_; }
   [[nodiscard]] std::uint64_t frames_sent() const noexcept { return seq_; }
   [[nodiscard]] std::uint64_t write_errors() const noexcept { return write_errors_; }
+  /// NodeStatus "emg_source": step time (frame fill + write), overruns as deadline misses,
+  /// text "frame n, label l, <source>".
+  [[nodiscard]] bus::NodeStatus make_status();
 
  private:
   intent::Recording rec_;
   bus::Writer<bus::EmgFrame> writer_;
+  bus::Writer<bus::NodeStatus> status_writer_;
+  StepStats step_stats_;
+  std::uint64_t overruns_ = 0, status_seq_ = 0;
   double rate_hz_;
   int frame_samples_;
   bool loop_;
