@@ -59,8 +59,8 @@ TEST_CASE("every SimClock tick gives a window per finger: the script's linear ra
     const auto& w = ws.at(1);  // index: 0 -> 100 deg over 2.5..3.5 s (the paper's seed ramp)
     REQUIRE(w.tick == k);
     REQUIRE(w.dt == 0.01);
-    REQUIRE(w.setpoints_deg.size == 21);
-    for (int i = 0; i < 21; ++i) {
+    REQUIRE(w.setpoints_deg.size == 24);
+    for (int i = 0; i < 24; ++i) {
       const double t = static_cast<double>(k + static_cast<std::uint64_t>(i)) * 0.01;
       REQUIRE(w.setpoints_deg[i] == Approx(std::clamp(100.0 * (t - 2.5), 0.0, 100.0)).margin(1e-9));
     }

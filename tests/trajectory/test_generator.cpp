@@ -22,7 +22,7 @@ TEST_CASE("a scripted power grasp gives the paper's ramp with 20 future set poin
   TickOutput out;
   for (std::int64_t k = 0; k < 400; ++k) {
     REQUIRE(gen.tick(k, out) == TickStatus::kOk);
-    REQUIRE(out.n == 21);
+    REQUIRE(out.n == 24);  // w(k) + 20 for the controller + 3 ticks of alignment slack
     REQUIRE(out.tick == k);
     REQUIRE(out.dt == 0.01);
     for (int i = 0; i < out.n; ++i) {

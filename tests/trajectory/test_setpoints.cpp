@@ -66,7 +66,7 @@ TEST_CASE("the generator replays set points for the fingers they name", "[setpoi
   TrajectoryGenerator gen(lib, cfg, {}, sp);
   TickOutput out;
   (void)gen.tick(300, out);  // t = 3.0 s: inside the ramp
-  REQUIRE(out.n == 21);
+  REQUIRE(out.n == cfg.window);
   for (int i = 0; i < out.n; ++i) {
     const double t = (300 + i) * cfg.ts;
     CHECK(out.w[1][i] == sp.fingers[1]->at(t));  // the same function, bit for bit

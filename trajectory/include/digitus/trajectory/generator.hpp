@@ -24,7 +24,10 @@ inline constexpr int kMaxWindow = 64;
 /// Settings of the generator (YAML: trajectory/config/trajectory.yaml).
 struct GeneratorConfig {
   double ts = 0.01;             ///< sample time, s (architecture: 10 ms default, up to 1 kHz)
-  int window = 21;              ///< w(k) + 20 future set points (paper §4.2)
+  /// w(k) + 23 future set points: the controllers use 20 (paper §4.2); the other 3 let a
+  /// controller that has only the window of an earlier tick (wall mode: it does not wait for
+  /// this tick's) align it without losing preview (docs/finger-node.md).
+  int window = 24;
   double min_confidence = 0.0;  ///< intents below this are ignored
   /// Script events are requested this long before their time; < 0: (window - 1) * ts.
   double script_lookahead_s = -1.0;

@@ -25,9 +25,11 @@ struct FingerNodeConfig {
   controller::ControllerKind kind = controller::ControllerKind::kGpcPreview;
   controller::ControllerConfig controller;
   ChannelConfig channel;
-  /// Wait at most this long after FingerState{k} for the window of tick k before aligning an
-  /// older one (wall mode: a fraction of Ts). < 0: ts / 2.
-  double window_wait_s = -1.0;
+  /// Wall mode: wait at most this long after FingerState{k} for the window of tick k before
+  /// aligning an older one. 0 (default): do not wait; the trajectory's windows carry 3 ticks
+  /// of slack, so an older window still holds the whole preview, and the trajectory node is
+  /// off the state -> command path. < 0: ts / 2.
+  double window_wait_s = 0.0;
   /// Lockstep: the plant waits for us, so wait for the exact window of tick k (up to
   /// lockstep_wait_s); this is what makes a lockstep run equal to the offline simulation.
   bool lockstep = false;
