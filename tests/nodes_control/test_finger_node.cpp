@@ -246,7 +246,7 @@ TEST_CASE("config: YAML keys, unknown keys and bad values named", "[finger_node]
   CHECK(c.channel.preview == 10);
   CHECK(c.lockstep);
   CHECK_THROWS_WITH(finger::finger_config_from_yaml(bad),
-                    Catch::Contains("finger_bad.yaml:3: key 'preveiw': unknown"));
+                    Catch::Contains("finger_bad.yaml:3: unknown field 'preveiw'"));
   auto v = config({1});
   v.channel.preview = 64;
   CHECK_THROWS_WITH(v.validate(), Catch::Contains("'preview' must be in 0..63"));

@@ -28,15 +28,6 @@ std::string where(const std::string& path, const YAML::Node& n, const std::strin
   return path + ":" + std::to_string(n.Mark().line + 1) + ": key '" + key + "'";
 }
 
-template <class T>
-T get(const YAML::Node& n, const std::string& path, const std::string& key) {
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    throw ConfigError(where(path, n, key) + ": not a valid value");
-  }
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------- config
@@ -105,74 +96,55 @@ double FingerNodeConfig::effective_state_timeout() const {
 FingerNodeConfig finger_config_from_yaml(const std::string& path) {
   FingerNodeConfig c;
   const YAML::Node root = node::load_yaml(path);
-  if (!root.IsMap()) throw ConfigError(path + ": the config must be a YAML map");
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    if (key == "fingers") {
-      if (v.IsSequence()) {
-        std::string list;
-        for (const auto& e : v) list += (list.empty() ? "" : ",") + get<std::string>(e, path, key);
-        c.fingers = parse_fingers(list);
-      } else {
-        c.fingers = parse_fingers(get<std::string>(v, path, key));
+  node::yaml_check_keys(root,
+                        {"fingers", "controller", "ts", "preview", "max_window_age",
+                         "max_tick_gap", "window_wait_s", "lockstep", "lockstep_wait_s",
+                         "state_timeout_s", "status_period_s", "controller_id", "node_name",
+                         "u_min", "u_max", "gpc", "t_filter"},
+                        path);
+  if (const YAML::Node f = root["fingers"]) {  // a list of names, or "a,b" / "all"
+    std::string list;
+    if (f.IsSequence()) {
+      for (const auto& e : f) {
+        std::string name;
+        try {
+          name = e.as<std::string>();
+        } catch (const YAML::Exception&) {
+          throw ConfigError(where(path, e, "fingers") + ": not a finger name");
+        }
+        list += (list.empty() ? "" : ",") + name;
       }
-    } else if (key == "controller") {
-      c.kind = controller::parse_controller_kind(get<std::string>(v, path, key));
-    } else if (key == "ts") {
-      c.channel.ts = get<double>(v, path, key);
-    } else if (key == "preview") {
-      c.channel.preview = get<int>(v, path, key);
-    } else if (key == "max_window_age") {
-      c.channel.max_window_age = get<int>(v, path, key);
-    } else if (key == "max_tick_gap") {
-      c.channel.max_tick_gap = get<int>(v, path, key);
-    } else if (key == "window_wait_s") {
-      c.window_wait_s = get<double>(v, path, key);
-    } else if (key == "lockstep") {
-      c.lockstep = get<bool>(v, path, key);
-    } else if (key == "lockstep_wait_s") {
-      c.lockstep_wait_s = get<double>(v, path, key);
-    } else if (key == "state_timeout_s") {
-      c.state_timeout_s = get<double>(v, path, key);
-    } else if (key == "status_period_s") {
-      c.status_period_s = get<double>(v, path, key);
-    } else if (key == "controller_id") {
-      c.controller_id = get<std::uint32_t>(v, path, key);
-    } else if (key == "node_name") {
-      c.node_name = get<std::string>(v, path, key);
-    } else if (key == "u_min") {
-      c.controller.u_min = get<double>(v, path, key);
-    } else if (key == "u_max") {
-      c.controller.u_max = get<double>(v, path, key);
-    } else if (key == "gpc") {
-      for (const auto& g : v) {
-        const std::string gk = g.first.as<std::string>();
-        auto& p = c.controller.gpc;
-        if (gk == "n1")
-          p.n1 = get<int>(g.second, path, "gpc." + gk);
-        else if (gk == "n2")
-          p.n2 = get<int>(g.second, path, "gpc." + gk);
-        else if (gk == "nu")
-          p.nu = get<int>(g.second, path, "gpc." + gk);
-        else if (gk == "alpha")
-          p.alpha = get<double>(g.second, path, "gpc." + gk);
-        else if (gk == "lambda")
-          p.lambda = get<double>(g.second, path, "gpc." + gk);
-        else
-          throw ConfigError(where(path, g.first, "gpc." + gk) +
-                            ": unknown; allowed: n1, n2, nu, alpha, lambda");
-      }
-    } else if (key == "t_filter") {
-      c.controller.t_filter = get<std::vector<double>>(v, path, key);
     } else {
-      throw ConfigError(where(path, kv.first, key) +
-                        ": unknown; allowed: fingers, controller, ts, preview, max_window_age, "
-                        "max_tick_gap, window_wait_s, lockstep, lockstep_wait_s, "
-                        "state_timeout_s, status_period_s, controller_id, node_name, u_min, "
-                        "u_max, gpc, t_filter");
+      node::yaml_get(root, "fingers", list, path);
     }
+    c.fingers = parse_fingers(list);
   }
+  std::string kind;
+  node::yaml_get(root, "controller", kind, path);
+  if (!kind.empty()) c.kind = controller::parse_controller_kind(kind);
+  node::yaml_get(root, "ts", c.channel.ts, path);
+  node::yaml_get(root, "preview", c.channel.preview, path);
+  node::yaml_get(root, "max_window_age", c.channel.max_window_age, path);
+  node::yaml_get(root, "max_tick_gap", c.channel.max_tick_gap, path);
+  node::yaml_get(root, "window_wait_s", c.window_wait_s, path);
+  node::yaml_get(root, "lockstep", c.lockstep, path);
+  node::yaml_get(root, "lockstep_wait_s", c.lockstep_wait_s, path);
+  node::yaml_get(root, "state_timeout_s", c.state_timeout_s, path);
+  node::yaml_get(root, "status_period_s", c.status_period_s, path);
+  node::yaml_get(root, "controller_id", c.controller_id, path);
+  node::yaml_get(root, "node_name", c.node_name, path);
+  node::yaml_get(root, "u_min", c.controller.u_min, path);
+  node::yaml_get(root, "u_max", c.controller.u_max, path);
+  if (const YAML::Node g = root["gpc"]) {
+    node::yaml_check_keys(g, {"n1", "n2", "nu", "alpha", "lambda"}, path);
+    auto& p = c.controller.gpc;
+    node::yaml_get(g, "n1", p.n1, path);
+    node::yaml_get(g, "n2", p.n2, path);
+    node::yaml_get(g, "nu", p.nu, path);
+    node::yaml_get(g, "alpha", p.alpha, path);
+    node::yaml_get(g, "lambda", p.lambda, path);
+  }
+  node::yaml_get(root, "t_filter", c.controller.t_filter, path);
   return c;
 }
 
