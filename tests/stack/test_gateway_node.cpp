@@ -196,7 +196,7 @@ TEST_CASE("gateway config file - values applied - errors name file - line and ke
     f << "mode: wall\n\nrate_limit: 3\n";
   }
   CHECK_THROWS_WITH(gateway::load_gateway_config(path, c, o),
-                    Catch::Contains("line 3") && Catch::Contains("'rate_limit'") &&
+                    Catch::Contains("test_gateway_cfg.yaml:3:") && Catch::Contains("'rate_limit'") &&
                         Catch::Contains("allowed"));
   {
     std::ofstream f(path);

@@ -96,12 +96,12 @@ double FingerNodeConfig::effective_state_timeout() const {
 FingerNodeConfig finger_config_from_yaml(const std::string& path) {
   FingerNodeConfig c;
   const YAML::Node root = node::load_yaml(path);
-  node::yaml_check_keys(root,
-                        {"fingers", "controller", "ts", "preview", "max_window_age",
-                         "max_tick_gap", "window_wait_s", "lockstep", "lockstep_wait_s",
-                         "state_timeout_s", "status_period_s", "controller_id", "node_name",
-                         "u_min", "u_max", "gpc", "t_filter"},
-                        path);
+  node::yaml_check_keys(
+      root,
+      {"fingers", "controller", "ts", "preview", "max_window_age", "max_tick_gap", "window_wait_s",
+       "lockstep", "lockstep_wait_s", "state_timeout_s", "status_period_s", "controller_id",
+       "node_name", "u_min", "u_max", "gpc", "t_filter"},
+      path);
   if (const YAML::Node f = root["fingers"]) {  // a list of names, or "a,b" / "all"
     std::string list;
     if (f.IsSequence()) {

@@ -54,62 +54,55 @@ std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, bus::Trigger
 
 void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeOptions& o) {
   const YAML::Node root = node::load_yaml(path);
+  node::yaml_check_keys(
+      root,
+      {"mode", "ts", "fingers", "duty_limit_pct", "rate_limit_pct_per_tick", "joint_guard",
+       "deadline_ts", "startup_grace_s", "recover_count", "status_period_s", "name", "calibration"},
+      path);
   if (!root || root.IsNull()) return;
-  if (!root.IsMap()) throw ConfigError("gateway config '" + path + "': top level must be a map");
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    if (key == "mode") {
-      try {
-        c.mode = parse_clock_mode(get<std::string>(path, v, key));
-      } catch (const ConfigError& e) {
-        throw ConfigError("gateway config " + where(path, v, key) + ": " + e.what());
-      }
-    } else if (key == "ts") {
-      c.ts_s = get<double>(path, v, key);
-    } else if (key == "duty_limit_pct") {
-      c.duty_limit_pct = get<double>(path, v, key);
-    } else if (key == "rate_limit_pct_per_tick") {
-      c.rate_limit_pct_per_tick = get<double>(path, v, key);
-    } else if (key == "joint_guard") {
-      c.joint_guard = get<bool>(path, v, key);
-    } else if (key == "deadline_ts") {
-      c.deadline_ts = get<double>(path, v, key);
-    } else if (key == "startup_grace_s") {
-      c.startup_grace_s = get<double>(path, v, key);
-    } else if (key == "recover_count") {
-      c.recover_count = get<int>(path, v, key);
-    } else if (key == "status_period_s") {
-      o.status_period_s = get<double>(path, v, key);
-    } else if (key == "name") {
-      o.name = get<std::string>(path, v, key);
-    } else if (key == "fingers") {
-      if (!v.IsSequence()) throw ConfigError("gateway config " + where(path, v, key) + ": must be a list of finger names");
-      c.active.fill(false);
-      for (const auto& e : v) c.active[finger_index(get<std::string>(path, e, key), where(path, e, key))] = true;
-    } else if (key == "calibration") {
-      if (!v.IsMap()) throw ConfigError("gateway config " + where(path, v, key) + ": must be a map finger -> {deg_per_count, min_deg, max_deg}");
-      for (const auto& fk : v) {
-        const std::string fname = fk.first.as<std::string>();
-        const std::size_t f = finger_index(fname, where(path, fk.first, key));
-        for (const auto& p : fk.second) {
-          const std::string k2 = p.first.as<std::string>();
-          const std::string full = key + "." + fname + "." + k2;
-          if (k2 == "deg_per_count") c.deg_per_count[f] = get<double>(path, p.second, full);
-          else if (k2 == "min_deg") c.min_deg[f] = get<double>(path, p.second, full);
-          else if (k2 == "max_deg") c.max_deg[f] = get<double>(path, p.second, full);
-          else throw ConfigError("gateway config " + where(path, p.first, full) + ": unknown key; allowed: deg_per_count, min_deg, max_deg");
-        }
-      }
-    } else {
-      throw ConfigError("gateway config " + where(path, kv.first, key) +
-                        ": unknown key; allowed: mode, ts, fingers, duty_limit_pct, "
-                        "rate_limit_pct_per_tick, joint_guard, deadline_ts, startup_grace_s, "
-                        "recover_count, status_period_s, name, calibration");
+  std::string mode;
+  node::yaml_get(root, "mode", mode, path);
+  if (!mode.empty()) {
+    try {
+      c.mode = parse_clock_mode(mode);
+    } catch (const ConfigError& e) {
+      throw ConfigError("gateway config " + where(path, root["mode"], "mode") + ": " + e.what());
+    }
+  }
+  node::yaml_get(root, "ts", c.ts_s, path);
+  node::yaml_get(root, "duty_limit_pct", c.duty_limit_pct, path);
+  node::yaml_get(root, "rate_limit_pct_per_tick", c.rate_limit_pct_per_tick, path);
+  node::yaml_get(root, "joint_guard", c.joint_guard, path);
+  node::yaml_get(root, "deadline_ts", c.deadline_ts, path);
+  node::yaml_get(root, "startup_grace_s", c.startup_grace_s, path);
+  node::yaml_get(root, "recover_count", c.recover_count, path);
+  node::yaml_get(root, "status_period_s", o.status_period_s, path);
+  node::yaml_get(root, "name", o.name, path);
+  if (const YAML::Node v = root["fingers"]) {
+    if (!v.IsSequence())
+      throw ConfigError("gateway config " + where(path, v, "fingers") +
+                        ": must be a list of finger names");
+    c.active.fill(false);
+    for (const auto& e : v)
+      c.active[finger_index(get<std::string>(path, e, "fingers"), where(path, e, "fingers"))] =
+          true;
+  }
+  if (const YAML::Node v = root["calibration"]) {
+    if (!v.IsMap())
+      throw ConfigError("gateway config " + where(path, v, "calibration") +
+                        ": must be a map finger -> {deg_per_count, min_deg, max_deg}");
+    for (const auto& fk : v) {
+      const std::size_t f =
+          finger_index(fk.first.as<std::string>(), where(path, fk.first, "calibration"));
+      node::yaml_check_keys(fk.second, {"deg_per_count", "min_deg", "max_deg"}, path);
+      node::yaml_get(fk.second, "deg_per_count", c.deg_per_count[f], path);
+      node::yaml_get(fk.second, "min_deg", c.min_deg[f], path);
+      node::yaml_get(fk.second, "max_deg", c.max_deg[f], path);
     }
   }
   if (!(o.status_period_s > 0.0 && o.status_period_s <= 10.0))
-    throw ConfigError("gateway config '" + path + "': 'status_period_s' out of range; allowed: (0, 10] s");
+    throw ConfigError("gateway config '" + path +
+                      "': 'status_period_s' out of range; allowed: (0, 10] s");
   try {
     c.validate();
   } catch (const ConfigError& e) {
@@ -134,9 +127,9 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
     << "\nstartup_grace_s: " << c.startup_grace_s << "\nrecover_count: " << c.recover_count
     << "\nstatus_period_s: " << o.status_period_s << "\ncalibration:\n";
   for (std::size_t f = 0; f < kFingers; ++f)
-    s << "  " << bus::finger_name(static_cast<std::uint8_t>(f)) << ": {deg_per_count: "
-      << c.deg_per_count[f] << ", min_deg: " << c.min_deg[f] << ", max_deg: " << c.max_deg[f]
-      << "}\n";
+    s << "  " << bus::finger_name(static_cast<std::uint8_t>(f))
+      << ": {deg_per_count: " << c.deg_per_count[f] << ", min_deg: " << c.min_deg[f]
+      << ", max_deg: " << c.max_deg[f] << "}\n";
   return s.str();
 }
 
@@ -219,7 +212,8 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
         if (!core_.config().active[f]) continue;
         // A repeated tick (lockstep plant re-announcing while it waits) is forwarded only
         // for fingers whose command for it is not in: a controller never steps twice.
-        if (repeat && core_.counters(f).accepted > 0 && core_.mode(f) == FingerMode::kActive) continue;
+        if (repeat && core_.counters(f).accepted > 0 && core_.mode(f) == FingerMode::kActive)
+          continue;
         (void)states_.write(state_buf_[f]);
       }
     }
@@ -228,7 +222,8 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   while (commands_.take(c)) {
     const Verdict v = core_.on_command(c, now_ns);
     if (v == Verdict::kAccepted) changed = true;
-    if (!accepted(v) && options_.verbose && (rejections_logged_++ < 10 || rejections_logged_ % 1000 == 0))
+    if (!accepted(v) && options_.verbose &&
+        (rejections_logged_++ < 10 || rejections_logged_ % 1000 == 0))
       std::fprintf(stderr, "[%s] rejected command finger %u tick %llu seq %llu duty %g: %s\n",
                    options_.name.c_str(), static_cast<unsigned>(c.finger),
                    static_cast<unsigned long long>(c.tick), static_cast<unsigned long long>(c.seq),
