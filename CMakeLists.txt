@@ -32,6 +32,8 @@ target_compile_options(digitus_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
                        -Wnon-virtual-dtor -Wold-style-cast -Wno-deprecated-copy)
 add_library(digitus::warnings ALIAS digitus_warnings)
 install(TARGETS digitus_warnings EXPORT digitusTargets)
+# digitus_add_library(): one call per library folder (needs digitus::warnings, GNUInstallDirs).
+include(cmake/DigitusLibrary.cmake)
 
 # Layers (docs/architecture.md): numerical core first, middleware last.
 add_subdirectory(common)

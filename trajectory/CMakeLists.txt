@@ -9,23 +9,16 @@ file(READ ${DIGITUS_GRASPS_FILE} DIGITUS_GRASPS_YAML)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DIGITUS_GRASPS_FILE})
 configure_file(src/default_grasps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp @ONLY)
 
-add_library(digitus_trajectory
-  src/profile.cpp
-  src/grasp_library.cpp
-  src/planner.cpp
-  src/script.cpp
-  src/setpoints.cpp
-  src/window_align.cpp
-  src/generator.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp
-)
-add_library(digitus::trajectory ALIAS digitus_trajectory)
-target_include_directories(digitus_trajectory PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(digitus_trajectory
+digitus_add_library(trajectory
+  SOURCES
+    src/profile.cpp
+    src/grasp_library.cpp
+    src/planner.cpp
+    src/script.cpp
+    src/setpoints.cpp
+    src/window_align.cpp
+    src/generator.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/default_grasps.cpp
   PUBLIC digitus::common
-  PRIVATE yaml-cpp digitus::warnings)
-install(TARGETS digitus_trajectory EXPORT digitusTargets)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  PRIVATE yaml-cpp)
 install(FILES config/grasps.yaml config/trajectory.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus)

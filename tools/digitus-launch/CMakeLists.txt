@@ -1,18 +1,15 @@
 # digitus-launch: manifests -> supervised processes + a bus monitor -> run report (docs/launch.md).
 # digitus_launch is the tool's library (manifest, supervisor, monitor, plant log), unit tested
-# in tests/launch.
-add_library(digitus_launch
-  src/manifest.cpp
-  src/supervisor.cpp
-  src/monitor.cpp
-  src/plant_log.cpp)
-add_library(digitus::launch ALIAS digitus_launch)
-target_include_directories(digitus_launch PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(digitus_launch
+# in tests/launch. NO_INSTALL: only the two programs are installed (the library links the
+# uninstalled digitus::plot and is not part of the exported package).
+digitus_add_library(launch NO_INSTALL
+  SOURCES
+    src/manifest.cpp
+    src/supervisor.cpp
+    src/monitor.cpp
+    src/plant_log.cpp
   PUBLIC digitus::bus digitus::common nlohmann_json::nlohmann_json
-  PRIVATE digitus::node_runtime digitus::controller digitus::plot yaml-cpp digitus::warnings)
+  PRIVATE digitus::node_runtime digitus::controller digitus::plot yaml-cpp)
 
 add_executable(digitus-launch main.cpp)
 target_link_libraries(digitus-launch PRIVATE digitus::launch CLI11::CLI11 digitus::warnings)
