@@ -13,8 +13,8 @@ namespace digitus::plant {
 namespace {
 
 std::string where(const std::string& path, const YAML::Node& n, const std::string& key) {
-  return "plant config '" + path + "' line " + std::to_string(n.Mark().line + 1) + ", key '" +
-         key + "'";
+  return "plant config '" + path + "' line " + std::to_string(n.Mark().line + 1) + ", key '" + key +
+         "'";
 }
 template <class T>
 T get(const std::string& path, const YAML::Node& n, const std::string& key) {
@@ -46,62 +46,53 @@ void PlantConfig::validate() const {
 PlantConfig load_plant_config(const std::string& path) {
   PlantConfig c;
   const YAML::Node root = node::load_yaml(path);
+  node::yaml_check_keys(
+      root,
+      {"mode", "ts", "ticks", "duration_s", "hand", "seed", "initial_deg", "log", "fingers",
+       "hold_ticks", "status_period_s", "lockstep_announce_s", "startup_wait_s", "name"},
+      path);
   if (!root || root.IsNull()) return c;
-  if (!root.IsMap()) throw ConfigError("plant config '" + path + "': top level must be a map");
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    if (key == "mode") {
-      const std::string m = get<std::string>(path, v, key);
-      if (m != "wall" && m != "lockstep")
-        throw ConfigError(where(path, v, key) + ": '" + m + "' unknown; allowed: wall, lockstep");
-      c.mode = m == "wall" ? ClockMode::kWall : ClockMode::kLockstep;
-    } else if (key == "ts") {
-      c.ts_s = get<double>(path, v, key);
-    } else if (key == "ticks") {
-      c.ticks = get<std::uint64_t>(path, v, key);
-    } else if (key == "duration_s") {
-      c.duration_s = get<double>(path, v, key);
-    } else if (key == "hand") {
-      c.hand_file = get<std::string>(path, v, key);
-    } else if (key == "seed") {
-      c.seed = get<std::uint64_t>(path, v, key);
-    } else if (key == "initial_deg") {
-      if (v.IsSequence()) {
-        if (v.size() != kFingers) throw ConfigError(where(path, v, key) + ": needs 6 values or one");
-        for (std::size_t i = 0; i < kFingers; ++i) c.initial_deg[i] = get<double>(path, v[i], key);
-      } else {
-        c.initial_deg.fill(get<double>(path, v, key));
-      }
-    } else if (key == "log") {
-      c.log_path = get<std::string>(path, v, key);
-    } else if (key == "fingers") {
-      if (!v.IsSequence()) throw ConfigError(where(path, v, key) + ": must be a list of finger names");
-      c.logged.fill(false);
-      for (const auto& e : v) {
-        try {
-          c.logged[plant_sim::finger_id(get<std::string>(path, e, key))] = true;
-        } catch (const ConfigError& err) {
-          throw ConfigError(where(path, e, key) + ": " + err.what());
-        }
-      }
-    } else if (key == "hold_ticks") {
-      c.hold_ticks = get<int>(path, v, key);
-    } else if (key == "status_period_s") {
-      c.status_period_s = get<double>(path, v, key);
-    } else if (key == "lockstep_announce_s") {
-      c.lockstep_announce_s = get<double>(path, v, key);
-    } else if (key == "startup_wait_s") {
-      c.startup_wait_s = get<double>(path, v, key);
-    } else if (key == "name") {
-      c.name = get<std::string>(path, v, key);
+  std::string mode;
+  node::yaml_get(root, "mode", mode, path);
+  if (!mode.empty()) {
+    if (mode != "wall" && mode != "lockstep")
+      throw ConfigError(where(path, root["mode"], "mode") + ": '" + mode +
+                        "' unknown; allowed: wall, lockstep");
+    c.mode = mode == "wall" ? ClockMode::kWall : ClockMode::kLockstep;
+  }
+  node::yaml_get(root, "ts", c.ts_s, path);
+  node::yaml_get(root, "ticks", c.ticks, path);
+  node::yaml_get(root, "duration_s", c.duration_s, path);
+  node::yaml_get(root, "hand", c.hand_file, path);
+  node::yaml_get(root, "seed", c.seed, path);
+  if (const YAML::Node v = root["initial_deg"]) {  // one angle for all, or six
+    if (v.IsSequence()) {
+      if (v.size() != kFingers)
+        throw ConfigError(where(path, v, "initial_deg") + ": needs 6 values or one");
+      for (std::size_t i = 0; i < kFingers; ++i)
+        c.initial_deg[i] = get<double>(path, v[i], "initial_deg");
     } else {
-      throw ConfigError(where(path, kv.first, key) +
-                        ": unknown key; allowed: mode, ts, ticks, duration_s, hand, seed, "
-                        "initial_deg, log, fingers, hold_ticks, status_period_s, "
-                        "lockstep_announce_s, startup_wait_s, name");
+      c.initial_deg.fill(get<double>(path, v, "initial_deg"));
     }
   }
+  node::yaml_get(root, "log", c.log_path, path);
+  if (const YAML::Node v = root["fingers"]) {
+    if (!v.IsSequence())
+      throw ConfigError(where(path, v, "fingers") + ": must be a list of finger names");
+    c.logged.fill(false);
+    for (const auto& e : v) {
+      try {
+        c.logged[plant_sim::finger_id(get<std::string>(path, e, "fingers"))] = true;
+      } catch (const ConfigError& err) {
+        throw ConfigError(where(path, e, "fingers") + ": " + err.what());
+      }
+    }
+  }
+  node::yaml_get(root, "hold_ticks", c.hold_ticks, path);
+  node::yaml_get(root, "status_period_s", c.status_period_s, path);
+  node::yaml_get(root, "lockstep_announce_s", c.lockstep_announce_s, path);
+  node::yaml_get(root, "startup_wait_s", c.startup_wait_s, path);
+  node::yaml_get(root, "name", c.name, path);
   try {
     c.validate();
   } catch (const ConfigError& e) {
@@ -202,8 +193,9 @@ void PlantCore::step(std::FILE* log) noexcept {
         sp = w.setpoints_deg[tick_ - w.tick];
       const plant_sim::Finger& fi = hand_.finger(f);
       if (std::isnan(sp))
-        std::fprintf(log, "%.17g,%s,,%.17g,%.17g,%.17g,%.17g\n", t, plant_sim::kFingerNames[f].data(),
-                     fi.measured_deg(), duty_[f], current[f], fi.energy_j());
+        std::fprintf(log, "%.17g,%s,,%.17g,%.17g,%.17g,%.17g\n", t,
+                     plant_sim::kFingerNames[f].data(), fi.measured_deg(), duty_[f], current[f],
+                     fi.energy_j());
       else
         std::fprintf(log, "%.17g,%s,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
                      plant_sim::kFingerNames[f].data(), sp, fi.measured_deg(), duty_[f], current[f],
@@ -252,7 +244,8 @@ PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config)
       status_(p) {
   if (!config_.log_path.empty()) {
     log_ = std::fopen(config_.log_path.c_str(), "w");
-    if (log_ == nullptr) throw FileError("plant log '" + config_.log_path + "' cannot be opened for writing");
+    if (log_ == nullptr)
+      throw FileError("plant log '" + config_.log_path + "' cannot be opened for writing");
     constexpr std::size_t kBuf = 1 << 20;
     log_buf_ = std::make_unique<char[]>(kBuf);
     std::setvbuf(log_, log_buf_.get(), _IOFBF, kBuf);  // no allocation per row
@@ -364,11 +357,13 @@ int PlantNode::run(const node::StopFlag& stop) {
   }
   if (log_ != nullptr) std::fflush(log_);
   maybe_status(node::now_ns(), true);
-  std::fprintf(stderr, "[%s] stopped at tick %llu (stale actuations %llu, expired holds %llu, overruns %llu)\n",
-               config_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
-               static_cast<unsigned long long>(core_.stale()),
-               static_cast<unsigned long long>(core_.holds_expired()),
-               static_cast<unsigned long long>(deadline_misses_));
+  std::fprintf(
+      stderr,
+      "[%s] stopped at tick %llu (stale actuations %llu, expired holds %llu, overruns %llu)\n",
+      config_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
+      static_cast<unsigned long long>(core_.stale()),
+      static_cast<unsigned long long>(core_.holds_expired()),
+      static_cast<unsigned long long>(deadline_misses_));
   return 0;
 }
 
