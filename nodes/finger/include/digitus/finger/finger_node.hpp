@@ -26,10 +26,11 @@ struct FingerNodeConfig {
   controller::ControllerConfig controller;
   ChannelConfig channel;
   /// Wall mode: wait at most this long after FingerState{k} for the window of tick k before
-  /// aligning an older one. 0 (default): do not wait; the trajectory's windows carry 3 ticks
-  /// of slack, so an older window still holds the whole preview, and the trajectory node is
-  /// off the state -> command path. < 0: ts / 2.
-  double window_wait_s = 0.0;
+  /// aligning an older one (the trajectory's windows carry 3 ticks of slack, so an older
+  /// window still holds the whole preview). < 0 (default): ts / 2. 0 takes the trajectory
+  /// node off the state -> command path but acts on a new intent one tick later
+  /// (docs/finger-node.md, measured).
+  double window_wait_s = -1.0;
   /// Lockstep: the plant waits for us, so wait for the exact window of tick k (up to
   /// lockstep_wait_s); this is what makes a lockstep run equal to the offline simulation.
   bool lockstep = false;
