@@ -34,7 +34,8 @@ double parse_number(const std::string& s, const std::string& where, const std::s
   errno = 0;
   const double v = std::strtod(b, &e);
   while (e && (*e == ' ' || *e == '\t')) ++e;
-  if (s.empty() || e == b || *e != '\0' || errno == ERANGE) {
+  // ERANGE with a finite result is an underflow (a subnormal or 0): still a number.
+  if (s.empty() || e == b || *e != '\0' || (errno == ERANGE && std::isinf(v))) {
     throw DataError(where + ": field " + field + " is not a number: \"" + s + "\"");
   }
   if (!std::isfinite(v)) throw DataError(where + ": field " + field + " is not finite (" + s + ")");

@@ -152,8 +152,9 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
                         Catch::Contains("state_to_actuation"));
 }
 
-TEST_CASE("monitor: intent_to_motion from the intent's receipt to the first FingerState one "
-          "encoder count towards the new plan (any direction without windows)") {
+TEST_CASE(
+    "monitor: intent_to_motion from the intent's receipt to the first FingerState one "
+    "encoder count towards the new plan (any direction without windows)") {
   // The monitor's receive clock is the test's: every latency below is a difference of times
   // chosen here.
   std::uint64_t now = 1'000'000'000ULL;
@@ -234,7 +235,7 @@ TEST_CASE("monitor: intent_to_motion from the intent's receipt to the first Fing
   const double first_us = static_cast<double>((t1 + 40 * ms) - t1) / 1e3;
   const double second_us = static_cast<double>((t2 + 70 * ms) - t2) / 1e3;
   CHECK(i2m.at("count") == 2);
-  CHECK(i2m.at("p50").get<double>() == Approx(first_us));   // nearest rank of 2: the first
+  CHECK(i2m.at("p50").get<double>() == Approx(first_us));  // nearest rank of 2: the first
   CHECK(i2m.at("p99").get<double>() == Approx(second_us));
   CHECK(i2m.at("max").get<double>() == Approx(second_us));
   CHECK_THAT(launch::format_table(rep), Catch::Contains("intent_to_motion"));
@@ -268,9 +269,20 @@ TEST_CASE("monitor + plant log: energy from the log, tracking from it when the b
   CHECK(rep.at("fingers").at("thumb").at("energy_j").get<double>() == Approx(0.098));
   CHECK(rep.at("latency_us").at("state_to_actuation").at("p50").is_null());
 
-  std::ofstream(dir + "/bad.csv") << "t,finger,setpoint,position,duty,current,energy\n0,ring,1,x,0,0,0\n";
+  std::ofstream(dir + "/bad.csv")
+      << "t,finger,setpoint,position,duty,current,energy\n0,ring,1,x,0,0,0\n";
   CHECK_THROWS_WITH(launch::read_plant_log(dir + "/bad.csv"),
                     Catch::Contains("bad.csv:2") && Catch::Contains("'position' = 'x'"));
   std::ofstream(dir + "/hdr.csv") << "t,finger,position\n";
   CHECK_THROWS_WITH(launch::read_plant_log(dir + "/hdr.csv"), Catch::Contains("column 'setpoint'"));
+  // A duty decayed to a subnormal (seen in a 60 s run) is a number; an overflow is not.
+  std::ofstream(dir + "/tiny.csv") << "t,finger,setpoint,position,duty,current,energy\n"
+                                      "0,ring,1,2,4.9406564584124654e-324,0,0\n";
+  const auto tiny = launch::read_plant_log(dir + "/tiny.csv");
+  REQUIRE(tiny.at("ring").duty.size() == 1);
+  CHECK(tiny.at("ring").duty[0] > 0.0);
+  CHECK(tiny.at("ring").duty[0] < 1e-300);
+  std::ofstream(dir + "/huge.csv") << "t,finger,setpoint,position,duty,current,energy\n"
+                                      "0,ring,1,2,1e999,0,0\n";
+  CHECK_THROWS_WITH(launch::read_plant_log(dir + "/huge.csv"), Catch::Contains("'duty' = '1e999'"));
 }

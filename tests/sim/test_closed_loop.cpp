@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "digitus/common/fp.hpp"
 #include "digitus/plant_sim/params.hpp"
 #include "digitus/sim/closed_loop.hpp"
 
@@ -114,3 +115,15 @@ TEST_CASE("with the gateway's limits, applied duties obey them and the law conti
   CHECK(mean_abs_error(r, 8.0, 13.0) < 2.0);
   CHECK(std::abs(r.y.back()) < 3.0);
 }
+
+#if defined(__x86_64__) || defined(__SSE2__) || defined(__aarch64__)
+TEST_CASE("flush_subnormals_to_zero: a subnormal result becomes 0, normal ones are kept", "[sim]") {
+  volatile double tiny = 1e-300;
+  const double before = tiny * 1e-10;  // 1e-310: subnormal
+  CHECK(before > 0.0);
+  flush_subnormals_to_zero();
+  const double after = tiny * 1e-10;
+  CHECK(after == 0.0);
+  CHECK((tiny * 1e-5) / 1e-305 == Approx(1.0));  // still a normal number
+}
+#endif

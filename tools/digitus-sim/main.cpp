@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/fp.hpp"
 #include "digitus/plant_sim/params.hpp"
 #include "digitus/plot/plot.hpp"
 #include "digitus/sim/closed_loop.hpp"
@@ -252,6 +253,7 @@ int main(int argc, char** argv) {
   app.add_option("--csv", o.csv_dir, "write <scenario>.csv (t, w, y and u per controller) here");
   app.add_option("--plot", o.plot_dir, "write PNG figures here (paper figs. 6, 7, 8)");
   CLI11_PARSE(app, argc, argv);
+  flush_subnormals_to_zero();  // as the nodes do (digitus/common/fp.hpp)
   try {
     return run(o);
   } catch (const std::exception& e) {

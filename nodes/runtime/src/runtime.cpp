@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/fp.hpp"
 
 namespace digitus::node {
 namespace {
@@ -24,6 +25,7 @@ NodeCli::NodeCli(std::string name, const std::string& description)
 }
 
 int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContext&)>& body) {
+  flush_subnormals_to_zero();  // before any DDS thread exists: they inherit it
   try {
     app_.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

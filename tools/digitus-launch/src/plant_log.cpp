@@ -1,6 +1,7 @@
 #include "digitus/launch/plant_log.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -29,7 +30,7 @@ std::map<std::string, FingerTrace> read_plant_log(const std::string& path) {
   if (!std::getline(in, line)) throw DataError(path + ":1: empty file, wanted a CSV header");
   if (!line.empty() && line.back() == '\r') line.pop_back();
   const std::vector<std::string> header = split(line);
-  const std::vector<std::string> want = {"t", "finger", "setpoint", "position",
+  const std::vector<std::string> want = {"t",    "finger",  "setpoint", "position",
                                          "duty", "current", "energy"};
   std::map<std::string, std::size_t> col;
   for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
@@ -57,15 +58,14 @@ std::map<std::string, FingerTrace> read_plant_log(const std::string& path) {
         throw DataError(path + ":" + std::to_string(lineno) + ": column '" + name +
                         "' is empty (a number is required)");
       }
-      try {
-        std::size_t used = 0;
-        const double v = std::stod(s, &used);
-        if (used != s.size()) throw std::invalid_argument(s);
-        return v;
-      } catch (const std::exception&) {
+      // strtod, not stod: a subnormal value (a duty decaying towards 0) sets ERANGE but is a
+      // perfectly good number; only text that is not a number, or overflows, is refused.
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (end != s.c_str() + s.size() || std::isinf(v))
         throw DataError(path + ":" + std::to_string(lineno) + ": column '" + name + "' = '" + s +
                         "' is not a number");
-      }
+      return v;
     };
     std::string finger = f[col["finger"]];
     if (!finger.empty() && std::isdigit(static_cast<unsigned char>(finger[0]))) {
