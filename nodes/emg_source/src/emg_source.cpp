@@ -173,15 +173,7 @@ bool EmgSource::next_frame(bus::EmgFrame& f, std::uint64_t stamp_ns) noexcept {
 }
 
 bus::NodeStatus EmgSource::make_status() {
-  bus::NodeStatus st;
-  (void)st.node.assign("emg_source");
-  st.stamp_ns = now_ns();
-  st.seq = ++status_seq_;
-  const auto s = step_stats_.summary();
-  st.step_median_us = s.median_us;
-  st.step_p99_us = s.p99_us;
-  st.step_max_us = s.max_us;
-  st.deadline_misses = overruns_;
+  bus::NodeStatus st = node_status("emg_source", now_ns(), ++status_seq_, step_stats_, overruns_);
   st.mode = seq_ == 0
                 ? bus::NodeStatus::kInit
                 : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);

@@ -310,15 +310,8 @@ int FingerNode::spin_once(Clock::time_point deadline) {
 }
 
 bus::NodeStatus FingerNode::make_status() {
-  bus::NodeStatus st;
-  (void)st.node.assign(config_.node_name);
-  st.stamp_ns = node::now_ns();
-  st.seq = ++status_seq_;
-  const auto sum = step_stats_.summary();
-  st.step_median_us = sum.median_us;
-  st.step_p99_us = sum.p99_us;
-  st.step_max_us = sum.max_us;
-  st.deadline_misses = deadline_misses_;
+  bus::NodeStatus st = node::node_status(config_.node_name, node::now_ns(), ++status_seq_,
+                                         step_stats_, deadline_misses_);
   bool all_running = true, none_started = true;
   char text[256];
   std::size_t len = 0;

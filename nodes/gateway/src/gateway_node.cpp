@@ -272,15 +272,9 @@ void GatewayNode::publish_status(std::uint64_t now_ns) noexcept {
   g.stamp_ns = now_ns;
   g.seq = ++status_seq_;
   (void)gw_status_.write(g);
-  bus::NodeStatus n;
-  (void)n.node.assign(options_.name.size() <= 31 ? options_.name : std::string_view("gateway"));
-  n.stamp_ns = now_ns;
-  n.seq = status_seq_;
-  const node::StepStats::Summary s = stats_.summary();
-  n.step_median_us = s.median_us;
-  n.step_p99_us = s.p99_us;
-  n.step_max_us = s.max_us;
-  n.deadline_misses = g.deadline_misses;
+  bus::NodeStatus n =
+      node::node_status(options_.name.size() <= 31 ? options_.name : std::string_view("gateway"),
+                        now_ns, status_seq_, stats_, g.deadline_misses);
   bool any_safe = false;
   for (std::size_t f = 0; f < kFingers; ++f) any_safe |= core_.mode(f) == FingerMode::kSafe;
   n.mode = core_.estop() || any_safe ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning;

@@ -170,15 +170,8 @@ FrameStatus IntentNode::on_frame(const bus::EmgFrame& f) noexcept {
 }
 
 void IntentNode::publish_status(bus::NodeStatus::Mode mode, const char* why) {
-  const auto s = stats_.summary();
-  bus::NodeStatus st;
-  (void)st.node.assign(source_);
-  st.stamp_ns = now_ns();
-  st.seq = ++status_seq_;
+  bus::NodeStatus st = node_status(source_, now_ns(), ++status_seq_, stats_, 0);
   st.mode = mode;
-  st.step_median_us = s.median_us;
-  st.step_p99_us = s.p99_us;
-  st.step_max_us = s.max_us;
   char text[128];
   std::snprintf(text, sizeof text, "%s; %llu windows, %llu intents (%s), %llu bad frames", why,
                 static_cast<unsigned long long>(n_.windows),

@@ -283,16 +283,10 @@ bool PlantNode::done() const noexcept {
 void PlantNode::maybe_status(std::uint64_t now_ns, bool force) noexcept {
   if (!force && now_ns < next_status_ns_) return;
   next_status_ns_ = now_ns + static_cast<std::uint64_t>(config_.status_period_s * 1e9);
-  bus::NodeStatus n;
-  (void)n.node.assign(config_.name.size() <= 31 ? config_.name : std::string_view("plant"));
-  n.stamp_ns = now_ns;
-  n.seq = ++status_seq_;
+  bus::NodeStatus n =
+      node::node_status(config_.name.size() <= 31 ? config_.name : std::string_view("plant"),
+                        now_ns, ++status_seq_, stats_, deadline_misses_);
   n.mode = force ? bus::NodeStatus::kStopped : bus::NodeStatus::kRunning;
-  const node::StepStats::Summary s = stats_.summary();
-  n.step_median_us = s.median_us;
-  n.step_p99_us = s.p99_us;
-  n.step_max_us = s.max_us;
-  n.deadline_misses = deadline_misses_;
   char text[128];
   std::snprintf(text, sizeof text, "tick %llu stale actuations %llu expired holds %llu",
                 static_cast<unsigned long long>(core_.tick()),

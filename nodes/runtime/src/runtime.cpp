@@ -71,6 +71,20 @@ StepStats::Summary StepStats::summary() {
   return s;
 }
 
+bus::NodeStatus node_status(std::string_view name, std::uint64_t stamp_ns, std::uint64_t seq,
+                            StepStats& stats, std::uint64_t deadline_misses) {
+  bus::NodeStatus st;
+  (void)st.node.assign(name);
+  st.stamp_ns = stamp_ns;
+  st.seq = seq;
+  const StepStats::Summary s = stats.summary();
+  st.step_median_us = s.median_us;
+  st.step_p99_us = s.p99_us;
+  st.step_max_us = s.max_us;
+  st.deadline_misses = deadline_misses;
+  return st;
+}
+
 YAML::Node load_yaml(const std::string& path) {
   if (path.empty()) return YAML::Node(YAML::NodeType::Map);
   try {

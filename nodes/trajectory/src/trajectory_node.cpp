@@ -27,8 +27,7 @@ void TrajectoryNodeConfig::validate() const {
 TrajectoryNode::TrajectoryNode(bus::Participant& p, const trajectory::GraspLibrary& library,
                                const trajectory::GeneratorConfig& generator,
                                std::vector<trajectory::ScriptEvent> script,
-                               TrajectoryNodeConfig config,
-                               trajectory::SetpointProfile setpoints)
+                               TrajectoryNodeConfig config, trajectory::SetpointProfile setpoints)
     : config_(std::move(config)),
       generator_(library, generator, std::move(script), std::move(setpoints)),
       window_writer_(p),
@@ -97,15 +96,8 @@ int TrajectoryNode::spin_once(Clock::time_point deadline) {
 }
 
 bus::NodeStatus TrajectoryNode::make_status() {
-  bus::NodeStatus st;
-  (void)st.node.assign(config_.node_name);
-  st.stamp_ns = node::now_ns();
-  st.seq = ++status_seq_;
-  const auto s = step_stats_.summary();
-  st.step_median_us = s.median_us;
-  st.step_p99_us = s.p99_us;
-  st.step_max_us = s.max_us;
-  st.deadline_misses = skipped_ticks_;
+  bus::NodeStatus st = node::node_status(config_.node_name, node::now_ns(), ++status_seq_,
+                                         step_stats_, skipped_ticks_);
   st.mode = last_tick_ < 0
                 ? bus::NodeStatus::kInit
                 : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);

@@ -19,12 +19,14 @@
 #include <functional>
 #include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
+#include <CLI/CLI.hpp>
 
 #include "digitus/bus/cli.hpp"
+#include "digitus/bus/messages.hpp"
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
 
@@ -88,6 +90,12 @@ class StepStats {
   std::uint64_t count_ = 0;
   double max_ = 0;
 };
+
+/// A NodeStatus with what every node fills alike: its name (at most 31 characters), stamp,
+/// seq, the step-time summary of `stats` and the deadline misses. The caller sets mode and
+/// text. Call at status rate (it takes stats.summary()).
+bus::NodeStatus node_status(std::string_view name, std::uint64_t stamp_ns, std::uint64_t seq,
+                            StepStats& stats, std::uint64_t deadline_misses);
 
 /// Loads a YAML config file (FileError naming the path when missing or unparsable); an empty
 /// path gives an empty node (the embedded defaults apply).
