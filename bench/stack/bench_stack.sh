@@ -9,20 +9,16 @@
 # out/bench-stack). Loopback only in a private network namespace and SCHED_FIFO 20 when root,
 # domain 90. Targets: zero deadline misses at 100 Hz, state->actuation p99 < 1 ms at 100 Hz.
 set -uo pipefail
-if [[ "${1:-}" != "--inside" ]]; then
-  if [[ $(id -u) -eq 0 ]] && unshare -n true 2>/dev/null; then exec unshare -n -- bash "$0" --inside "$@"; fi
-  exec bash "$0" --inside "$@"
-fi
+# The hermetic frame of the multi-process tests: private loopback namespace when root, clean
+# DDS environment, a scratch cwd, RT (SCHED_FIFO 20 when allowed).
+source "$(dirname "$0")/../../tests/support/dds_isolation.sh" "$@"
 shift
 HERE=$(cd "$(dirname "$0")" && pwd)
 SRC=$(cd "$HERE/../.." && pwd)
 B=$(cd "${1:-$SRC/build}" && pwd) SEC=${2:-60} V=${3:-cyclonedds}
 OUT=${OUT:-$SRC/out/bench-stack}
-mkdir -p "$OUT"
-[[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null
-unset ROS_DISCOVERY_SERVER CYCLONEDDS_URI FASTRTPS_DEFAULT_PROFILES_FILE DIGITUS_DDS DIGITUS_DDS_PROFILE
-export SKIP_DEFAULT_XML_FILE=1
-RT=(); chrt -f 20 true 2>/dev/null && RT=(chrt -f 20)
+mkdir -p "$OUT" && OUT=$(cd "$OUT" && pwd)  # absolute: isolation_enter changes the cwd
+isolation_enter 90 bench-stack
 echo "host: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), vendor $V, ${SEC} s per rate," \
   "${RT[*]:-no real-time priority}"
 for TS in 0.01 0.001; do

@@ -14,8 +14,7 @@ DOMAIN=$1 VA=$2 VB=$3
 ISOLATION_GRACE_S=0.3
 isolation_enter "$DOMAIN" restart
 fail() { echo "FAIL: $*"; exit 1; }
-RT=()
-if chrt -f 20 true 2>/dev/null; then RT=(chrt -f 20); else echo "note: no SCHED_FIFO, timing under load may suffer"; fi
+[[ ${#RT[@]} -eq 0 ]] && echo "note: no SCHED_FIFO, timing under load may suffer"
 # rows FINGER: tick position duty of that finger in the plant log
 rows() { awk -F, -v f="$1" 'NR > 1 && $2 == f { printf "%d %s %s\n", $1 / 0.01 + 0.5, $4, $5 }' plant.csv; }
 

@@ -13,10 +13,8 @@ stop_and_wait() {  # SIGTERM a node and wait for its clean exit
   kill -TERM "$1" 2>/dev/null; wait "$1"
 }
 fail() { echo "FAIL: $*"; exit 1; }
-# Real-time scheduling for the timed (wall) scenarios when allowed, as a deployment would run
-# the control processes (the 2-core test machine is shared with builds): SCHED_FIFO 20.
-RT=()
-if chrt -f 20 true 2>/dev/null; then RT=(chrt -f 20); else echo "note: no SCHED_FIFO, timing under load may suffer"; fi
+# RT (dds_isolation.sh): SCHED_FIFO 20 for the timed (wall) scenarios when allowed.
+[[ ${#RT[@]} -eq 0 ]] && echo "note: no SCHED_FIFO, timing under load may suffer"
 # Rows of one finger in the plant log: tick duty (tick = t / Ts).
 rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 / ts + 0.5, $5 }' "$1"; }
 
