@@ -189,7 +189,6 @@ void GatewayNode::send_actuation(std::uint64_t now_ns) noexcept {
 void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   const bool lockstep = core_.config().mode == ClockMode::kLockstep;
   bool changed = false;
-  bool mode_changed = false;
   bus::EmergencyStop es;
   if (estop_.take_new(es)) {
     core_.on_estop(es.engaged);
@@ -247,7 +246,6 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
                      to_string(core_.safe_cause(f)), static_cast<unsigned long long>(core_.tick()));
       last_mode_[f] = core_.mode(f);
       changed = true;
-      mode_changed = true;
     }
   }
   if (lockstep) {
@@ -258,9 +256,7 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   } else if (changed && core_.has_tick()) {
     send_actuation(now_ns);  // wall: every accepted command goes out at once (lowest latency)
   }
-  // Periodically, and at once on a mode change: a SAFE episode shorter than the status period
-  // is still seen by every reader of system/gateway (the launcher's report counts them).
-  if (mode_changed || now_ns >= next_status_ns_) {
+  if (now_ns >= next_status_ns_) {
     publish_status(now_ns);
     next_status_ns_ = now_ns + static_cast<std::uint64_t>(options_.status_period_s * 1e9);
   }
