@@ -112,7 +112,8 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   FLAGS=(--domain "$DOMAIN" --build-dir "$BUILD_DIR" --report report.json --quiet)
   [[ $MODE == wall || $MODE == split || $MODE == emg ]] && FLAGS+=(--duration 10)
   [[ $VENDOR != mixed ]] && FLAGS+=(--dds "$VENDOR")
-  "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1
+  # Wall-clock runs at SCHED_FIFO 20 when allowed (RT, dds_isolation.sh), as deployed.
+  "${RT[@]}" "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1
   rc=$?
   cat out.log
   [[ $rc -eq 0 ]] || fail "launcher exit $rc"
