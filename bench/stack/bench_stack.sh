@@ -20,14 +20,14 @@ OUT=${OUT:-$SRC/out/bench-stack}
 mkdir -p "$OUT" && OUT=$(cd "$OUT" && pwd)  # absolute: isolation_enter changes the cwd
 isolation_enter 90 bench-stack
 echo "host: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), vendor $V, ${SEC} s per rate," \
-  "${RT[*]:-no real-time priority}"
+  "real time from the manifest's realtime: entries"
 for TS in 0.01 0.001; do
   HZ=$(awk -v t="$TS" 'BEGIN { printf "%d", 1 / t + 0.5 }')
   R="$OUT/$HZ-hz"
   rm -rf "$R"; mkdir -p "$R"
   echo
   echo "===== wall mode, Ts $TS s ($HZ Hz), $SEC s"
-  "${RT[@]}" "$B/tools/digitus-launch/digitus-launch" "$SRC/deploy/manifests/hand-wall.yaml" \
+  "$B/tools/digitus-launch/digitus-launch" "$SRC/deploy/manifests/hand-wall.yaml" \
     --build-dir "$B" --out-dir "$R" --dds "$V" --domain 90 --set TS="$TS" --duration "$SEC" \
     --report "$R/report.json" --quiet
   echo "rc $?; node summaries (from their logs):"

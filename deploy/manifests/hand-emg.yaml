@@ -45,11 +45,13 @@ nodes:
     critical: true
   - name: plant
     executable: digitus-plant
+    realtime: {policy: fifo, priority: 20}
     args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant-emg.csv"]
     restart: never
     critical: true
   - name: gateway
     executable: digitus-gateway
+    realtime: {policy: fifo, priority: 20}
     args: [--mode, wall, --ts, "${TS:-0.01}"]
     depends_on: [plant]
     restart: on-failure
@@ -58,6 +60,7 @@ nodes:
   - name: controllers
     status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     executable: digitus-finger
+    realtime: {policy: fifo, priority: 20}
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model-emg.json", --controller, gpc_preview]
     depends_on: [model, gateway]
     restart: on-failure
@@ -65,10 +68,12 @@ nodes:
     backoff_s: 0.2
   - name: trajectory
     executable: digitus-trajectory   # grasps from intent/grasp (no --script)
+    realtime: {policy: fifo, priority: 20}
     depends_on: [controllers]
     restart: on-failure
   - name: intent
     executable: digitus-intent
+    realtime: {policy: fifo, priority: 10}
     args: [--model, "${OUT_DIR}/intent-model-emg.json", --classifier, lda, --strength, "20"]
     status_name: "intent*"
     depends_on: [intent-model, trajectory]
@@ -80,6 +85,7 @@ nodes:
   # grasps, seven grasp changes, 12 s; the source loops the script in a longer run.
   - name: emg
     executable: digitus-emg-source
+    realtime: {policy: fifo, priority: 10}
     args: [--script, "1:1,2:2,1:1.5,3:2,4:2,1:1.5,5:1.5,1:0.5"]
     status_name: "emg*"
     depends_on: [intent]

@@ -25,11 +25,13 @@ nodes:
     critical: true
   - name: plant
     executable: digitus-plant
+    realtime: {policy: fifo, priority: 20}
     args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant.csv"]
     restart: never
     critical: true
   - name: gateway
     executable: digitus-gateway
+    realtime: {policy: fifo, priority: 20}
     args: [--mode, wall, --ts, "${TS:-0.01}"]
     depends_on: [plant]
     restart: on-failure
@@ -38,6 +40,7 @@ nodes:
   - name: controllers
     status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     executable: digitus-finger
+    realtime: {policy: fifo, priority: 20}
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]
     depends_on: [model, gateway]
     restart: on-failure
@@ -45,6 +48,7 @@ nodes:
     backoff_s: 0.2
   - name: trajectory
     executable: digitus-trajectory
+    realtime: {policy: fifo, priority: 20}
     args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv", --ts, "${TS:-0.01}"]
     depends_on: [controllers]
     restart: on-failure

@@ -36,11 +36,13 @@ nodes:
   - name: plant
     board: hand
     executable: digitus-plant
+    realtime: {policy: fifo, priority: 20}
     args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant-split.csv"]
     critical: true
   - name: gateway
     board: hand
     executable: digitus-gateway
+    realtime: {policy: fifo, priority: 20}
     args: [--mode, wall, --ts, "${TS:-0.01}"]
     depends_on: [plant]
     restart: on-failure
@@ -49,6 +51,7 @@ nodes:
     status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     board: hand
     executable: digitus-finger
+    realtime: {policy: fifo, priority: 20}
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]
     depends_on: [model, gateway]
     restart: on-failure
@@ -73,11 +76,13 @@ nodes:
   - name: trajectory
     board: forearm
     executable: digitus-trajectory
+    realtime: {policy: fifo, priority: 20}
     depends_on: [controllers]
     restart: on-failure
   - name: intent
     board: forearm
     executable: digitus-intent
+    realtime: {policy: fifo, priority: 10}
     args: [--model, "${OUT_DIR}/intent-model.json", --classifier, lda]
     status_name: "intent*"
     depends_on: [intent-model, trajectory]
@@ -85,6 +90,7 @@ nodes:
   - name: emg
     board: forearm
     executable: digitus-emg-source
+    realtime: {policy: fifo, priority: 10}
     args: [--script, "1:1,2:2.5,1:2,3:2.5,1:1,5:2.5,1:2"]
     status_name: "emg*"
     depends_on: [intent]

@@ -15,6 +15,18 @@ if(TARGET digitus-bus-probe AND DIGITUS_WITH_CYCLONEDDS AND DIGITUS_WITH_FASTDDS
     LABELS integration TIMEOUT 60
     ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;PROBE=$<TARGET_FILE:digitus-bus-probe>;PLOT_RUN=$<TARGET_FILE:digitus-plot-run>;DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+# Real time per manifest entry (docs/realtime.md): no child inherits the launcher's policy,
+# and every thread of a node, the vendor's too, runs at the node's setting; per vendor.
+if(TARGET digitus-plant)
+  set(_rt_dom 170)
+  foreach(_v cyclonedds fastdds)
+    add_test(NAME launch_realtime_${_v}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh ${_rt_dom} realtime-${_v})
+    set_tests_properties(launch_realtime_${_v} PROPERTIES LABELS integration TIMEOUT 60
+      ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;PLANT=$<TARGET_FILE:digitus-plant>")
+    math(EXPR _rt_dom "${_rt_dom} + 1")
+  endforeach()
+endif()
 
 # The real stack through the shipped manifests, once the node executables are in this build
 # (they come from the node branches): six DoF, the scripted grasp sequence, tolerances as

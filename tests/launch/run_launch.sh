@@ -103,6 +103,63 @@ YAML
     fail "NodeStatus of node_0 not matched to the node 'status'"
   grep -q '"node_1":' flat.json || fail "other NodeStatus instances not reported"
   echo "monitor ok" ;;
+realtime-*)  # realtime-VENDOR: the launcher at SCHED_FIFO 10 (when root): no child inherits it; a node's
+  # manifest realtime: entry reaches the node as --rt-* flags, and every thread of the node,
+  # the DDS vendor's too, runs at that setting; a non-node entry gets its setting before exec.
+  cat > rt.yaml <<YAML
+description: real-time settings per manifest entry
+grace_s: 1
+nodes:
+  - name: plain
+    executable: sh
+    args: [-c, "echo \$\$ > $WORK/plain.pid; exec sleep 30"]
+    bus_args: false
+  - name: batch
+    executable: sh
+    args: [-c, "echo \$\$ > $WORK/batch.pid; exec sleep 30"]
+    bus_args: false
+    realtime: {policy: batch}
+  - name: plant   # a real node behind a shell that records its pid (the bus flags follow "sh")
+    executable: sh
+    args: [-c, "echo \$\$ > $WORK/plant.pid; exec $PLANT --mode wall \"\$@\"", sh]
+    realtime: {policy: fifo, priority: 21, cpus: [0]}
+    ready_log: "realtime:"
+YAML
+  LAUNCH_RT=()
+  [[ $(id -u) -eq 0 ]] && LAUNCH_RT=(chrt -f 10)  # the launcher's own policy, to not inherit
+  "${LAUNCH_RT[@]}" "$LAUNCH" rt.yaml --no-monitor --dds "${SCENARIO#realtime-}" --domain "$DOMAIN" \
+    --duration 4 > out.log 2>&1 &
+  LPID=$!
+  for _ in $(seq 200); do
+    [[ -s plain.pid && -s batch.pid && -s plant.pid ]] && grep -q 'realtime:' logs/plant.log 2>/dev/null && break
+    sleep 0.05
+  done
+  sleep 1  # the participant and its threads exist by now
+  policy() { chrt -p "$1" | sed -n 's/.*scheduling policy: //p'; }
+  prio() { chrt -p "$1" | sed -n 's/.*scheduling priority: //p'; }
+  [[ $(policy "$(cat plain.pid)") == SCHED_OTHER ]] || fail "plain child: $(chrt -p "$(cat plain.pid)")"
+  [[ $(policy "$(cat batch.pid)") == SCHED_BATCH ]] || fail "batch child: $(chrt -p "$(cat batch.pid)")"
+  PP=$(cat plant.pid)
+  grep 'realtime:' logs/plant.log
+  if [[ $(id -u) -eq 0 ]]; then
+    n=0
+    for tid in $(ls /proc/"$PP"/task); do
+      [[ $(policy "$tid") == SCHED_FIFO && $(prio "$tid") == 21 ]] ||
+        fail "plant thread $tid ($(cat /proc/"$PP"/task/"$tid"/comm)): $(chrt -p "$tid")"
+      [[ $(taskset -pc "$tid" | sed 's/.*: //') == 0 ]] || fail "plant thread $tid: $(taskset -pc "$tid")"
+      n=$((n + 1))
+    done
+    ((n >= 3)) || fail "the plant has $n threads; wanted its loop and the vendor's threads"
+    echo "all $n threads of the plant at SCHED_FIFO 21 on cpu 0"
+  else
+    grep -q 'NOT applied' logs/plant.log || fail "not root, but no 'NOT applied' line"
+  fi
+  wait "$LPID"; rc=$?; LPID=
+  cat out.log
+  [[ $rc -eq 0 ]] || fail "launcher exit $rc"
+  grep -q -- '--rt-policy fifo --rt-priority 21 --rt-cpus 0' out.log logs/plant.log ||
+    fail "the node's flags were not passed"
+  echo "realtime ok" ;;
 hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real nodes
   # (BUILD_DIR holds them), six DoF, the manifest's grasp sequence, tolerances in the args.
   read -r _ MODE VENDOR <<<"${SCENARIO//-/ }"
@@ -112,8 +169,9 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   FLAGS=(--domain "$DOMAIN" --build-dir "$BUILD_DIR" --report report.json --quiet)
   [[ $MODE == wall || $MODE == split || $MODE == emg ]] && FLAGS+=(--duration 10)
   [[ $VENDOR != mixed ]] && FLAGS+=(--dds "$VENDOR")
-  # Wall-clock runs at SCHED_FIFO 20 when allowed (RT, dds_isolation.sh), as deployed.
-  "${RT[@]}" "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1
+  # Real time comes from the manifests' realtime: entries (the launcher itself and its
+  # one-shot jobs run at SCHED_OTHER).
+  "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1
   rc=$?
   cat out.log
   [[ $rc -eq 0 ]] || fail "launcher exit $rc"

@@ -14,7 +14,6 @@ stop_and_wait() {  # SIGTERM a node and wait for its clean exit
 }
 fail() { echo "FAIL: $*"; exit 1; }
 # RT (dds_isolation.sh): SCHED_FIFO 20 for the timed (wall) scenarios when allowed.
-[[ ${#RT[@]} -eq 0 ]] && echo "note: no SCHED_FIFO, timing under load may suffer"
 # Rows of one finger in the plant log: tick duty (tick = t / Ts).
 rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 / ts + 0.5, $5 }' "$1"; }
 
@@ -46,12 +45,12 @@ rogue)
   grep -Eq ',index,.*,-?5,' plant.csv || fail "the good controller never reached the plant"
   echo "ok: every rejected command counted, none reached the plant" ;;
 deadline)
-  start plant.log "${RT[@]}" "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
   PL=$LAST
-  start gw.log "${RT[@]}" "$GATEWAY" --dds "$VA" --fingers index,middle
-  start a.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
+  start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
+  start a.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers index --id 1 --duty 5
   A=$LAST
-  start b.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers middle --id 2 --duty 5
+  start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
   wait_for_line a.log "sent index" 20 || exit 1
   wait_for_line b.log "sent middle" 20 || exit 1
   sleep 1
@@ -76,12 +75,12 @@ deadline)
   (( gaps * 50 <= total )) || fail "the other finger was affected ($gaps of $total ticks)"
   echo "ok: SAFE within 2 Ts of the deadline, other finger unaffected" ;;
 stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hysteresis)
-  start plant.log "${RT[@]}" "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
   PL=$LAST
-  start gw.log "${RT[@]}" "$GATEWAY" --dds "$VA" --fingers index,middle
-  start a.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
+  start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
+  start a.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers index --id 1 --duty 5
   A=$LAST
-  start b.log "${RT[@]}" "$COMMANDER" --dds "$VB" --fingers middle --id 2 --duty 5
+  start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
   wait_for_line a.log "sent index" 20 || exit 1
   wait_for_line b.log "sent middle" 20 || exit 1
   sleep 0.5

@@ -21,10 +21,10 @@ fi
 
 PIDS=()
 ISOLATION_GRACE_S=${ISOLATION_GRACE_S:-0}
-# RT: the prefix that runs a timed (wall-clock) process at SCHED_FIFO 20 when allowed, as a
-# deployment runs the control processes on a shared machine; empty otherwise.
-RT=()
-if chrt -f 20 true 2>/dev/null; then RT=(chrt -f 20); fi
+# RT: the node flags that run a timed (wall-clock) node at SCHED_FIFO 20, as the shipped
+# manifests run the control nodes (docs/realtime.md). The node applies them itself before its
+# participant exists and says in one line when it is not permitted (not root).
+RT=(--rt-policy fifo --rt-priority 20)
 
 isolation_enter() {  # isolation_enter DOMAIN NAME
   [[ $(id -u) -eq 0 ]] && ip link set lo up 2>/dev/null

@@ -8,8 +8,8 @@ digitus_add_library(launch NO_INSTALL
     src/supervisor.cpp
     src/monitor.cpp
     src/plant_log.cpp
-  PUBLIC digitus::bus digitus::common nlohmann_json::nlohmann_json
-  PRIVATE digitus::node_runtime digitus::controller digitus::plot yaml-cpp)
+  PUBLIC digitus::bus digitus::common digitus::node_runtime nlohmann_json::nlohmann_json
+  PRIVATE digitus::controller digitus::plot yaml-cpp)
 
 add_executable(digitus-launch main.cpp)
 target_link_libraries(digitus-launch PRIVATE digitus::launch CLI11::CLI11 digitus::warnings)

@@ -33,12 +33,7 @@ bus::TypeId topic_or_throw(const std::string& name) {
 }
 
 // A listening tool must not impose a deadline or lease on the writers it inspects.
-bus::Qos listen_qos(bus::TypeId t) {
-  bus::Qos q = bus::topic_info(t).qos;
-  q.deadline_ns = bus::kInfinite;
-  q.lease_ns = bus::kInfinite;
-  return q;
-}
+using bus::listen_qos;
 
 Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));

@@ -90,11 +90,14 @@ GeneratorConfig generator_config_from_yaml(const std::string& text, const GraspL
           }
           c.planner.initial_deg[*id] = x;
         }
+      } else if (k == "realtime" || k == "dispatch") {
+        // The process's scheduling and step dispatch: read and checked by the node runtime
+        // (nodes/runtime), like in every node's config file.
       } else {
         throw ConfigError("unknown key '" + k +
                           "'; allowed: ts, window, min_confidence, "
                           "script_lookahead_s, replan_tolerance_deg, "
-                          "replan_tolerance_moving_deg, initial_deg");
+                          "replan_tolerance_moving_deg, initial_deg, realtime, dispatch");
       }
       c.validate();
     } catch (const ConfigError& e) {

@@ -87,6 +87,9 @@ void ParticipantConfig::validate() const {
   if (max_local_participants < 1 || max_local_participants > 120)
     throw ConfigError("max_local_participants " + std::to_string(max_local_participants) +
                       " is out of range; allowed: 1..120");
+  if (!(sample_time_s > 0.0 && sample_time_s <= 1.0))
+    throw ConfigError("participant sample time " + std::to_string(sample_time_s) +
+                      " s is out of range; allowed: (0, 1] s");
   const std::string path = resolved_profile();
   if (!path.empty() && vendor != Vendor::kFake) {
     std::ifstream f(path);

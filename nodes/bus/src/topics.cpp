@@ -1,5 +1,7 @@
 #include "digitus/bus/topics.hpp"
 
+#include <algorithm>
+
 namespace digitus::bus {
 namespace {
 
@@ -9,7 +11,7 @@ Qos control_stream() {  // DDS-NOTES.md: control streams best effort, keep last 
   Qos q;
   q.reliability = Reliability::kBestEffort;
   q.depth = 1;
-  q.deadline_ns = 2 * kTs;
+  q.deadline_ns = kControlDeadlineTs * kTs;
   return q;
 }
 Qos reliable_last(bool transient) {
@@ -28,26 +30,29 @@ std::array<TopicInfo, kTypeCount> make_table() {
   grasp.lease_ns = kGraspLeaseNs;        // a dead primary classifier is replaced within ~lease
   grasp.deadline_ns = kGraspDeadlineNs;  // Fast DDS hands ownership over at a missed deadline
   Qos command = control_stream();
-  command.lease_ns = 100 * kMs;
+  command.lease_ns = kCommandLeaseTs * kTs;
   return {{
-      {TypeId::kEmgFrame, "emg/frames", "digitus::msg::EmgFrame", false, emg},
-      {TypeId::kGraspIntent, "intent/grasp", "digitus::msg::GraspIntent", false, grasp},
+      {TypeId::kEmgFrame, "emg/frames", "digitus::msg::EmgFrame", false, emg, false},
+      {TypeId::kGraspIntent, "intent/grasp", "digitus::msg::GraspIntent", false, grasp, false},
       // Best effort on purpose: each window repeats 64 future set points, so a lost window is
       // covered by the previous one, while a reliable retransmission would arrive late.
       {TypeId::kTrajectoryWindow, "trajectory/window", "digitus::msg::TrajectoryWindow", true,
-       control_stream()},
-      {TypeId::kMotorCommand, "finger/command", "digitus::msg::MotorCommand", true, command},
-      {TypeId::kFingerState, "finger/state", "digitus::msg::FingerState", true, control_stream()},
+       control_stream(), true},
+      {TypeId::kMotorCommand, "finger/command", "digitus::msg::MotorCommand", true, command, true},
+      {TypeId::kFingerState, "finger/state", "digitus::msg::FingerState", true, control_stream(),
+       true},
       {TypeId::kActuation, "plant/actuation", "digitus::msg::Actuation", false,
-       reliable_last(false)},
+       reliable_last(false), false},
       {TypeId::kEncoderSample, "plant/encoder", "digitus::msg::EncoderSample", false,
-       reliable_last(false)},
-      {TypeId::kSimClock, "sim/clock", "digitus::msg::SimClock", false, reliable_last(false)},
-      {TypeId::kNodeStatus, "system/status", "digitus::msg::NodeStatus", true, reliable_last(true)},
+       reliable_last(false), false},
+      {TypeId::kSimClock, "sim/clock", "digitus::msg::SimClock", false, reliable_last(false),
+       false},
+      {TypeId::kNodeStatus, "system/status", "digitus::msg::NodeStatus", true, reliable_last(true),
+       false},
       {TypeId::kGatewayStatus, "system/gateway", "digitus::msg::GatewayStatus", false,
-       reliable_last(true)},
+       reliable_last(true), false},
       {TypeId::kEmergencyStop, "system/estop", "digitus::msg::EmergencyStop", false,
-       reliable_last(true)},
+       reliable_last(true), false},
   }};
 }
 
@@ -59,6 +64,23 @@ const std::array<TopicInfo, kTypeCount>& topic_table() {
 }
 
 const TopicInfo& topic_info(TypeId t) { return topic_table()[static_cast<std::size_t>(t)]; }
+
+Qos topic_qos(TypeId t, double ts_s) {
+  const TopicInfo& row = topic_info(t);
+  Qos q = row.qos;
+  if (!row.follows_ts) return q;
+  const auto ts_ns = static_cast<std::int64_t>(ts_s * 1e9 + 0.5);
+  if (q.deadline_ns != kInfinite) q.deadline_ns = kControlDeadlineTs * ts_ns;
+  if (q.lease_ns != kInfinite) q.lease_ns = std::max(kCommandLeaseTs * ts_ns, kMinLeaseNs);
+  return q;
+}
+
+Qos listen_qos(TypeId t) {
+  Qos q = topic_info(t).qos;
+  q.deadline_ns = kInfinite;
+  q.lease_ns = kInfinite;
+  return q;
+}
 
 std::optional<TypeId> find_topic(std::string_view name) {
   for (const auto& row : topic_table())

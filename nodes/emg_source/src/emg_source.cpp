@@ -34,10 +34,10 @@ EmgSourceConfig load_emg_source_config(const std::string& path) {
   EmgSourceConfig c;
   const YAML::Node n = load_yaml(path);
   const std::string where = path.empty() ? "emg source config" : path;
-  yaml_check_keys(n,
-                  {"file", "format", "script", "classes", "electrode_shift", "seed", "channels",
-                   "rate_hz", "frame_samples", "loop"},
-                  where);
+  yaml_check_node_keys(n,
+                       {"file", "format", "script", "classes", "electrode_shift", "seed",
+                        "channels", "rate_hz", "frame_samples", "loop"},
+                       where);
   yaml_get(n, "file", c.file, where);
   yaml_get(n, "format", c.format, where);
   yaml_get(n, "script", c.script, where);
@@ -119,10 +119,10 @@ double recording_rate(const intent::Recording& rec, double configured) {
 }
 }  // namespace
 
-EmgSource::EmgSource(bus::Participant& p, intent::Recording rec, const EmgSourceConfig& cfg)
+EmgSource::EmgSource(bus::Participant& p, intent::Recording rec, const EmgSourceConfig& cfg,
+                     Dispatch dispatch)
     : rec_(std::move(rec)),
       writer_(p),
-      status_writer_(p),
       rate_hz_(recording_rate(rec_, cfg.rate_hz)),
       frame_samples_(cfg.frame_samples),
       loop_(cfg.loop) {
@@ -133,6 +133,16 @@ EmgSource::EmgSource(bus::Participant& p, intent::Recording rec, const EmgSource
     throw ConfigError("emg source: " + std::to_string(rec_.channels()) +
                       " channels exceed the EmgFrame bound " +
                       std::to_string(bus::kMaxEmgChannels));
+  ExecutorOptions eo;
+  eo.name = "emg_source";
+  eo.status_period_s = 0.5;
+  eo.period_s = frame_samples_ / rate_hz_;  // absolute deadlines: no drift from the write time
+  eo.resync_after_overrun = true;           // preempted: resume from now, do not burst
+  eo.dispatch = dispatch;
+  exec_ = std::make_unique<Executor>(p, eo);
+  exec_->set_step([this](const StepContext& c) { return step(c); });
+  exec_->set_status([this](bus::NodeStatus& st) { fill_status(st); });
+  exec_->set_deadline_misses(&overruns_);
 }
 
 bool EmgSource::next_frame(bus::EmgFrame& f, std::uint64_t stamp_ns) noexcept {
@@ -172,8 +182,7 @@ bool EmgSource::next_frame(bus::EmgFrame& f, std::uint64_t stamp_ns) noexcept {
   return n > 0;
 }
 
-bus::NodeStatus EmgSource::make_status() {
-  bus::NodeStatus st = node_status("emg_source", now_ns(), ++status_seq_, step_stats_, overruns_);
+void EmgSource::fill_status(bus::NodeStatus& st) noexcept {
   st.mode = seq_ == 0
                 ? bus::NodeStatus::kInit
                 : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);
@@ -181,49 +190,41 @@ bus::NodeStatus EmgSource::make_status() {
   std::snprintf(text, sizeof text, "frame %llu, label %d, %s",
                 static_cast<unsigned long long>(seq_), label_, rec_.source.c_str());
   (void)st.text.assign(std::string_view(text, std::min<std::size_t>(std::strlen(text), 127)));
-  return st;
+}
+
+bus::NodeStatus EmgSource::make_status() { return exec_->make_status(); }
+
+bool EmgSource::step(const StepContext& ctx) noexcept {
+  if (ctx.wake != Wake::kTimer) return false;
+  if (ctx.timer_tick == 0) return true;  // the first frame is due one period after the start
+  if (duration_s_ > 0.0 && static_cast<double>(ctx.now_ns - start_ns_) * 1e-9 >= duration_s_) {
+    exec_->request_stop();
+    return false;
+  }
+  if (!next_frame(frame_, ctx.now_ns)) {
+    exec_->request_stop();
+    return false;
+  }
+  if (writer_.write(frame_) != bus::WriteStatus::kOk) ++write_errors_;
+  if (ctx.timer_lateness_ns > static_cast<std::int64_t>(exec_->options().period_s * 1e9))
+    ++overruns_;  // later than a whole frame period
+  if (label_ != last_label_) {
+    std::fprintf(stderr, "digitus-emg-source: frame %llu: gesture label %d\n",
+                 static_cast<unsigned long long>(seq_), label_);
+    last_label_ = label_;
+  }
+  return true;
 }
 
 int EmgSource::run(const StopFlag& stop, double duration_s) {
-  using Clock = std::chrono::steady_clock;
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(frame_samples_ / rate_hz_));
   std::fprintf(stderr,
                "digitus-emg-source: %s, %ld samples x %d channels at %.1f Hz, frames of %d "
                "(%.1f frames/s)%s\n",
                rec_.source.c_str(), static_cast<long>(rec_.rows()), rec_.channels(), rate_hz_,
                frame_samples_, rate_hz_ / frame_samples_, loop_ ? ", looping" : "");
-  bus::EmgFrame frame;
-  const auto start = Clock::now();
-  auto next = start + period;  // absolute deadlines: no drift from the write time
-  int last_label = -2;
-  auto next_status = start;
-  while (!stop.load()) {
-    std::this_thread::sleep_until(next);
-    if (stop.load()) break;
-    if (duration_s > 0.0 && Clock::now() - start >= std::chrono::duration<double>(duration_s))
-      break;
-    const std::uint64_t t0 = now_ns();
-    if (!next_frame(frame, t0)) break;
-    if (writer_.write(frame) != bus::WriteStatus::kOk) ++write_errors_;
-    step_stats_.add(static_cast<double>(now_ns() - t0) * 1e-3);
-    if (Clock::now() >= next_status) {  // NodeStatus at 2 Hz, not per frame
-      (void)status_writer_.write(make_status());
-      next_status = Clock::now() + std::chrono::milliseconds(500);
-    }
-    if (label_ != last_label) {
-      std::fprintf(stderr, "digitus-emg-source: frame %llu: gesture label %d\n",
-                   static_cast<unsigned long long>(seq_), label_);
-      last_label = label_;
-    }
-    next += period;
-    const auto now = Clock::now();
-    if (next < now) {  // overran (preempted): resume from now, do not burst
-      next = now;
-      ++overruns_;
-    }
-  }
-  (void)status_writer_.write(make_status());
+  duration_s_ = duration_s;
+  start_ns_ = now_ns();
+  (void)exec_->run(stop);
   std::fprintf(stderr, "digitus-emg-source: sent %llu frames, %llu write errors\n",
                static_cast<unsigned long long>(seq_),
                static_cast<unsigned long long>(write_errors_));

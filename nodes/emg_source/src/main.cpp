@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   return cli.run(argc, argv, [&](const digitus::node::NodeContext& ctx) {
     const EmgSourceConfig cfg = effective(ctx.config_path);
     digitus::bus::Participant p(ctx.bus);
-    digitus::node::EmgSource source(p, digitus::node::make_source_recording(cfg), cfg);
+    digitus::node::EmgSource source(p, digitus::node::make_source_recording(cfg), cfg,
+                                    ctx.dispatch);
     return source.run(ctx.stop, duration_s);
   });
 }

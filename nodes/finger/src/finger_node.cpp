@@ -13,11 +13,6 @@ namespace {
 
 using Clock = bus::Trigger::Clock;
 
-Clock::time_point to_time_point(std::uint64_t ns) {
-  return Clock::time_point(
-      std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(ns)));
-}
-
 std::uint64_t seconds_to_ns(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
 
 void require(bool ok, const std::string& field, const std::string& allowed) {
@@ -96,7 +91,7 @@ double FingerNodeConfig::effective_state_timeout() const {
 FingerNodeConfig finger_config_from_yaml(const std::string& path) {
   FingerNodeConfig c;
   const YAML::Node root = node::load_yaml(path);
-  node::yaml_check_keys(
+  node::yaml_check_node_keys(
       root,
       {"fingers", "controller", "ts", "preview", "max_window_age", "max_tick_gap", "window_wait_s",
        "lockstep", "lockstep_wait_s", "state_timeout_s", "status_period_s", "controller_id",
@@ -173,8 +168,8 @@ std::string to_yaml(const FingerNodeConfig& c) {
 // ---------------------------------------------------------------- node
 
 FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model,
-                       FingerNodeConfig config)
-    : config_(std::move(config)), command_writer_(p), status_writer_(p) {
+                       FingerNodeConfig config, node::Dispatch dispatch)
+    : config_(std::move(config)), command_writer_(p) {
   config_.validate();
   if (std::fabs(model.ts - config_.channel.ts) > 1e-9 * config_.channel.ts)
     throw ConfigError("model sample time " + std::to_string(model.ts) +
@@ -196,20 +191,29 @@ FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model
     slot_of_[f] = static_cast<int>(channels_.size());
     channels_.push_back(std::move(s));
   }
-  // DDS threads route samples by key into per-finger latest-value buffers, then wake the loop.
+  node::ExecutorOptions eo;
+  eo.name = config_.node_name;
+  eo.status_period_s = config_.status_period_s;
+  eo.max_sleep_s = std::min(config_.effective_state_timeout(), 0.05);
+  eo.dispatch = dispatch;
+  exec_ = std::make_unique<node::Executor>(p, eo);
+  exec_->set_ready([this] { return any_ready(); });
+  exec_->set_step([this](const node::StepContext& c) { return step(c); });
+  exec_->set_next_wake([this] { return next_wake(); });
+  exec_->set_status([this](bus::NodeStatus& st) { fill_status(st); });
+  exec_->set_deadline_misses(&deadline_misses_);
+  // DDS threads route samples by key into per-finger latest-value buffers; the executor wakes
+  // (or, listener dispatch, steps) on every sample.
   bus::ReaderOptions<bus::FingerState> so;
   so.on_sample = [this](const bus::FingerState& m) {
     if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0) state_in_[m.finger].publish(m);
   };
-  so.trigger = &wake_;
-  state_reader_ = std::make_unique<bus::Reader<bus::FingerState>>(p, so);
+  state_reader_ = std::make_unique<bus::Reader<bus::FingerState>>(p, exec_->input(so));
   bus::ReaderOptions<bus::TrajectoryWindow> wo;
   wo.on_sample = [this](const bus::TrajectoryWindow& m) {
     if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0) window_in_[m.finger].publish(m);
   };
-  wo.trigger = &wake_;
-  window_reader_ = std::make_unique<bus::Reader<bus::TrajectoryWindow>>(p, wo);
-  start_ns_ = node::now_ns();
+  window_reader_ = std::make_unique<bus::Reader<bus::TrajectoryWindow>>(p, exec_->input(wo));
 }
 
 FingerNode::~FingerNode() {
@@ -242,6 +246,27 @@ bool FingerNode::ready(const Slot& s, std::uint64_t now) const noexcept {
   return now - s.pending_since_ns >= seconds_to_ns(config_.effective_window_wait());
 }
 
+bool FingerNode::any_ready() noexcept {
+  collect();
+  const std::uint64_t now = node::now_ns();
+  return std::any_of(channels_.begin(), channels_.end(),
+                     [&](const Slot& s) { return ready(s, now); });
+}
+
+std::uint64_t FingerNode::next_wake() const noexcept {
+  // The end of a window wait, or the state timeout of a running channel.
+  std::uint64_t w = 0;
+  auto earliest = [&w](std::uint64_t t) { w = w == 0 ? t : std::min(w, t); };
+  const std::uint64_t wait_ns = seconds_to_ns(config_.effective_window_wait());
+  const std::uint64_t timeout = seconds_to_ns(config_.effective_state_timeout());
+  for (const auto& s : channels_) {
+    if (s.have_pending) earliest(s.pending_since_ns + wait_ns);
+    if (!config_.lockstep && s.ch->last_tick() >= 0 && !s.have_pending)
+      earliest(s.last_state_ns + timeout);
+  }
+  return w;
+}
+
 bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   s.have_pending = false;
   const ChannelStep r = s.ch->on_state(s.pending, s.have_window ? &s.window : nullptr);
@@ -255,10 +280,10 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   cmd.stamp_ns = node::now_ns();
   if (command_writer_.write(cmd) != bus::WriteStatus::kOk) ++write_errors_;
   const std::uint64_t done = node::now_ns();
-  // Step time: from the state's arrival (or the end of the window wait) to the command sent.
-  step_stats_.add(static_cast<double>(done - now) * 1e-3);
+  // A miss: the command went out a whole period or more after its state arrived.
   if (done - s.pending_since_ns > seconds_to_ns(config_.channel.ts)) ++deadline_misses_;
   s.last_state_ns = done;
+  (void)now;
   return true;
 }
 
@@ -289,29 +314,27 @@ void FingerNode::check_timeouts(std::uint64_t now) noexcept {
   }
 }
 
-int FingerNode::spin_once(Clock::time_point deadline) {
+bool FingerNode::step(const node::StepContext& ctx) noexcept {
   collect();
-  Clock::time_point wake = deadline;
-  const std::uint64_t wait_ns = seconds_to_ns(config_.effective_window_wait());
-  for (const auto& s : channels_)
-    if (s.have_pending) wake = std::min(wake, to_time_point(s.pending_since_ns + wait_ns));
-  (void)wake_.wait_until(wake, [&] {
-    collect();
-    const std::uint64_t now = node::now_ns();
-    return std::any_of(channels_.begin(), channels_.end(),
-                       [&](const Slot& s) { return ready(s, now); });
-  });
   const std::uint64_t now = node::now_ns();
   int n = 0;
   for (auto& s : channels_)
     if (ready(s, now) && handle(s, now)) ++n;
-  check_timeouts(node::now_ns());
-  return n;
+  if (ctx.wake != node::Wake::kInput || n == 0) check_timeouts(node::now_ns());
+  (void)command_writer_.assert_liveliness();
+  published_ = n;
+  return n > 0;
 }
 
-bus::NodeStatus FingerNode::make_status() {
-  bus::NodeStatus st = node::node_status(config_.node_name, node::now_ns(), ++status_seq_,
-                                         step_stats_, deadline_misses_);
+int FingerNode::spin_once(Clock::time_point deadline) {
+  const auto ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count();
+  published_ = 0;
+  (void)exec_->spin_once(static_cast<std::uint64_t>(ns));
+  return published_;
+}
+
+void FingerNode::fill_status(bus::NodeStatus& st) {
   bool all_running = true, none_started = true;
   char text[256];
   std::size_t len = 0;
@@ -330,43 +353,28 @@ bus::NodeStatus FingerNode::make_status() {
   st.mode = all_running ? bus::NodeStatus::kRunning
                         : (none_started ? bus::NodeStatus::kInit : bus::NodeStatus::kDegraded);
   (void)st.text.assign(std::string_view(text, std::min<std::size_t>(len, 127)));
-  return st;
 }
 
-void FingerNode::publish_status() {
-  const bus::NodeStatus st = make_status();
-  if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
-}
+bus::NodeStatus FingerNode::make_status() { return exec_->make_status(); }
+
+void FingerNode::publish_status() { exec_->publish_status(); }
 
 int FingerNode::run(const node::StopFlag& stop) {
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(config_.status_period_s));
-  const auto slice = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(std::min(config_.effective_state_timeout(), 0.05)));
-  auto next_status = Clock::now();
-  std::string last_logged;
-  while (!stop.load()) {
-    (void)spin_once(std::min(next_status, Clock::now() + slice));
-    (void)command_writer_.assert_liveliness();
-    if (Clock::now() >= next_status) {
-      // Status rate, not per cycle: publish, and log the text when it changes.
-      const bus::NodeStatus st = make_status();
-      if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
-      if (last_logged != st.text.view()) {
-        last_logged = std::string(st.text.view());
-        std::fprintf(stderr, "%s: %s\n", config_.node_name.c_str(), last_logged.c_str());
-      }
-      next_status += period;
-      if (next_status < Clock::now()) next_status = Clock::now() + period;
+  // Log the status text when it changes (status rate, not per cycle).
+  exec_->set_status([this](bus::NodeStatus& st) {
+    fill_status(st);
+    if (last_logged_ != st.text.view()) {
+      last_logged_ = std::string(st.text.view());
+      std::fprintf(stderr, "%s: %s\n", config_.node_name.c_str(), last_logged_.c_str());
     }
-  }
+  });
+  (void)exec_->run(stop);
   const bus::NodeStatus st = make_status();
-  if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
   std::fprintf(stderr,
                "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us over %llu commands, "
                "deadline misses %llu; %s\n",
                config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
-               static_cast<unsigned long long>(step_stats_.summary().count),
+               static_cast<unsigned long long>(exec_->step_stats().summary().count),
                static_cast<unsigned long long>(deadline_misses_), st.text.c_str());
   return 0;
 }

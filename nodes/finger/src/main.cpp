@@ -41,8 +41,8 @@ int main(int argc, char** argv) {
     const controller::CarimaModel model = controller::load_model(fl.model);
     // The model's sample time unless the config file sets ts (then the node checks they agree).
     if (!node::load_yaml(ctx.config_path)["ts"].IsDefined()) c.channel.ts = model.ts;
-    bus::Participant p(ctx.bus);
-    finger::FingerNode node(p, model, c);
+    bus::Participant p(ctx.participant_config(c.channel.ts));
+    finger::FingerNode node(p, model, c, ctx.dispatch);
     std::cerr << "digitus-finger: " << node.config().node_name << " up ("
               << controller::to_string(c.kind) << ", ts " << c.channel.ts << " s, domain "
               << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;

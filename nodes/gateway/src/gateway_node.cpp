@@ -12,18 +12,13 @@ namespace {
 
 class SimBackend final : public PlantBackend {
  public:
-  SimBackend(bus::Participant& p, bus::Trigger* trigger)
-      : encoder_(p, make_opts(trigger)), actuation_(p) {}
+  SimBackend(bus::Participant& p, node::Executor& exec)
+      : encoder_(p, exec.input(bus::ReaderOptions<bus::EncoderSample>{})), actuation_(p) {}
   bool take_encoder(bus::EncoderSample& out) noexcept override { return encoder_.take_new(out); }
   bus::WriteStatus send(const bus::Actuation& a) noexcept override { return actuation_.write(a); }
   std::uint64_t received() const noexcept override { return encoder_.received(); }
 
  private:
-  static bus::ReaderOptions<bus::EncoderSample> make_opts(bus::Trigger* t) {
-    bus::ReaderOptions<bus::EncoderSample> o;
-    o.trigger = t;
-    return o;
-  }
   bus::Reader<bus::EncoderSample> encoder_;
   bus::Writer<bus::Actuation> actuation_;
 };
@@ -48,13 +43,13 @@ std::size_t finger_index(const std::string& name, const std::string& w) {
 
 }  // namespace
 
-std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, bus::Trigger* trigger) {
-  return std::make_unique<SimBackend>(p, trigger);
+std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, node::Executor& exec) {
+  return std::make_unique<SimBackend>(p, exec);
 }
 
 void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeOptions& o) {
   const YAML::Node root = node::load_yaml(path);
-  node::yaml_check_keys(
+  node::yaml_check_node_keys(
       root,
       {"mode", "ts", "fingers", "duty_limit_pct", "rate_limit_pct_per_tick", "joint_guard",
        "deadline_ts", "startup_grace_s", "recover_count", "status_period_s", "name", "calibration"},
@@ -134,38 +129,50 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
 }
 
 namespace {
-bus::ReaderOptions<bus::MotorCommand> command_opts(bus::Trigger* t, std::atomic<bool>* drop) {
+bus::ReaderOptions<bus::MotorCommand> command_opts(double ts, std::atomic<bool>* drop) {
   bus::ReaderOptions<bus::MotorCommand> o;
   o.queue_depth = 256;  // every command is validated and counted, none is skipped
   // Keep-last 16 per instance (history is not a request-offered policy): a burst of commands
   // on one finger is validated and counted, not overwritten in the DDS cache.
-  o.qos = bus::topic_info(bus::TypeId::kMotorCommand).qos;
+  o.qos = bus::topic_qos(bus::TypeId::kMotorCommand, ts);
   o.qos->depth = 16;
-  o.trigger = t;
   o.on_status = [drop](const bus::StatusEvent& e) {
     if (e.kind == bus::StatusKind::kLivelinessChanged && e.not_alive > 0)
       drop->store(true, std::memory_order_release);
   };
   return o;
 }
-bus::ReaderOptions<bus::EmergencyStop> estop_opts(bus::Trigger* t) {
-  bus::ReaderOptions<bus::EmergencyStop> o;
-  o.trigger = t;
-  return o;
+node::ExecutorOptions executor_options(const GatewayConfig& c, const GatewayNodeOptions& o,
+                                       node::Dispatch d) {
+  node::ExecutorOptions e;
+  e.name = o.name.size() <= 31 ? o.name : "gateway";
+  e.status_period_s = o.status_period_s;
+  e.max_sleep_s = c.ts_s / 4;  // deadline checks at least 4 times per Ts
+  e.dispatch = d;
+  return e;
 }
 }  // namespace
 
 GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
-                         GatewayNodeOptions options, std::unique_ptr<PlantBackend> backend)
+                         GatewayNodeOptions options, std::unique_ptr<PlantBackend> backend,
+                         node::Dispatch dispatch)
     : core_(config),
       options_(std::move(options)),
-      backend_(backend ? std::move(backend) : make_sim_backend(p, &trigger_)),
-      commands_(p, command_opts(&trigger_, &liveliness_drop_)),
-      estop_(p, estop_opts(&trigger_)),
+      exec_(p, executor_options(config, options_, dispatch)),
+      backend_(backend ? std::move(backend) : make_sim_backend(p, exec_)),
+      commands_(p, exec_.input(command_opts(config.ts_s, &liveliness_drop_))),
+      estop_(p, exec_.input(bus::ReaderOptions<bus::EmergencyStop>{})),
       states_(p),
-      gw_status_(p),
-      node_status_(p) {
+      gw_status_(p) {
   last_mode_.fill(FingerMode::kOff);
+  exec_.set_ready([this] { return inputs_received() != seen_inputs_; });
+  exec_.set_step([this](const node::StepContext& c) {
+    seen_inputs_ = inputs_received();
+    spin_once(c.now_ns);
+    return true;
+  });
+  exec_.set_status([this](bus::NodeStatus& n) { fill_status(n); });
+  exec_.set_deadline_misses(&deadline_misses_);
 }
 
 GatewayNode::~GatewayNode() = default;
@@ -257,20 +264,25 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
     send_actuation(now_ns);  // wall: every accepted command goes out at once (lowest latency)
   }
   if (now_ns >= next_status_ns_) {
-    publish_status(now_ns);
+    publish_gateway_status(now_ns);
     next_status_ns_ = now_ns + static_cast<std::uint64_t>(options_.status_period_s * 1e9);
   }
 }
 
-void GatewayNode::publish_status(std::uint64_t now_ns) noexcept {
+void GatewayNode::publish_gateway_status(std::uint64_t now_ns) noexcept {
   bus::GatewayStatus g;
   core_.status(g);
   g.stamp_ns = now_ns;
   g.seq = ++status_seq_;
+  deadline_misses_ = g.deadline_misses;
   (void)gw_status_.write(g);
-  bus::NodeStatus n =
-      node::node_status(options_.name.size() <= 31 ? options_.name : std::string_view("gateway"),
-                        now_ns, status_seq_, stats_, g.deadline_misses);
+}
+
+void GatewayNode::fill_status(bus::NodeStatus& n) noexcept {
+  bus::GatewayStatus g;
+  core_.status(g);
+  deadline_misses_ = g.deadline_misses;
+  n.deadline_misses = g.deadline_misses;
   bool any_safe = false;
   for (std::size_t f = 0; f < kFingers; ++f) any_safe |= core_.mode(f) == FingerMode::kSafe;
   n.mode = core_.estop() || any_safe ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning;
@@ -281,23 +293,16 @@ void GatewayNode::publish_status(std::uint64_t now_ns) noexcept {
                 static_cast<unsigned long long>(g.stale_commands),
                 static_cast<unsigned long long>(g.deadline_misses), core_.estop() ? " ESTOP" : "");
   (void)n.text.assign(text);
-  (void)node_status_.write(n);
 }
 
 int GatewayNode::run(const node::StopFlag& stop) {
-  const auto period = std::chrono::nanoseconds(
-      static_cast<std::int64_t>(core_.config().ts_s * 1e9 / 4));  // deadline checks >= 4/Ts
-  std::uint64_t seen = inputs_received();
-  while (!stop.load(std::memory_order_acquire)) {
-    (void)trigger_.wait_for(period, [&] { return inputs_received() != seen; });
-    seen = inputs_received();
-    const std::uint64_t t0 = node::now_ns();
-    spin_once(t0);
-    stats_.add(static_cast<double>(node::now_ns() - t0) / 1e3);
+  (void)exec_.run(stop);
+  {
+    const auto lk = exec_.lock();
+    publish_gateway_status(node::now_ns());
   }
-  publish_status(node::now_ns());
   const node::StepStats::Summary l = latency_.summary();
-  const node::StepStats::Summary st = stats_.summary();
+  const node::StepStats::Summary st = exec_.step_stats().summary();
   std::fprintf(stderr,
                "[%s] stopped at tick %llu: actuations %llu, state->actuation p50 %.1f us p99 %.1f "
                "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us\n",

@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
     gateway::GatewayConfig c;
     gateway::GatewayNodeOptions o;
     configure(ctx.config_path, c, o);
-    bus::Participant p(ctx.bus);
-    gateway::GatewayNode g(p, c, o);
+    bus::Participant p(ctx.participant_config(c.ts_s));
+    gateway::GatewayNode g(p, c, o, nullptr, ctx.dispatch);
     std::cerr << "[" << o.name << "] " << to_string(c.mode) << " mode, Ts " << c.ts_s
               << " s, on " << to_string(p.vendor()) << " domain " << p.domain_id() << "\n";
     return g.run(ctx.stop);

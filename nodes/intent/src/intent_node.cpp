@@ -25,7 +25,7 @@ IntentNodeConfig load_intent_node_config(const std::string& path) {
   IntentNodeConfig c;
   const YAML::Node n = load_yaml(path);
   const std::string where = path.empty() ? "intent node config" : path;
-  yaml_check_keys(
+  yaml_check_node_keys(
       n,
       {"model", "grasp_map", "classifier", "strength", "source", "reject_below", "vote_window",
        "onset_on", "onset_off", "onset_hold", "status_period_s", "emg_timeout_s"},
@@ -103,22 +103,38 @@ bus::WriterOptions grasp_options(int strength) {
 }
 }  // namespace
 
+namespace {
+ExecutorOptions executor_options(const std::string& source, const IntentNodeConfig& c, Dispatch d) {
+  ExecutorOptions e;
+  e.name = source.substr(0, 31);
+  e.status_period_s = c.status_period_s;
+  e.max_sleep_s = 0.1;
+  e.dispatch = d;
+  return e;
+}
+}  // namespace
+
 IntentNode::IntentNode(bus::Participant& p, intent::IntentModel model, intent::GraspMap map,
-                       IntentNodeConfig cfg)
+                       IntentNodeConfig cfg, Dispatch dispatch)
     : cfg_(std::move(cfg)),
       source_(default_source(cfg_, model)),
       pipeline_(checked(std::move(model), cfg_), cfg_.pipeline, std::move(map)),
       channels_(pipeline_.model().window.channels),
       intent_writer_(p, grasp_options(cfg_.strength)),
-      status_writer_(p),
-      frames_(p, [this] {
+      exec_(p, executor_options(source_, cfg_, dispatch)),
+      frames_(p, exec_.input([] {
         bus::ReaderOptions<bus::EmgFrame> o;
         o.queue_depth = 16;  // frames are handled in order; a full queue drops and counts
-        o.trigger = &wake_;
         return o;
-      }()) {
+      }())) {
   if (source_.size() > 31) source_.resize(31);
   last_.grasp_id = 0xFFFF;
+  exec_.set_ready([this] {
+    if (!have_frame_) have_frame_ = frames_.take(frame_);
+    return have_frame_;
+  });
+  exec_.set_step([this](const StepContext&) { return step(); });
+  exec_.set_status([this](bus::NodeStatus& st) { fill_status(st); });
 }
 
 FrameStatus IntentNode::on_frame(const bus::EmgFrame& f) noexcept {
@@ -169,9 +185,39 @@ FrameStatus IntentNode::on_frame(const bus::EmgFrame& f) noexcept {
   return result;
 }
 
-void IntentNode::publish_status(bus::NodeStatus::Mode mode, const char* why) {
-  bus::NodeStatus st = node_status(source_, now_ns(), ++status_seq_, stats_, 0);
-  st.mode = mode;
+bool IntentNode::step() noexcept {
+  if (!have_frame_) have_frame_ = frames_.take(frame_);
+  if (!have_frame_) return false;
+  while (have_frame_) {
+    (void)on_frame(frame_);
+    last_frame_ns_ = now_ns();
+    have_frame_ = frames_.take(frame_);
+  }
+  return true;
+}
+
+void IntentNode::fill_status(bus::NodeStatus& st) {
+  // At status rate: the log lines for a new decision and for matched readers too.
+  if (last_.grasp_id != 0xFFFF && last_grasp_ != last_.grasp_name.view()) {
+    last_grasp_ = std::string(last_.grasp_name.view());
+    std::fprintf(stderr, "digitus-intent: %s -> %s (confidence %.2f)\n", source_.c_str(),
+                 last_grasp_.c_str(), static_cast<double>(last_.confidence));
+  }
+  if (intent_writer_.status().matched() != matched_) {  // for logs and the failover test
+    matched_ = intent_writer_.status().matched();
+    std::fprintf(stderr, "digitus-intent: %s: intent/grasp readers matched: %d\n", source_.c_str(),
+                 static_cast<int>(matched_));
+  }
+  const bool fresh = last_frame_ns_ != 0 &&
+                     static_cast<double>(now_ns() - last_frame_ns_) * 1e-9 < cfg_.emg_timeout_s;
+  const char* why = exec_.stopping()      ? "stopped"
+                    : last_frame_ns_ == 0 ? "waiting for EMG"
+                    : fresh               ? "classifying"
+                                          : "no fresh EMG frames";
+  st.mode = exec_.stopping()      ? bus::NodeStatus::kStopped
+            : last_frame_ns_ == 0 ? bus::NodeStatus::kInit
+            : fresh               ? bus::NodeStatus::kRunning
+                                  : bus::NodeStatus::kDegraded;
   char text[128];
   std::snprintf(text, sizeof text, "%s; %llu windows, %llu intents (%s), %llu bad frames", why,
                 static_cast<unsigned long long>(n_.windows),
@@ -179,54 +225,13 @@ void IntentNode::publish_status(bus::NodeStatus::Mode mode, const char* why) {
                 last_.grasp_id == 0xFFFF ? "none" : last_.grasp_name.c_str(),
                 static_cast<unsigned long long>(n_.bad_frames));
   (void)st.text.assign(text);
-  (void)status_writer_.write(st);
 }
 
 int IntentNode::run(const StopFlag& stop) {
-  using Clock = std::chrono::steady_clock;
   std::fprintf(stderr, "digitus-intent: %s (%s, %d channels, window %d/%d) strength %d\n",
                source_.c_str(), pipeline_.model().classifier->type().c_str(), channels_,
                pipeline_.model().window.length, pipeline_.model().window.increment, cfg_.strength);
-  const auto status_period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(cfg_.status_period_s));
-  auto next_status = Clock::now();
-  bus::EmgFrame f;
-  std::string last_grasp;
-  publish_status(bus::NodeStatus::kInit, "waiting for EMG");
-  std::int32_t matched = 0;
-  while (!stop.load()) {
-    if (intent_writer_.status().matched() != matched) {  // for logs and the failover test
-      matched = intent_writer_.status().matched();
-      std::fprintf(stderr, "digitus-intent: %s: intent/grasp readers matched: %d\n",
-                   source_.c_str(), static_cast<int>(matched));
-    }
-    // Short bounded waits so the stop flag and the status rate are honoured without polling
-    // the reader: every frame wakes the trigger.
-    bool got =
-        wake_.wait_until(std::min(next_status, Clock::now() + std::chrono::milliseconds(100)),
-                         [&] { return frames_.take(f); });
-    while (got) {
-      const auto t0 = now_ns();
-      (void)on_frame(f);
-      stats_.add(static_cast<double>(now_ns() - t0) * 1e-3);
-      last_frame_ns_ = now_ns();
-      if (last_.grasp_id != 0xFFFF && last_grasp != last_.grasp_name.view()) {
-        last_grasp = std::string(last_.grasp_name.view());
-        std::fprintf(stderr, "digitus-intent: %s -> %s (confidence %.2f)\n", source_.c_str(),
-                     last_grasp.c_str(), static_cast<double>(last_.confidence));
-      }
-      got = frames_.take(f);
-    }
-    if (Clock::now() >= next_status) {
-      const bool fresh = last_frame_ns_ != 0 &&
-                         static_cast<double>(now_ns() - last_frame_ns_) * 1e-9 < cfg_.emg_timeout_s;
-      publish_status(fresh ? bus::NodeStatus::kRunning : bus::NodeStatus::kDegraded,
-                     fresh ? "classifying" : "no fresh EMG frames");
-      next_status += status_period;
-      if (next_status < Clock::now()) next_status = Clock::now() + status_period;
-    }
-  }
-  publish_status(bus::NodeStatus::kStopped, "stopped");
+  (void)exec_.run(stop);
   std::fprintf(
       stderr,
       "digitus-intent: %s: %llu frames, %llu windows, %llu intents, %llu rejected, "

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     auto map = map_file.empty() ? digitus::intent::GraspMap::uci_default()
                                 : digitus::intent::GraspMap::load(map_file);
     digitus::bus::Participant p(ctx.bus);
-    digitus::node::IntentNode node(p, std::move(model), std::move(map), cfg);
+    digitus::node::IntentNode node(p, std::move(model), std::move(map), cfg, ctx.dispatch);
     return node.run(ctx.stop);
   });
 }

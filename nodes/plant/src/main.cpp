@@ -43,8 +43,8 @@ int main(int argc, char** argv) {
   cli.set_config_printer([&](const std::string& path) { return plant::to_yaml(configure(path)); });
   return cli.run(argc, argv, [&](const node::NodeContext& ctx) {
     const plant::PlantConfig c = configure(ctx.config_path);
-    bus::Participant p(ctx.bus);
-    plant::PlantNode node(p, c);
+    bus::Participant p(ctx.participant_config(c.ts_s));
+    plant::PlantNode node(p, c, ctx.dispatch);
     std::cerr << "[" << c.name << "] " << (c.mode == plant::ClockMode::kWall ? "wall" : "lockstep")
               << " mode, Ts " << c.ts_s << " s, on " << to_string(p.vendor()) << " domain "
               << p.domain_id() << "\n";

@@ -46,7 +46,7 @@ void PlantConfig::validate() const {
 PlantConfig load_plant_config(const std::string& path) {
   PlantConfig c;
   const YAML::Node root = node::load_yaml(path);
-  node::yaml_check_keys(
+  node::yaml_check_node_keys(
       root,
       {"mode", "ts", "ticks", "duration_s", "hand", "seed", "initial_deg", "log", "fingers",
        "hold_ticks", "status_period_s", "lockstep_announce_s", "startup_wait_s", "name"},
@@ -218,11 +218,7 @@ void PlantCore::step(std::FILE* log) noexcept {
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-bus::ReaderOptions<bus::Actuation> actuation_opts(bus::Trigger* t) {
-  bus::ReaderOptions<bus::Actuation> o;
-  o.trigger = t;
-  return o;
-}
+bus::ReaderOptions<bus::Actuation> actuation_opts() { return {}; }
 bus::ReaderOptions<bus::TrajectoryWindow> window_opts() {
   bus::ReaderOptions<bus::TrajectoryWindow> o;
   o.queue_depth = 64;  // one per finger per tick, drained every tick
@@ -234,14 +230,27 @@ plant_sim::HandParams hand_params(const PlantConfig& c) {
 }
 }  // namespace
 
-PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config)
+namespace {
+node::ExecutorOptions executor_options(const PlantConfig& c, node::Dispatch d) {
+  node::ExecutorOptions e;
+  e.name = c.name.size() <= 31 ? c.name : "plant";
+  e.status_period_s = c.status_period_s;
+  const bool wall = c.mode == ClockMode::kWall;
+  e.period_s = wall ? c.ts_s : 0.0;  // wall: the tick is the executor's timer
+  e.max_sleep_s = wall ? std::min(c.ts_s, 0.05) : c.lockstep_announce_s;
+  e.dispatch = d;
+  return e;
+}
+}  // namespace
+
+PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config, node::Dispatch dispatch)
     : config_(config),
       core_(config, hand_params(config)),
-      actuation_(p, actuation_opts(&trigger_)),
+      exec_(p, executor_options(config, dispatch)),
+      actuation_(p, exec_.input(actuation_opts())),
       windows_(p, window_opts()),
       encoder_(p),
-      clock_(p),
-      status_(p) {
+      clock_(p) {
   if (!config_.log_path.empty()) {
     log_ = std::fopen(config_.log_path.c_str(), "w");
     if (log_ == nullptr)
@@ -251,6 +260,10 @@ PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config)
     std::setvbuf(log_, log_buf_.get(), _IOFBF, kBuf);  // no allocation per row
     std::fprintf(log_, "%s\n", PlantCore::csv_header());
   }
+  exec_.set_ready([this] { return ready(); });
+  exec_.set_step([this](const node::StepContext& c) { return step(c); });
+  exec_.set_status([this](bus::NodeStatus& n) { fill_status(n); });
+  exec_.set_deadline_misses(&deadline_misses_);
 }
 
 PlantNode::~PlantNode() {
@@ -265,6 +278,7 @@ void PlantNode::publish_tick(std::uint64_t now_ns) noexcept {
   clk.seq = seq_;
   (void)clock_.write(clk);
   (void)encoder_.write(enc);
+  last_publish_ns_ = now_ns;
 }
 
 void PlantNode::drain_windows() noexcept {
@@ -280,77 +294,105 @@ bool PlantNode::done() const noexcept {
   return false;
 }
 
-void PlantNode::maybe_status(std::uint64_t now_ns, bool force) noexcept {
-  if (!force && now_ns < next_status_ns_) return;
-  next_status_ns_ = now_ns + static_cast<std::uint64_t>(config_.status_period_s * 1e9);
-  bus::NodeStatus n =
-      node::node_status(config_.name.size() <= 31 ? config_.name : std::string_view("plant"),
-                        now_ns, ++status_seq_, stats_, deadline_misses_);
-  n.mode = force ? bus::NodeStatus::kStopped : bus::NodeStatus::kRunning;
+void PlantNode::fill_status(bus::NodeStatus& n) noexcept {
+  n.mode = exec_.stopping() ? bus::NodeStatus::kStopped : bus::NodeStatus::kRunning;
   char text[128];
   std::snprintf(text, sizeof text, "tick %llu stale actuations %llu expired holds %llu",
                 static_cast<unsigned long long>(core_.tick()),
                 static_cast<unsigned long long>(core_.stale()),
                 static_cast<unsigned long long>(core_.holds_expired()));
   (void)n.text.assign(text);
-  (void)status_.write(n);
+}
+
+bool PlantNode::ready() noexcept {
+  // Lockstep: ready when the actuation of the current tick is in; wall: at every actuation
+  // (it takes effect from its arrival on).
+  if (!have_pending_ && actuation_.take_new(pending_)) have_pending_ = true;
+  if (config_.mode == ClockMode::kWall) return have_pending_;
+  while (have_pending_) {
+    have_pending_ = false;
+    if (core_.offer(pending_) && core_.has_actuation_for_tick()) break;
+    if (actuation_.take_new(pending_)) have_pending_ = true;
+  }
+  return started_ && core_.has_actuation_for_tick();
+}
+
+void PlantNode::finish_tick() noexcept {
+  // Steps the hand over [k, k+1) with the duties held (and switched) during the tick.
+  drain_windows();
+  core_.step(log_);
+}
+
+bool PlantNode::step(const node::StepContext& ctx) noexcept {
+  if (config_.mode == ClockMode::kWall) {
+    if (ctx.wake == node::Wake::kTimer) {
+      if (started_) {
+        if (!have_pending_ && actuation_.take_new(pending_)) have_pending_ = true;
+        if (have_pending_) (void)core_.offer_at(pending_, 1.0);
+        have_pending_ = false;
+        finish_tick();
+        if (ctx.timer_lateness_ns * 2 > static_cast<std::int64_t>(config_.ts_s * 1e9))
+          ++deadline_misses_;  // tick published late
+      }
+      if (done()) {
+        exec_.request_stop();
+        return true;
+      }
+      started_ = true;
+      tick_start_ns_ = ctx.now_ns;
+      publish_tick(ctx.now_ns);
+      return true;
+    }
+    if (!have_pending_ && actuation_.take_new(pending_)) have_pending_ = true;
+    if (!have_pending_ || !started_) return false;
+    have_pending_ = false;
+    const double frac = static_cast<double>(ctx.now_ns - tick_start_ns_) * 1e-9 / config_.ts_s;
+    (void)core_.offer_at(pending_, std::min(frac, 1.0));
+    return true;
+  }
+  // Lockstep.
+  if (!started_) {
+    started_ = true;
+    if (done()) {
+      exec_.request_stop();
+      return false;
+    }
+    publish_tick(ctx.now_ns);
+    return true;
+  }
+  if (ready()) {
+    finish_tick();
+    if (done()) {
+      exec_.request_stop();
+      return true;
+    }
+    publish_tick(node::now_ns());
+    return true;
+  }
+  if (ctx.now_ns - last_publish_ns_ >=
+      static_cast<std::uint64_t>(config_.lockstep_announce_s * 1e9))
+    publish_tick(ctx.now_ns);  // the gateway may have missed it (start-up)
+  return false;
 }
 
 int PlantNode::run(const node::StopFlag& stop) {
   using Clock = std::chrono::steady_clock;
-  const auto ts = std::chrono::nanoseconds(static_cast<std::int64_t>(config_.ts_s * 1e9));
-  const bool lockstep = config_.mode == ClockMode::kLockstep;
-  if (lockstep) {  // a reliable volatile topic: wait until the gateway listens
+  if (config_.mode ==
+      ClockMode::kLockstep) {  // a reliable volatile topic: wait until the gateway listens
     const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                           std::chrono::duration<double>(config_.startup_wait_s));
     while (!stop.load() && Clock::now() < until &&
            (encoder_.status().matched() == 0 || actuation_.status().matched() == 0))
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  auto next = Clock::now();
-  while (!stop.load(std::memory_order_acquire) && !done()) {
-    const std::uint64_t t0 = node::now_ns();
-    publish_tick(t0);
-    if (lockstep) {
-      const auto announce = std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(config_.lockstep_announce_s));
-      bus::Actuation a;
-      auto got = [&] {
-        while (actuation_.take_new(a))
-          if (core_.offer(a) && core_.has_actuation_for_tick()) return true;
-        return core_.has_actuation_for_tick();
-      };
-      while (!trigger_.wait_for(announce, got)) {
-        if (stop.load(std::memory_order_acquire)) break;
-        publish_tick(node::now_ns());  // the gateway may have missed it (start-up)
-      }
-      if (!core_.has_actuation_for_tick()) break;  // stopped while waiting
-    } else {
-      const auto tick_start = next;
-      next += ts;
-      if (Clock::now() > tick_start + ts / 2) ++deadline_misses_;  // tick published late
-      // Sleep to the absolute deadline of the next tick, waking for every Actuation to note
-      // when it arrived (it takes effect from then on).
-      bus::Actuation a;
-      auto fresh = [&] { return actuation_.take_new(a); };
-      while (Clock::now() < next && !stop.load(std::memory_order_acquire)) {
-        if (trigger_.wait_until(next, fresh)) {
-          const double frac =
-              std::chrono::duration<double>(Clock::now() - tick_start).count() / config_.ts_s;
-          (void)core_.offer_at(a, frac);
-        }
-      }
-      if (actuation_.take_new(a)) (void)core_.offer_at(a, 1.0);
+    {
+      const auto lk = exec_.lock();
+      node::StepContext c;
+      c.now_ns = node::now_ns();
+      (void)step(c);  // publishes tick 0
     }
-    drain_windows();
-    const std::uint64_t t1 = node::now_ns();
-    core_.step(log_);
-    stats_.add(static_cast<double>(node::now_ns() - t1) / 1e3);
-    maybe_status(node::now_ns(), false);
-    (void)t0;
   }
+  (void)exec_.run(stop);
   if (log_ != nullptr) std::fflush(log_);
-  maybe_status(node::now_ns(), true);
   std::fprintf(
       stderr,
       "[%s] stopped at tick %llu (stale actuations %llu, expired holds %llu, overruns %llu)\n",

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <csignal>
+#include <cstdlib>
 #include <iostream>
 
 #include "digitus/common/error.hpp"
@@ -22,6 +23,38 @@ NodeCli::NodeCli(std::string name, const std::string& description)
   bus::add_bus_options(app_, bus_cli_);
   app_.add_option("--config", config_path_, "YAML config file (default: embedded defaults)");
   app_.add_flag("--print-config", print_config_, "print the effective config as YAML and exit");
+  app_.add_option("--dispatch", dispatch_,
+                  "where the step runs: thread (the node's own) | listener (the DDS thread "
+                  "that delivered the input); overrides the config's dispatch (docs/realtime.md)");
+  app_.add_option("--rt-policy", rt_.policy,
+                  "scheduling policy: inherit | other | batch | idle | fifo | rr (overrides the "
+                  "config's realtime.policy; docs/realtime.md)");
+  app_.add_option("--rt-priority", rt_.priority, "priority 1..99 for fifo/rr");
+  app_.add_option("--rt-cpus", rt_.cpus, "CPU affinity, e.g. 1 or 0,1");
+  app_.add_flag("--rt-lock-memory", rt_.lock_memory,
+                "lock all memory (mlockall) and pre-fault the stack");
+}
+
+Dispatch parse_dispatch(const std::string& name, const std::string& where) {
+  if (name == "thread") return Dispatch::kThread;
+  if (name == "listener") return Dispatch::kListener;
+  throw ConfigError(where + ": unknown dispatch '" + name + "' (allowed: thread, listener)");
+}
+
+const char* to_string(Dispatch d) { return d == Dispatch::kThread ? "thread" : "listener"; }
+
+RealtimeConfig NodeCli::effective_realtime() const {
+  const std::string where = config_path_.empty() ? "command line" : config_path_;
+  RealtimeConfig c = realtime_from_yaml(load_yaml(config_path_)["realtime"], where);
+  if (!rt_.policy.empty()) {
+    c.policy = parse_sched_policy(rt_.policy, "--rt-policy");
+    if (rt_.priority < 0) c.priority = 0;  // a new policy does not keep the file's priority
+  }
+  if (rt_.priority >= 0) c.priority = rt_.priority;
+  if (!rt_.cpus.empty()) c.cpus = parse_cpu_list(rt_.cpus, "--rt-cpus");
+  if (rt_.lock_memory) c.lock_memory = true;
+  c.validate(rt_.policy.empty() && rt_.priority < 0 ? where : "--rt-policy/--rt-priority");
+  return c;
 }
 
 int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContext&)>& body) {
@@ -32,13 +65,27 @@ int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContex
     return app_.exit(e);
   }
   try {
+    const RealtimeConfig rt = effective_realtime();
     if (print_config_ && printer_) {
-      std::cout << printer_(config_path_);
+      std::cout << printer_(config_path_) << "realtime: " << rt.to_yaml() << "\n";
       return 0;
     }
     std::signal(SIGINT, on_stop_signal);
     std::signal(SIGTERM, on_stop_signal);
-    const NodeContext ctx{bus_cli_.finish(name_), config_path_, process_stop_flag()};
+    // --dispatch, else the config's dispatch:, else DIGITUS_DISPATCH, else thread.
+    std::string dispatch = dispatch_;
+    if (dispatch.empty()) {
+      const YAML::Node d = load_yaml(config_path_)["dispatch"];
+      if (d) dispatch = d.as<std::string>();
+    }
+    if (const char* env = std::getenv("DIGITUS_DISPATCH"); dispatch.empty() && env && *env)
+      dispatch = env;
+    const NodeContext ctx{
+        bus_cli_.finish(name_), config_path_, process_stop_flag(), rt,
+        dispatch.empty() ? Dispatch::kThread : parse_dispatch(dispatch, "--dispatch / dispatch:")};
+    // Before the body makes its participant: the vendor's threads inherit the setting.
+    const std::string rt_line = apply_realtime(rt);
+    if (!rt_line.empty()) std::cerr << name_ << ": " << rt_line << std::endl;
     return body(ctx);
   } catch (const std::exception& e) {
     std::cerr << name_ << ": error: " << e.what() << "\n";
@@ -96,8 +143,9 @@ YAML::Node load_yaml(const std::string& path) {
   }
 }
 
-void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
-                     const std::string& where) {
+namespace {
+void check_keys(const YAML::Node& n, const std::vector<const char*>& allowed,
+                const std::string& where) {
   if (!n || n.IsNull()) return;
   if (!n.IsMap()) throw ConfigError(where + ": expected a mapping of settings");
   for (const auto& kv : n) {
@@ -113,6 +161,20 @@ void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> all
                         ": unknown field '" + key + "' (allowed: " + list + ")");
     }
   }
+}
+}  // namespace
+
+void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
+                     const std::string& where) {
+  check_keys(n, std::vector<const char*>(allowed), where);
+}
+
+void yaml_check_node_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
+                          const std::string& where) {
+  std::vector<const char*> all(allowed);
+  all.push_back("realtime");  // read by NodeCli (realtime.hpp), the same for every node
+  all.push_back("dispatch");
+  check_keys(n, all, where);
 }
 
 }  // namespace digitus::node

@@ -59,8 +59,9 @@ int main(int argc, char** argv) {
         c.fingers.push_back(static_cast<std::uint8_t>(*id));
       }
     }
-    bus::Participant p(ctx.bus);
-    trajectory_node::TrajectoryNode node(p, lib, g, std::move(script), c, std::move(setpoints));
+    bus::Participant p(ctx.participant_config(g.ts));
+    trajectory_node::TrajectoryNode node(p, lib, g, std::move(script), c, std::move(setpoints),
+                                        ctx.dispatch);
     std::cerr << "digitus-trajectory: up (ts " << g.ts << " s, window " << g.window << ", "
               << (script_path.empty() ? "no script" : script_path)
               << (setpoints_path.empty() ? "" : ", set points " + setpoints_path) << ", domain "

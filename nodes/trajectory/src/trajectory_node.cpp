@@ -27,15 +27,23 @@ void TrajectoryNodeConfig::validate() const {
 TrajectoryNode::TrajectoryNode(bus::Participant& p, const trajectory::GraspLibrary& library,
                                const trajectory::GeneratorConfig& generator,
                                std::vector<trajectory::ScriptEvent> script,
-                               TrajectoryNodeConfig config, trajectory::SetpointProfile setpoints)
+                               TrajectoryNodeConfig config, trajectory::SetpointProfile setpoints,
+                               node::Dispatch dispatch)
     : config_(std::move(config)),
       generator_(library, generator, std::move(script), std::move(setpoints)),
-      window_writer_(p),
-      status_writer_(p) {
+      window_writer_(p) {
   config_.validate();
-  bus::ReaderOptions<bus::SimClock> co;
-  co.trigger = &wake_;
-  clock_reader_ = std::make_unique<bus::Reader<bus::SimClock>>(p, co);
+  node::ExecutorOptions eo;
+  eo.name = config_.node_name;
+  eo.status_period_s = config_.status_period_s;
+  eo.dispatch = dispatch;
+  exec_ = std::make_unique<node::Executor>(p, eo);
+  exec_->set_ready([this] { return ready(); });
+  exec_->set_step([this](const node::StepContext&) { return step(); });
+  exec_->set_status([this](bus::NodeStatus& st) { fill_status(st); });
+  exec_->set_deadline_misses(&skipped_ticks_);
+  clock_reader_ = std::make_unique<bus::Reader<bus::SimClock>>(
+      p, exec_->input(bus::ReaderOptions<bus::SimClock>{}));
   intent_reader_ = std::make_unique<bus::Reader<bus::GraspIntent>>(p);
   bus::ReaderOptions<bus::FingerState> so;
   so.on_sample = [this](const bus::FingerState& m) {
@@ -50,14 +58,28 @@ TrajectoryNode::~TrajectoryNode() {
   state_reader_.reset();
 }
 
-int TrajectoryNode::spin_once(Clock::time_point deadline) {
+bool TrajectoryNode::ready() noexcept {
   bus::SimClock clk;
-  const bool got = wake_.wait_until(deadline, [&] {
-    return clock_reader_->take_new(clk) && static_cast<std::int64_t>(clk.tick) > last_tick_;
-  });
-  if (!got) return 0;
-  const std::uint64_t t0 = node::now_ns();
-  const auto k = static_cast<std::int64_t>(clk.tick);
+  if (clock_reader_->take_new(clk) && static_cast<std::int64_t>(clk.tick) > last_tick_) {
+    clock_ = clk;
+    have_clock_ = true;
+  }
+  return have_clock_;
+}
+
+int TrajectoryNode::spin_once(Clock::time_point deadline) {
+  const auto ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count();
+  published_ = 0;
+  (void)exec_->spin_once(static_cast<std::uint64_t>(ns));
+  return published_;
+}
+
+bool TrajectoryNode::step() noexcept {
+  published_ = 0;
+  if (!ready()) return false;
+  have_clock_ = false;
+  const auto k = static_cast<std::int64_t>(clock_.tick);
   if (last_tick_ >= 0 && k > last_tick_ + 1)
     skipped_ticks_ += static_cast<std::uint64_t>(k - last_tick_ - 1);
   last_tick_ = k;
@@ -91,13 +113,11 @@ int TrajectoryNode::spin_once(Clock::time_point deadline) {
     else
       ++write_errors_;
   }
-  step_stats_.add(static_cast<double>(node::now_ns() - t0) * 1e-3);
-  return n;
+  published_ = n;
+  return true;
 }
 
-bus::NodeStatus TrajectoryNode::make_status() {
-  bus::NodeStatus st = node::node_status(config_.node_name, node::now_ns(), ++status_seq_,
-                                         step_stats_, skipped_ticks_);
+void TrajectoryNode::fill_status(bus::NodeStatus& st) noexcept {
   st.mode = last_tick_ < 0
                 ? bus::NodeStatus::kInit
                 : (write_errors_ > 0 ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning);
@@ -108,26 +128,15 @@ bus::NodeStatus TrajectoryNode::make_status() {
                 generator_.script_finished() ? "done" : "running",
                 trajectory::to_string(last_status_).data());
   (void)st.text.assign(std::string_view(text, std::min<std::size_t>(std::strlen(text), 127)));
-  return st;
 }
 
-void TrajectoryNode::publish_status() {
-  if (status_writer_.write(make_status()) != bus::WriteStatus::kOk) ++write_errors_;
-}
+bus::NodeStatus TrajectoryNode::make_status() { return exec_->make_status(); }
+
+void TrajectoryNode::publish_status() { exec_->publish_status(); }
 
 int TrajectoryNode::run(const node::StopFlag& stop) {
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(config_.status_period_s));
-  auto next_status = Clock::now();
-  while (!stop.load()) {
-    (void)spin_once(std::min(next_status, Clock::now() + std::chrono::milliseconds(50)));
-    if (Clock::now() >= next_status) {
-      publish_status();
-      next_status = Clock::now() + period;
-    }
-  }
+  (void)exec_->run(stop);
   const bus::NodeStatus st = make_status();
-  if (status_writer_.write(st) != bus::WriteStatus::kOk) ++write_errors_;
   std::fprintf(stderr, "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us; %s\n",
                config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
                st.text.c_str());

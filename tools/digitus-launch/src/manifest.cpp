@@ -123,7 +123,7 @@ NodeSpec parse_node(const Ctx& c, const YAML::Node& n) {
   check_keys(c, n, "a node",
              {"name", "executable", "args", "env", "board", "restart", "max_restarts",
               "backoff_s", "backoff_max_s", "depends_on", "ready_log", "ready_timeout_s",
-              "bus_args", "critical", "status_name", "dds", "ends_run", "oneshot"});
+              "bus_args", "critical", "status_name", "dds", "ends_run", "oneshot", "realtime"});
   NodeSpec s;
   s.line = n.Mark().line + 1;
   if (!n["name"]) throw ConfigError(c.at(n) + ": a node needs a 'name'");
@@ -161,6 +161,13 @@ NodeSpec parse_node(const Ctx& c, const YAML::Node& n) {
   if (n["oneshot"]) s.oneshot = scalar<bool>(c, n["oneshot"], "oneshot", "true or false");
   if (n["ends_run"]) s.ends_run = scalar<bool>(c, n["ends_run"], "ends_run", "true or false");
   if (n["status_name"]) s.status_name = str(c, n["status_name"], "status_name");
+  if (n["realtime"]) {
+    s.realtime = node::realtime_from_yaml(n["realtime"], c.origin);
+    if (s.realtime.lock_memory && !s.bus_args)
+      throw ConfigError(c.at(n["realtime"]) +
+                        ": realtime.lock_memory needs a Digitus node (bus_args: true), which "
+                        "locks its own memory: memory locks do not survive exec");
+  }
   return s;
 }
 

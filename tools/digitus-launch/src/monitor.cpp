@@ -93,6 +93,7 @@ struct Monitor::Readers {
   template <class T>
   void add(bus::Participant& p, std::function<void(const T&)> f) {
     bus::ReaderOptions<T> o;
+    o.qos = bus::listen_qos(bus::TypeOf<T>::kId);  // an observer matches writers of any rate
     o.on_sample = [this, f = std::move(f)](const T& m) {
       if (!frozen.load(std::memory_order_acquire)) f(m);
     };

@@ -107,6 +107,9 @@ std::vector<std::string> Supervisor::command_line(const NodeSpec& node) const {
       const BoardSpec& b = manifest_.boards.at(node.board);
       if (!b.dds_profile.empty()) argv.insert(argv.end(), {"--dds-profile", b.dds_profile});
     }
+    // A node applies its real-time setting itself, before its participant exists.
+    const std::vector<std::string> rt = node.realtime.to_flags();
+    argv.insert(argv.end(), rt.begin(), rt.end());
   }
   return argv;
 }
@@ -161,6 +164,10 @@ void Supervisor::start(Proc& p, double now) {
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
     ::signal(SIGPIPE, SIG_DFL);
+    // No child inherits the launcher's own real-time setting; a non-node process that asks
+    // for one gets it here (a node gets --rt-* flags and applies it itself).
+    node::reset_to_normal_scheduling();
+    if (!p.spec.bus_args) node::apply_scheduling_in_child(p.spec.realtime);
     const int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, 0);
     ::dup2(out[1], 1);

@@ -40,6 +40,9 @@ struct ParticipantConfig {
   std::string profile;
   std::string name = "digitus";     ///< participant name (shows in discovery)
   int max_local_participants = 32;  ///< loopback discovery range (DDS-NOTES.md)
+  /// The run's sample time: control streams' default deadline and lease follow it
+  /// (topic_qos). Nodes set it from their ts; (0, 1] s.
+  double sample_time_s = 0.01;
 
   /// Applies DIGITUS_DDS, DIGITUS_DDS_DOMAIN, DIGITUS_DDS_PROFILE when set.
   void apply_environment();
@@ -125,7 +128,7 @@ class Writer {
  public:
   explicit Writer(Participant& p, WriterOptions options = {}) : status_(new StatusCounters) {
     const TopicInfo& info = topic_info(TypeOf<T>::kId);
-    Qos qos = options.qos.value_or(info.qos);
+    Qos qos = options.qos.value_or(topic_qos(TypeOf<T>::kId, p.config().sample_time_s));
     std::string topic = options.topic.empty() ? std::string(info.name) : options.topic;
     qos.validate("writer of '" + topic + "'");
     status_->set_callback(std::move(options.on_status));
@@ -167,7 +170,7 @@ class Reader {
   explicit Reader(Participant& p, ReaderOptions<T> options = {})
       : state_(new State(options.queue_depth)) {
     const TopicInfo& info = topic_info(TypeOf<T>::kId);
-    Qos qos = options.qos.value_or(info.qos);
+    Qos qos = options.qos.value_or(topic_qos(TypeOf<T>::kId, p.config().sample_time_s));
     std::string topic = options.topic.empty() ? std::string(info.name) : options.topic;
     qos.validate("reader of '" + topic + "'");
     state_->on_sample = std::move(options.on_sample);

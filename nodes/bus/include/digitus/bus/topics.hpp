@@ -35,7 +35,17 @@ struct TopicInfo {
   std::string_view type_name;  ///< IDL type name, identical in both vendors
   bool keyed;
   Qos qos;  ///< default QoS for a control period of 10 ms
+  /// A control stream: deadline and lease scale with the sample time (topic_qos).
+  bool follows_ts = false;
 };
+
+/// Control streams (trajectory/window, finger/command, finger/state): deadline 2 Ts per
+/// instance; finger/command's liveliness lease 10 Ts, at least kMinLeaseNs (Fast DDS asserts
+/// automatic liveliness every lease / 2 from its own timer thread, and this kernel's timer
+/// wake-ups have a 2-3 ms worst case: a 10 ms lease at 1 kHz would be lost to one late wake-up).
+inline constexpr std::int64_t kControlDeadlineTs = 2;
+inline constexpr std::int64_t kCommandLeaseTs = 10;
+inline constexpr std::int64_t kMinLeaseNs = 20 * kMs;
 
 /// intent/grasp (EXCLUSIVE ownership): liveliness lease and deadline of the topic table.
 /// The classifier node publishes one GraspIntent per window increment (50 ms at 20 Hz), also
@@ -49,6 +59,13 @@ inline constexpr std::int64_t kGraspDeadlineNs = 150 * kMs;
 /// The table, indexed by TypeId.
 const std::array<TopicInfo, kTypeCount>& topic_table();
 const TopicInfo& topic_info(TypeId t);
+/// The topic's default QoS for a run at sample time ts_s: the table's row with the deadline
+/// and lease of a control stream derived from ts_s (others unchanged). Writers and readers
+/// take it from their participant's sample_time_s.
+Qos topic_qos(TypeId t, double ts_s);
+/// QoS for a reader that only observes (monitor, digitus-topic): the table's row without a
+/// requested deadline or lease, so it matches writers of any rate.
+Qos listen_qos(TypeId t);
 /// Row of a topic by DDS name; nullopt when unknown.
 std::optional<TypeId> find_topic(std::string_view name);
 

@@ -11,6 +11,7 @@
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/intent/recording.hpp"
+#include "digitus/node/executor.hpp"
 #include "digitus/node/runtime.hpp"
 
 namespace digitus::node {
@@ -50,7 +51,8 @@ intent::Recording make_source_recording(const EmgSourceConfig& cfg);
 class EmgSource {
  public:
   /// Throws ConfigError when the recording is empty or its channels exceed the frame bound.
-  EmgSource(bus::Participant& p, intent::Recording rec, const EmgSourceConfig& cfg);
+  EmgSource(bus::Participant& p, intent::Recording rec, const EmgSourceConfig& cfg,
+            Dispatch dispatch = Dispatch::kThread);
   /// Fills the next frame (stamp, seq, data channel-major) without allocating; false at the
   /// end of a non-looping recording. `stamp_ns` is the time of the frame's last sample.
   [[nodiscard]] bool next_frame(bus::EmgFrame& f, std::uint64_t stamp_ns) noexcept;
@@ -68,10 +70,11 @@ class EmgSource {
 
  private:
   intent::Recording rec_;
+  bool step(const StepContext& ctx) noexcept;
+  void fill_status(bus::NodeStatus& st) noexcept;
+
   bus::Writer<bus::EmgFrame> writer_;
-  bus::Writer<bus::NodeStatus> status_writer_;
-  StepStats step_stats_;
-  std::uint64_t overruns_ = 0, status_seq_ = 0;
+  std::uint64_t overruns_ = 0;
   double rate_hz_;
   int frame_samples_;
   bool loop_;
@@ -79,6 +82,11 @@ class EmgSource {
   std::uint64_t seq_ = 0;
   std::uint64_t write_errors_ = 0;
   int label_ = -1;
+  int last_label_ = -2;
+  double duration_s_ = 0.0;
+  std::uint64_t start_ns_ = 0;
+  bus::EmgFrame frame_{};
+  std::unique_ptr<Executor> exec_;
 };
 
 }  // namespace digitus::node

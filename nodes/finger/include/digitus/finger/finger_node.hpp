@@ -14,6 +14,7 @@
 #include "digitus/controller/carima.hpp"
 #include "digitus/controller/finger_controller.hpp"
 #include "digitus/finger/finger_channel.hpp"
+#include "digitus/node/executor.hpp"
 #include "digitus/node/runtime.hpp"
 
 namespace digitus::finger {
@@ -58,7 +59,9 @@ std::string to_yaml(const FingerNodeConfig& c);
 class FingerNode {
  public:
   /// Designs one controller per finger on `model`; creates the readers and writers on `p`.
-  FingerNode(bus::Participant& p, const controller::CarimaModel& model, FingerNodeConfig config);
+  /// `dispatch`: where the step runs (node::Executor).
+  FingerNode(bus::Participant& p, const controller::CarimaModel& model, FingerNodeConfig config,
+             node::Dispatch dispatch = node::Dispatch::kThread);
   ~FingerNode();
   FingerNode(const FingerNode&) = delete;
   FingerNode& operator=(const FingerNode&) = delete;
@@ -91,6 +94,10 @@ class FingerNode {
   };
   void collect() noexcept;
   bool ready(const Slot& s, std::uint64_t now) const noexcept;
+  bool any_ready() noexcept;
+  bool step(const node::StepContext& ctx) noexcept;
+  std::uint64_t next_wake() const noexcept;
+  void fill_status(bus::NodeStatus& st);
   bool handle(Slot& s, std::uint64_t now) noexcept;
   void check_timeouts(std::uint64_t now) noexcept;
 
@@ -99,16 +106,14 @@ class FingerNode {
   std::vector<Slot> channels_;
   std::array<bus::LatestValue<bus::FingerState>, bus::kFingerCount> state_in_;
   std::array<bus::LatestValue<bus::TrajectoryWindow>, bus::kFingerCount> window_in_;
-  bus::Trigger wake_;
+  bus::Writer<bus::MotorCommand> command_writer_;
+  std::unique_ptr<node::Executor> exec_;  // before the readers: they are its inputs
   std::unique_ptr<bus::Reader<bus::FingerState>> state_reader_;
   std::unique_ptr<bus::Reader<bus::TrajectoryWindow>> window_reader_;
-  bus::Writer<bus::MotorCommand> command_writer_;
-  bus::Writer<bus::NodeStatus> status_writer_;
-  node::StepStats step_stats_;
   std::uint64_t deadline_misses_ = 0;
   std::uint64_t write_errors_ = 0;
-  std::uint64_t status_seq_ = 0;
-  std::uint64_t start_ns_ = 0;
+  int published_ = 0;  // commands of the last step
+  std::string last_logged_;
 };
 
 }  // namespace digitus::finger

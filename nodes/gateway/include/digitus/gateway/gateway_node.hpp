@@ -10,6 +10,7 @@
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/gateway/gateway_core.hpp"
+#include "digitus/node/executor.hpp"
 #include "digitus/node/runtime.hpp"
 
 namespace digitus::gateway {
@@ -27,8 +28,9 @@ class PlantBackend {
   [[nodiscard]] virtual std::uint64_t received() const noexcept = 0;
 };
 
-/// Backend for the simulated hand (digitus-plant) over plant/encoder and plant/actuation.
-std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, bus::Trigger* trigger);
+/// Backend for the simulated hand (digitus-plant) over plant/encoder and plant/actuation; the
+/// encoder reader is an input of `exec` (it wakes or steps the gateway).
+std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, node::Executor& exec);
 
 /// Node options besides the core's config.
 struct GatewayNodeOptions {
@@ -43,13 +45,14 @@ void load_gateway_config(const std::string& path, GatewayConfig& core, GatewayNo
 /// The effective configuration as YAML (--print-config).
 std::string to_yaml(const GatewayConfig& core, const GatewayNodeOptions& node);
 
-/// Wires a GatewayCore to the bus. One thread (run) does everything; DDS threads only hand
-/// samples over and notify the trigger.
+/// Wires a GatewayCore to the bus through a node::Executor: it steps on every input (encoder
+/// sample, command, e-stop) and at least every Ts/4 (deadline checks).
 class GatewayNode {
  public:
   /// backend = nullptr: the simulated-hand backend on p.
   GatewayNode(bus::Participant& p, const GatewayConfig& config, GatewayNodeOptions options,
-              std::unique_ptr<PlantBackend> backend = nullptr);
+              std::unique_ptr<PlantBackend> backend = nullptr,
+              node::Dispatch dispatch = node::Dispatch::kThread);
   ~GatewayNode();
   GatewayNode(const GatewayNode&) = delete;
   GatewayNode& operator=(const GatewayNode&) = delete;
@@ -65,23 +68,24 @@ class GatewayNode {
   std::uint64_t actuations_sent() const { return actuations_sent_; }
 
  private:
-  void publish_status(std::uint64_t now_ns) noexcept;
+  void publish_gateway_status(std::uint64_t now_ns) noexcept;
+  void fill_status(bus::NodeStatus& n) noexcept;
   void send_actuation(std::uint64_t now_ns) noexcept;
   std::uint64_t inputs_received() const noexcept;
 
   GatewayCore core_;
   GatewayNodeOptions options_;
-  bus::Trigger trigger_;
+  node::Executor exec_;  // before the inputs
   std::unique_ptr<PlantBackend> backend_;
   bus::Reader<bus::MotorCommand> commands_;
   bus::Reader<bus::EmergencyStop> estop_;
   bus::Writer<bus::FingerState> states_;
   bus::Writer<bus::GatewayStatus> gw_status_;
-  bus::Writer<bus::NodeStatus> node_status_;
+  std::uint64_t seen_inputs_ = 0;
+  std::uint64_t deadline_misses_ = 0;  // the core's, for NodeStatus
   std::atomic<bool> liveliness_drop_{false};
   std::array<bus::FingerState, kFingers> state_buf_{};
   std::array<FingerMode, kFingers> last_mode_{};
-  node::StepStats stats_;
   /// FingerState{k} published -> Actuation{k} sent (the first one per tick that carries a
   /// command for k), in us: the gateway's view of state-to-actuation latency.
   node::StepStats latency_{65536};

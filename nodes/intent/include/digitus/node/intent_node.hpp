@@ -12,6 +12,7 @@
 #include "digitus/intent/grasp_map.hpp"
 #include "digitus/intent/model_file.hpp"
 #include "digitus/intent/pipeline.hpp"
+#include "digitus/node/executor.hpp"
 #include "digitus/node/runtime.hpp"
 
 namespace digitus::node {
@@ -59,7 +60,7 @@ class IntentNode {
   /// Checks the model against the config (classifier type) and the map; throws
   /// ConfigError/ModelError naming what does not fit. Creates the writer and the reader.
   IntentNode(bus::Participant& p, intent::IntentModel model, intent::GraspMap map,
-             IntentNodeConfig cfg);
+             IntentNodeConfig cfg, Dispatch dispatch = Dispatch::kThread);
   /// Pushes every sample of a frame through the pipeline and publishes a GraspIntent per
   /// completed window. GraspIntent.stamp_ns is the time stamp of the window's last EMG
   /// sample (frame stamp minus the later samples' spacing), so any reader on the host gets
@@ -74,23 +75,25 @@ class IntentNode {
   [[nodiscard]] const bus::GraspIntent& last_intent() const noexcept { return last_; }
 
  private:
-  void publish_status(bus::NodeStatus::Mode mode, const char* why);
+  void fill_status(bus::NodeStatus& st);
+  bool step() noexcept;
 
   IntentNodeConfig cfg_;
   std::string source_;
   intent::IntentPipeline pipeline_;
   int channels_;
   bus::Writer<bus::GraspIntent> intent_writer_;
-  bus::Writer<bus::NodeStatus> status_writer_;
-  bus::Trigger wake_;
+  Executor exec_;  // before the input
   bus::Reader<bus::EmgFrame> frames_;
+  bus::EmgFrame frame_{};
+  bool have_frame_ = false;
+  std::string last_grasp_;
+  std::int32_t matched_ = 0;
   std::array<float, bus::kMaxEmgChannels> sample_{};
   bus::GraspIntent last_;
   IntentCounters n_;
-  StepStats stats_;
   std::uint64_t last_frame_seq_ = 0;
   std::uint64_t last_frame_ns_ = 0;
-  std::uint64_t status_seq_ = 0;
 };
 
 /// The QoS of intent/grasp from the topic table (EXCLUSIVE ownership, lease

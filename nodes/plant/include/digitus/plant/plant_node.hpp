@@ -9,6 +9,7 @@
 #include <string>
 
 #include "digitus/bus/participant.hpp"
+#include "digitus/node/executor.hpp"
 #include "digitus/node/runtime.hpp"
 #include "digitus/plant_sim/hand.hpp"
 
@@ -97,7 +98,8 @@ class PlantCore {
 /// The node: PlantCore on the bus, wall or lockstep clock.
 class PlantNode {
  public:
-  PlantNode(bus::Participant& p, const PlantConfig& config);
+  PlantNode(bus::Participant& p, const PlantConfig& config,
+            node::Dispatch dispatch = node::Dispatch::kThread);
   ~PlantNode();
   /// Runs until stop, --ticks or --duration; returns 0.
   int run(const node::StopFlag& stop);
@@ -106,24 +108,28 @@ class PlantNode {
  private:
   void publish_tick(std::uint64_t now_ns) noexcept;
   void drain_windows() noexcept;
-  void maybe_status(std::uint64_t now_ns, bool force) noexcept;
+  void fill_status(bus::NodeStatus& n) noexcept;
   bool done() const noexcept;
+  bool ready() noexcept;
+  bool step(const node::StepContext& ctx) noexcept;
+  void finish_tick() noexcept;
 
   PlantConfig config_;
   PlantCore core_;
-  bus::Trigger trigger_;
+  node::Executor exec_;  // before the inputs
   bus::Reader<bus::Actuation> actuation_;
   bus::Reader<bus::TrajectoryWindow> windows_;
   bus::Writer<bus::EncoderSample> encoder_;
   bus::Writer<bus::SimClock> clock_;
-  bus::Writer<bus::NodeStatus> status_;
   std::FILE* log_ = nullptr;
   std::unique_ptr<char[]> log_buf_;
-  node::StepStats stats_;
   std::uint64_t seq_ = 0;
-  std::uint64_t status_seq_ = 0;
-  std::uint64_t next_status_ns_ = 0;
-  std::uint64_t deadline_misses_ = 0;
+  std::uint64_t deadline_misses_ = 0;  // wall: timer ticks late by more than Ts/2
+  std::uint64_t tick_start_ns_ = 0;    // wall: when the current tick was published
+  std::uint64_t last_publish_ns_ = 0;
+  bool started_ = false;
+  bus::Actuation pending_{};  // taken by ready(), offered by step()
+  bool have_pending_ = false;
 };
 
 }  // namespace digitus::plant

@@ -10,9 +10,11 @@
 //     });
 //   }
 //
-// run() parses the command line (bus flags, --config FILE, --print-config), installs
-// SIGINT/SIGTERM handlers that set the stop flag, calls the body and maps exceptions to a
-// one-line error and exit code 2. Nothing here is on the per-cycle path.
+// run() parses the command line (bus flags, --config FILE, --print-config, --rt-*), applies
+// the real-time setting (the config's `realtime:`, overridden by --rt-* flags; realtime.hpp)
+// before the body creates any DDS participant, installs SIGINT/SIGTERM handlers that set the
+// stop flag, calls the body and maps exceptions to a one-line error and exit code 2. Nothing
+// here is on the per-cycle path.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -29,8 +31,16 @@
 #include "digitus/bus/messages.hpp"
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/node/realtime.hpp"
 
 namespace digitus::node {
+
+/// Where a node's step runs (node::Executor): on the executor's own thread, woken by the
+/// vendor's thread that delivered an input, or right in that vendor thread.
+enum class Dispatch : std::uint8_t { kThread, kListener };
+/// "thread" | "listener"; ConfigError listing the names.
+Dispatch parse_dispatch(const std::string& name, const std::string& where);
+const char* to_string(Dispatch d);
 
 /// Set by SIGINT/SIGTERM (and by tests); bodies poll it or wait on it with a timeout.
 using StopFlag = std::atomic<bool>;
@@ -39,6 +49,18 @@ struct NodeContext {
   bus::ParticipantConfig bus;  ///< vendor, domain, profile from flags/environment
   std::string config_path;     ///< --config FILE, empty for the embedded defaults
   const StopFlag& stop;
+  RealtimeConfig realtime;  ///< the setting applied before the body ran
+  /// Where the node's step runs (executor.hpp): --dispatch, else the config's `dispatch:`.
+  Dispatch dispatch = Dispatch::kThread;
+
+  /// The bus config for a node running at sample time ts_s: its control streams' deadlines
+  /// and leases follow it (bus::topic_qos).
+  [[nodiscard]] bus::ParticipantConfig participant_config(double ts_s) const {
+    bus::ParticipantConfig c = bus;
+    c.sample_time_s = ts_s;
+    c.validate();
+    return c;
+  }
 };
 
 class NodeCli {
@@ -59,6 +81,13 @@ class NodeCli {
   bus::BusCli bus_cli_;
   std::string config_path_;
   bool print_config_ = false;
+  std::string dispatch_;
+  struct RtFlags {
+    std::string policy, cpus;
+    int priority = -1;
+    bool lock_memory = false;
+  } rt_;
+  RealtimeConfig effective_realtime() const;
   std::function<std::string(const std::string&)> printer_;
 };
 
@@ -118,5 +147,9 @@ void yaml_get(const YAML::Node& n, const char* key, T& out, const std::string& w
 /// ConfigError naming file, line and the allowed keys for a key of `n` not in `allowed`.
 void yaml_check_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
                      const std::string& where);
+/// The same for the top level of a node's config file: also allows the keys every node takes
+/// from the runtime (`realtime`, realtime.hpp), which NodeCli reads itself.
+void yaml_check_node_keys(const YAML::Node& n, std::initializer_list<const char*> allowed,
+                          const std::string& where);
 
 }  // namespace digitus::node

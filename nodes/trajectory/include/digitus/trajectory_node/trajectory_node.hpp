@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "digitus/bus/participant.hpp"
+#include "digitus/node/executor.hpp"
 #include "digitus/node/runtime.hpp"
 #include "digitus/trajectory/generator.hpp"
 
@@ -31,7 +32,8 @@ class TrajectoryNode {
   TrajectoryNode(bus::Participant& p, const trajectory::GraspLibrary& library,
                  const trajectory::GeneratorConfig& generator,
                  std::vector<trajectory::ScriptEvent> script, TrajectoryNodeConfig config = {},
-                 trajectory::SetpointProfile setpoints = {});
+                 trajectory::SetpointProfile setpoints = {},
+                 node::Dispatch dispatch = node::Dispatch::kThread);
   ~TrajectoryNode();
   TrajectoryNode(const TrajectoryNode&) = delete;
   TrajectoryNode& operator=(const TrajectoryNode&) = delete;
@@ -53,13 +55,17 @@ class TrajectoryNode {
   trajectory::TrajectoryGenerator generator_;
   trajectory::TickOutput out_{};
   std::array<bus::LatestValue<bus::FingerState>, bus::kFingerCount> state_in_;
-  bus::Trigger wake_;
+  bus::Writer<bus::TrajectoryWindow> window_writer_;
+  std::unique_ptr<node::Executor> exec_;  // before the readers: the clock is its input
   std::unique_ptr<bus::Reader<bus::SimClock>> clock_reader_;
   std::unique_ptr<bus::Reader<bus::GraspIntent>> intent_reader_;
   std::unique_ptr<bus::Reader<bus::FingerState>> state_reader_;
-  bus::Writer<bus::TrajectoryWindow> window_writer_;
-  bus::Writer<bus::NodeStatus> status_writer_;
-  node::StepStats step_stats_;
+  bool ready() noexcept;
+  bool step() noexcept;
+  void fill_status(bus::NodeStatus& st) noexcept;
+  bus::SimClock clock_{};  // the tick to run (ready() took it)
+  bool have_clock_ = false;
+  int published_ = 0;
   std::int64_t last_tick_ = -1;
   trajectory::TickStatus last_status_ = trajectory::TickStatus::kOk;
   std::uint64_t seq_ = 0, status_seq_ = 0, write_errors_ = 0, skipped_ticks_ = 0, intents_ = 0,

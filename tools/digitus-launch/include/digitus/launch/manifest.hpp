@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "digitus/node/realtime.hpp"
+
 namespace digitus::launch {
 
 enum class RestartPolicy { kNever, kOnFailure, kAlways };
@@ -30,6 +32,10 @@ struct NodeSpec {
   bool ends_run = false;   ///< when it exits (e.g. a lockstep plant after --ticks), stop the run
   bool oneshot = false;    ///< a set-up step: ready once it exited with status 0 (never restarted)
   std::string status_name; ///< NodeStatus.node it publishes ("" = name; "prefix*" matches)
+  /// Scheduling of this process (docs/realtime.md). A bus node gets it as --rt-* flags and
+  /// applies it itself; any other process gets it from the launcher before exec. Without it
+  /// a child runs at SCHED_OTHER whatever the launcher's own policy.
+  node::RealtimeConfig realtime;
   int line = 0;            ///< manifest line, for messages
 };
 

@@ -1,0 +1,65 @@
+#pragma once
+// A process's real-time setting (scheduling policy, priority, CPUs, locked memory), one
+// definition for every node's YAML (`realtime:`), its command line (--rt-*), the launcher's
+// manifest entries and systemd units (docs/realtime.md).
+//
+// A node applies it in-process at start-up, before its DDS participant exists: threads made
+// later inherit the creating thread's policy, priority and CPU mask (pthread's default
+// PTHREAD_INHERIT_SCHED, sched(7)), so the vendor's receive and event threads run at the same
+// setting (both Fast DDS 2.9 and Cyclone DDS 0.10 create theirs when the participant is made).
+// Where it is not permitted (not root, RLIMIT_RTPRIO 0) the node says so in one line and runs
+// on at its inherited setting; it never fails for it.
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace digitus::node {
+
+enum class SchedPolicy { kInherit, kOther, kBatch, kIdle, kFifo, kRr };
+
+/// "inherit" | "other" | "batch" | "idle" | "fifo" | "rr"; ConfigError listing the names.
+SchedPolicy parse_sched_policy(const std::string& name, const std::string& where);
+const char* to_string(SchedPolicy p);
+
+struct RealtimeConfig {
+  /// kInherit (default): leave the policy the process was started with.
+  SchedPolicy policy = SchedPolicy::kInherit;
+  int priority = 0;          ///< 1..99 for fifo/rr; 0 for the others
+  std::vector<int> cpus;     ///< CPU affinity; empty = leave it
+  bool lock_memory = false;  ///< mlockall(current|future) and a pre-faulted stack
+
+  /// ConfigError naming `where`, the field and the allowed range.
+  void validate(const std::string& where) const;
+  /// True when applying it would change nothing.
+  [[nodiscard]] bool is_default() const {
+    return policy == SchedPolicy::kInherit && cpus.empty() && !lock_memory;
+  }
+  /// The command-line flags that give this setting to a node (empty when default).
+  [[nodiscard]] std::vector<std::string> to_flags() const;
+  /// One-line YAML flow map: {policy: fifo, priority: 20, cpus: [1], lock_memory: true}.
+  [[nodiscard]] std::string to_yaml() const;
+};
+
+/// The `realtime:` mapping of a config (keys policy, priority, cpus, lock_memory; unknown
+/// keys and wrong types: ConfigError naming `where` and the line). A null node: defaults.
+RealtimeConfig realtime_from_yaml(const YAML::Node& n, const std::string& where);
+/// "0,1" or "1" -> {0, 1}; ConfigError on anything else.
+std::vector<int> parse_cpu_list(const std::string& list, const std::string& where);
+
+/// Applies `c` to the calling thread (and so to every thread it creates later) and, for
+/// lock_memory, to the process. Never throws: returns one line for the log saying what was
+/// applied and what was not permitted and why ("" when c is default).
+std::string apply_realtime(const RealtimeConfig& c) noexcept;
+
+/// What the launcher does in every child between fork and exec: SCHED_OTHER at nice 0 and
+/// every online CPU, so no child inherits the launcher's own real-time setting unless its
+/// manifest entry asks for one. Async-signal-safe (only system calls).
+void reset_to_normal_scheduling() noexcept;
+/// Policy, priority and CPUs of `c` for the calling process, between fork and exec:
+/// async-signal-safe (system calls only; errors ignored: the child cannot report them, and
+/// the launcher logs the setting it asked for). Memory locking is not done (it does not
+/// survive exec).
+void apply_scheduling_in_child(const RealtimeConfig& c) noexcept;
+
+}  // namespace digitus::node

@@ -1,0 +1,167 @@
+// The real-time setting (nodes/runtime realtime.hpp): YAML and flags into one RealtimeConfig,
+// errors that name the field, and the mechanism the nodes rely on: a setting applied to a
+// thread is inherited by the threads it creates (so the DDS vendor's threads get it).
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "digitus/common/error.hpp"
+#include "digitus/node/realtime.hpp"
+#include "digitus/node/runtime.hpp"
+
+using digitus::ConfigError;
+using namespace digitus::node;
+
+namespace {
+RealtimeConfig from(const std::string& yaml) {
+  return realtime_from_yaml(YAML::Load(yaml)["realtime"], "test.yaml");
+}
+bool root() { return ::geteuid() == 0; }
+}  // namespace
+
+TEST_CASE("realtime: YAML mapping with every field") {
+  const RealtimeConfig c =
+      from("realtime: {policy: fifo, priority: 20, cpus: [0, 1], lock_memory: true}");
+  CHECK(c.policy == SchedPolicy::kFifo);
+  CHECK(c.priority == 20);
+  CHECK(c.cpus == std::vector<int>{0, 1});
+  CHECK(c.lock_memory);
+  CHECK(c.to_flags() == std::vector<std::string>{"--rt-policy", "fifo", "--rt-priority", "20",
+                                                 "--rt-cpus", "0,1", "--rt-lock-memory"});
+  CHECK(from("realtime: {cpus: \"1\"}").cpus == std::vector<int>{1});
+  CHECK(from("other: 1").is_default());
+  CHECK(from("realtime: {policy: batch}").to_flags() ==
+        std::vector<std::string>{"--rt-policy", "batch"});
+}
+
+TEST_CASE("realtime: bad values name the field, the line and what is allowed") {
+  auto fails = [](const std::string& y, const std::string& part) {
+    try {
+      (void)from(y);
+    } catch (const ConfigError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(part) != std::string::npos);
+      return;
+    }
+    FAIL("no error for " << y);
+  };
+  fails("realtime: {policy: fast}", "allowed: inherit, other, batch, idle, fifo, rr");
+  fails("realtime: {policy: fifo}", "out of range (allowed: 1..99)");
+  fails("realtime: {policy: fifo, priority: 100}", "1..99");
+  fails("realtime: {policy: other, priority: 5}", "a priority needs policy fifo or rr");
+  fails("realtime: {policy: fifo, priority: high}", "'realtime.priority' has the wrong type");
+  fails("x: 0\nrealtime: {policy: rr, prio: 3}", "test.yaml:2: unknown field 'realtime.prio'");
+  fails("realtime: {cpus: \"0,x\"}", "not a comma-separated list");
+  fails("realtime: {cpus: [-1]}", "cpu -1 out of range");
+  fails("realtime: fifo", "must be a mapping");
+}
+
+TEST_CASE("realtime: NodeCli takes the config's realtime and lets --rt-* flags override it") {
+  const std::string path = "test_realtime_config.yaml";
+  {
+    std::ofstream f(path);
+    f << "realtime: {policy: rr, priority: 7, cpus: [0]}\n";
+  }
+  auto run = [&](std::vector<std::string> args) {
+    NodeCli cli("digitus-test", "test");
+    std::vector<char*> argv;
+    args.insert(args.begin(), "digitus-test");
+    args.insert(args.end(), {"--dds", "fake", "--config", path});
+    for (auto& a : args) argv.push_back(a.data());
+    RealtimeConfig seen;
+    seen.priority = -5;
+    // The body runs on a thread of its own so that applying the setting leaves the test's
+    // main thread as it was.
+    int rc = -1;
+    std::thread t([&] {
+      rc = cli.run(static_cast<int>(argv.size()), argv.data(), [&](const NodeContext& ctx) {
+        seen = ctx.realtime;
+        return 0;
+      });
+    });
+    t.join();
+    return std::make_pair(rc, seen);
+  };
+  auto [rc1, file_only] = run({});
+  CHECK(rc1 == 0);
+  CHECK(file_only.policy == SchedPolicy::kRr);
+  CHECK(file_only.priority == 7);
+  CHECK(file_only.cpus == std::vector<int>{0});
+  auto [rc2, flags] = run({"--rt-policy", "batch"});
+  CHECK(rc2 == 0);
+  CHECK(flags.policy == SchedPolicy::kBatch);
+  CHECK(flags.priority == 0);  // a new policy does not keep the file's priority
+  CHECK(flags.cpus == std::vector<int>{0});
+  auto [rc3, bad] = run({"--rt-policy", "fifo"});
+  CHECK(rc3 == 2);  // fifo without a priority: a usage error, exit code 2
+  std::remove(path.c_str());
+}
+
+TEST_CASE("realtime: applied to a thread, inherited by the threads it creates") {
+  // SCHED_BATCH is permitted to every user; SCHED_FIFO only with privilege (root here).
+  const bool privileged = root();
+  RealtimeConfig c;
+  c.policy = privileged ? SchedPolicy::kFifo : SchedPolicy::kBatch;
+  c.priority = privileged ? 11 : 0;
+  c.cpus = {0};
+  std::string line;
+  int own_policy = -1, child_policy = -1, child_priority = -1;
+  bool child_on_cpu0_only = false;
+  std::thread t([&] {
+    line = apply_realtime(c);
+    own_policy = ::sched_getscheduler(0);
+    std::thread child([&] {  // created after: like the vendor's threads after the participant
+      child_policy = ::sched_getscheduler(0);
+      struct sched_param sp {};
+      ::sched_getparam(0, &sp);
+      child_priority = sp.sched_priority;
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      ::sched_getaffinity(0, sizeof set, &set);
+      child_on_cpu0_only = CPU_ISSET(0, &set) && CPU_COUNT(&set) == 1;
+    });
+    child.join();
+  });
+  t.join();
+  INFO(line);
+  CHECK(own_policy == (privileged ? SCHED_FIFO : SCHED_BATCH));
+  CHECK(child_policy == own_policy);
+  CHECK(child_priority == (privileged ? 11 : 0));
+  CHECK(child_on_cpu0_only);
+  CHECK(line.find(privileged ? "SCHED_FIFO priority 11" : "SCHED_BATCH") != std::string::npos);
+  CHECK(line.find("NOT applied") == std::string::npos);
+}
+
+TEST_CASE("realtime: a setting that is not permitted is reported in the line, not thrown") {
+  if (root()) {
+    // Privilege dropped on this thread only is not possible; check the report instead with a
+    // CPU that does not exist (affinity fails for everyone).
+    RealtimeConfig c;
+    c.cpus = {CPU_SETSIZE - 1};
+    std::string line;
+    std::thread t([&] { line = apply_realtime(c); });
+    t.join();
+    INFO(line);
+    CHECK(line.find("NOT applied") != std::string::npos);
+    return;
+  }
+  RealtimeConfig c;
+  c.policy = SchedPolicy::kFifo;
+  c.priority = 20;
+  std::string line;
+  std::thread t([&] { line = apply_realtime(c); });
+  t.join();
+  INFO(line);
+  CHECK(line.find("NOT applied") != std::string::npos);
+  CHECK(line.find("RLIMIT_RTPRIO") != std::string::npos);
+}
+
+TEST_CASE("realtime: the default changes nothing and says nothing") {
+  CHECK(apply_realtime(RealtimeConfig{}).empty());
+}
