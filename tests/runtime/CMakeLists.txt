@@ -1,0 +1,11 @@
+# nodes/runtime: the flight recorder (docs/launch.md, "Incidents (flight recorder)").
+digitus_add_catch_test(test_flight_recorder
+  SOURCES test_flight_recorder.cpp
+  LIBS digitus::node_runtime nlohmann_json::nlohmann_json
+  LABELS unit)
+
+# Its own executable: it replaces malloc to count allocations.
+digitus_add_catch_test(test_flight_recorder_no_alloc
+  SOURCES test_flight_recorder_no_alloc.cpp
+  LIBS digitus_test_alloc digitus::node_runtime
+  LABELS unit)
