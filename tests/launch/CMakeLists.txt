@@ -2,9 +2,11 @@
 # sleep, a crashing script, a SIGTERM-ignoring script), monitor over the fake bus.
 # Integration: the real digitus-launch with stand-ins and digitus-bus-probe writers on a real
 # bus, isolated like the bus tests; domain ids 160..189.
+# Incidents: the flight recorder's lines (digitus::node_runtime) joined by IncidentLog.
 digitus_add_catch_test(test_launch
   SOURCES test_launch_manifest.cpp test_launch_supervisor.cpp test_launch_monitor.cpp
-  LIBS digitus::launch digitus::bus
+          test_launch_incidents.cpp
+  LIBS digitus::launch digitus::bus digitus::node_runtime
   LABELS unit)
 
 if(TARGET digitus-bus-probe AND DIGITUS_WITH_CYCLONEDDS AND DIGITUS_WITH_FASTDDS)

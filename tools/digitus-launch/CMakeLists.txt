@@ -1,13 +1,14 @@
 # digitus-launch: manifests -> supervised processes + a bus monitor -> run report (docs/launch.md).
-# digitus_launch is the tool's library (manifest, supervisor, monitor, plant log), unit tested
-# in tests/launch. NO_INSTALL: only the two programs are installed (the library links the
-# uninstalled digitus::plot and is not part of the exported package).
+# digitus_launch is the tool's library (manifest, supervisor, monitor, plant log, incidents),
+# unit tested in tests/launch. NO_INSTALL: only the two programs are installed (the library
+# links the uninstalled digitus::plot and is not part of the exported package).
 digitus_add_library(launch NO_INSTALL
   SOURCES
     src/manifest.cpp
     src/supervisor.cpp
     src/monitor.cpp
     src/plant_log.cpp
+    src/incidents.cpp
   PUBLIC digitus::bus digitus::common nlohmann_json::nlohmann_json
   PRIVATE digitus::node_runtime digitus::controller digitus::plot yaml-cpp)
 

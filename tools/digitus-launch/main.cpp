@@ -3,6 +3,7 @@
 // run report (docs/launch.md).
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/launch/incidents.hpp"
 #include "digitus/launch/manifest.hpp"
 #include "digitus/launch/monitor.hpp"
 #include "digitus/launch/plant_log.hpp"
@@ -82,6 +84,14 @@ int main(int argc, char** argv) {
     so.on_stopping = [&monitor] {  // the report covers the run, not the nodes' shutdown
       if (monitor) monitor->freeze();
     };
+    // Flight recorder dumps ("flight: {...}") are joined into incidents for the report; they
+    // stay in the node logs but are not echoed (one line can be tens of KB).
+    digitus::launch::IncidentOptions io;
+    io.ts = manifest.ts;
+    digitus::launch::IncidentLog incidents(io);
+    so.on_line = [&incidents](const std::string& name, const std::string& line) {
+      return incidents.add(name, line);
+    };
     so.dds = dds;
     so.domain = domain;
     so.duration_s = duration;
@@ -120,6 +130,10 @@ int main(int argc, char** argv) {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
+    incidents.set_run_start_ns(
+        static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::steady_clock::now().time_since_epoch())
+                                       .count()));  // node::now_ns()'s clock: the dumps' t_ns
     const int rc = sup.run(g_stop);
 
     std::map<std::string, digitus::launch::FingerTrace> plant;
@@ -144,6 +158,7 @@ int main(int argc, char** argv) {
       digitus::launch::Monitor empty(fake);
       report = empty.report(sup.reports(), have_plant ? &plant : nullptr);
     }
+    report.update(incidents.incidents_report());  // incidents, incident_count, flight
     report["manifest"] = manifest.path;
     report["exit_code"] = rc;
     std::cout << digitus::launch::format_table(report);

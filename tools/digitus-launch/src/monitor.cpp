@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "digitus/controller/metrics.hpp"
+#include "digitus/launch/incidents.hpp"
 #include "digitus/node/runtime.hpp"
 
 namespace digitus::launch {
@@ -450,6 +451,7 @@ std::string format_table(const json& r) {
                   field(l, "p50").c_str(), field(l, "p99").c_str(), field(l, "count").c_str());
     out << line;
   }
+  out << format_incidents(r);  // nothing without incidents
   return out.str();
 }
 

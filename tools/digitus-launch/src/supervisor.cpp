@@ -224,7 +224,8 @@ void Supervisor::pump(int timeout_ms) {
           const std::string line = p.partial.substr(0, nl);
           p.partial.erase(0, nl + 1);
           p.log << line << '\n';
-          options_.sink("[" + p.spec.name + "] " + line);
+          if (!(options_.on_line && options_.on_line(p.spec.name, line)))
+            options_.sink("[" + p.spec.name + "] " + line);
           if (!p.ready && line.find(p.spec.ready_log) != std::string::npos) p.ready = true;
         }
         p.log.flush();
@@ -233,7 +234,8 @@ void Supervisor::pump(int timeout_ms) {
       if (n == 0 || (errno != EAGAIN && errno != EINTR)) {  // EOF: every writer closed it
         if (!p.partial.empty()) {
           p.log << p.partial << '\n' << std::flush;
-          options_.sink("[" + p.spec.name + "] " + p.partial);
+          if (!(options_.on_line && options_.on_line(p.spec.name, p.partial)))
+            options_.sink("[" + p.spec.name + "] " + p.partial);
           p.partial.clear();
         }
         ::close(p.fd);

@@ -27,6 +27,9 @@ struct SupervisorOptions {
   std::string log_dir;      ///< "" = manifest's
   /// Receives every output line ("[name] text" and "[launch] ..."); default: stdout.
   std::function<void(const std::string&)> sink;
+  /// Sees every child line first (node name, text), e.g. IncidentLog::add; when it returns
+  /// true the line goes to the node's log file only, not to `sink` (flight recorder dumps).
+  std::function<bool(const std::string& name, const std::string& line)> on_line;
   /// Called once when the run starts stopping, before the first SIGTERM.
   std::function<void()> on_stopping;
 };
