@@ -130,6 +130,25 @@ TEST_CASE("a slot reused by a newer tick is reset; a mark for an older tick is d
   CHECK_FALSE(d["ticks"][0].contains("command_received"));
 }
 
+TEST_CASE("a tick sequence that restarts from 0 takes the ring over", "[flight]") {
+  Capture cap;
+  FlightRecorder r("gateway", 8, 2);
+  for (std::uint64_t k = 1000; k < 1100; ++k) r.mark(k, Hop::kStateWritten, k);
+  r.mark(1099 - 8, Hop::kStateWritten, 1);  // one ring late: dropped
+  CHECK(r.dropped_marks() == 1);
+  for (std::uint64_t k = 0; k <= 6; ++k) {  // the plant restarted: ticks from 0
+    r.mark(k, Hop::kStateWritten, 5000 + k);
+    if (k == 3) r.incident(k, "safe index", 0);
+    r.poll(k, cap.f);
+  }
+  CHECK(r.dropped_marks() == 1);
+  const auto lines = cap.lines();
+  REQUIRE(lines.size() == 1);
+  const json d = parse_dump(lines[0]);
+  CHECK(ticks_of(d) == range(0, 5));  // before = 5: from tick 0 (3 - 5 < 0), to 3 + 2
+  CHECK(d["ticks"][0]["state_written"] == 5000);
+}
+
 TEST_CASE("a hop seen several times in a tick keeps the last time and counts", "[flight]") {
   Capture cap;
   FlightRecorder r("gateway", 16, 2);

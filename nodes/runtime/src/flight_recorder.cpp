@@ -120,7 +120,10 @@ FlightRecorder::FlightRecorder(std::string_view node, const FlightRecorderOption
 FlightRecorder::Slot* FlightRecorder::slot_for(std::uint64_t tick) noexcept {
   Slot& s = ring_[tick % ring_.size()];
   if (s.used && s.tick == tick) return &s;
-  if (s.used && s.tick > tick) {  // the slot already moved on: this tick left the ring
+  // The slot holds tick + m * capacity. m <= 3: this tick left the ring (a very late sample):
+  // dropped. Further back: the tick sequence restarted (e.g. the plant was restarted and
+  // counts from 0 again), and the new ticks take over the slots.
+  if (s.used && s.tick > tick && s.tick - tick <= 3 * static_cast<std::uint64_t>(ring_.size())) {
     ++dropped_;
     return nullptr;
   }
@@ -211,7 +214,7 @@ void FlightRecorder::incident(std::uint64_t tick, const char* cause, std::uint64
   copy_json_safe(text, sizeof text, cause ? std::string_view(cause) : std::string_view("?"));
   // Within `after` ticks of a pending incident: the same dump shows it.
   for (Pending* p : {&armed_, &next_}) {
-    if (p->on && tick <= p->tick + options_.after) {
+    if (p->on && tick <= p->tick + options_.after && tick + options_.after >= p->tick) {
       p->merge(tick, text);
       return;
     }

@@ -168,7 +168,7 @@ const Event* chain_predecessor(const std::vector<Event>& ev, std::size_t i) {
 }
 
 // The rusage of `s` over [a, b] ns: the sum of its samples whose windows (previous sample,
-// this sample] overlap the interval. nullopt-like: count == 0 when no sample covers it.
+// this sample] overlap the interval; samples == 0 when no sample covers it.
 struct Usage {
   int samples = 0;
   std::uint64_t nivcsw = 0, nvcsw = 0, minflt = 0, majflt = 0;

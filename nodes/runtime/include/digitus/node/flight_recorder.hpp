@@ -85,8 +85,9 @@ class FlightRecorder {
 
   /// Records that this process saw `hop` of tick `tick` at `t_ns`. A hop seen several times in
   /// a tick (six fingers' commands) keeps the last time and counts. The ring slot of a tick is
-  /// tick % capacity; a slot holding an older tick is reset first, a mark for a tick older than
-  /// the slot's (a very late sample) is dropped.
+  /// tick % capacity; a slot holding an older tick is reset first, a mark for a tick up to 3
+  /// rings older than the slot's (a very late sample) is dropped; one older still means the
+  /// tick sequence restarted (a restarted plant) and takes the slot.
   void mark(std::uint64_t tick, Hop hop, std::uint64_t t_ns) noexcept;
   /// The timer lateness of tick `tick` (woke late_ns after it was due; negative = early).
   void lateness(std::uint64_t tick, std::int64_t late_ns) noexcept;
@@ -95,7 +96,7 @@ class FlightRecorder {
   void sample_rusage(std::uint64_t tick) noexcept;
   /// What sample_rusage stores, with the delta and sample time given (tests, other sources).
   void record_rusage(std::uint64_t tick, const RusageDelta& delta, std::uint64_t t_ns) noexcept;
-  /// Arms a dump of the window around `tick`. Incidents up to `after` ticks after an armed
+  /// Arms a dump of the window around `tick`. Incidents within `after` ticks of an armed
   /// one merge into its dump (counted, distinct causes listed); one later than that is queued
   /// and armed once the first dump is written. Past max_dumps (or with a dump armed and one
   /// queued), incidents are only counted (suppressed()).
