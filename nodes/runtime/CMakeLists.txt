@@ -1,6 +1,5 @@
 # What every node process shares: the command line (bus flags, --config, --print-config),
-# SIGINT/SIGTERM -> stop, a monotonic clock, step-time statistics for NodeStatus, the latency
-# flight recorder (flight_recorder.hpp, docs/launch.md "Incidents").
+# SIGINT/SIGTERM -> stop, a monotonic clock, step-time statistics for NodeStatus.
 digitus_add_library(node_runtime
   SOURCES src/runtime.cpp src/flight_recorder.cpp
   PUBLIC digitus::bus digitus::common CLI11::CLI11 yaml-cpp)
