@@ -2,5 +2,5 @@
 # SIGINT/SIGTERM -> stop, the real-time setting, a monotonic clock, step-time statistics for
 # NodeStatus.
 digitus_add_library(node_runtime
-  SOURCES src/runtime.cpp src/realtime.cpp src/executor.cpp
+  SOURCES src/runtime.cpp src/realtime.cpp src/executor.cpp src/flight_recorder.cpp
   PUBLIC digitus::bus digitus::common CLI11::CLI11 yaml-cpp)

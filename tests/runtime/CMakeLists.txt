@@ -1,6 +1,18 @@
 # nodes/runtime: the real-time setting (parsing, the command line, applying it to a thread and
-# its children threads).
+# the threads it creates), the executor, and the flight recorder (docs/launch.md, "Incidents
+# (flight recorder)").
 digitus_add_catch_test(test_realtime
   SOURCES test_realtime.cpp
   LIBS digitus::node_runtime
+  LABELS unit)
+
+digitus_add_catch_test(test_flight_recorder
+  SOURCES test_flight_recorder.cpp
+  LIBS digitus::node_runtime nlohmann_json::nlohmann_json
+  LABELS unit)
+
+# Its own executable: it replaces malloc to count allocations.
+digitus_add_catch_test(test_flight_recorder_no_alloc
+  SOURCES test_flight_recorder_no_alloc.cpp
+  LIBS digitus_test_alloc digitus::node_runtime
   LABELS unit)
