@@ -19,6 +19,7 @@
 #include "digitus/launch/monitor.hpp"
 #include "digitus/launch/plant_log.hpp"
 #include "digitus/launch/supervisor.hpp"
+#include "digitus/node/runtime.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -80,15 +81,16 @@ int main(int argc, char** argv) {
     if (plant_csv.empty()) plant_csv = manifest.plant_csv;
     std::optional<digitus::bus::Participant> participant;
     std::optional<digitus::launch::Monitor> monitor;
-    digitus::launch::SupervisorOptions so;
-    so.on_stopping = [&monitor] {  // the report covers the run, not the nodes' shutdown
-      if (monitor) monitor->freeze();
-    };
     // Flight recorder dumps ("flight: {...}") are joined into incidents for the report; they
     // stay in the node logs but are not echoed (one line can be tens of KB).
     digitus::launch::IncidentOptions io;
     io.ts = manifest.ts;
     digitus::launch::IncidentLog incidents(io);
+    digitus::launch::SupervisorOptions so;
+    so.on_stopping = [&monitor, &incidents] {  // the report covers the run, not the shutdown
+      if (monitor) monitor->freeze();
+      incidents.set_run_end_ns(digitus::node::now_ns());
+    };
     so.on_line = [&incidents](const std::string& name, const std::string& line) {
       return incidents.add(name, line);
     };

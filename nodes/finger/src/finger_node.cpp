@@ -206,7 +206,8 @@ FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model
   // (or, listener dispatch, steps) on every sample.
   bus::ReaderOptions<bus::FingerState> so;
   so.on_sample = [this](const bus::FingerState& m) {
-    if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0) state_in_[m.finger].publish(m);
+    if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0)
+      state_in_[m.finger].publish(RxState{m, node::now_ns()});
   };
   state_reader_ = std::make_unique<bus::Reader<bus::FingerState>>(p, exec_->input(so));
   bus::ReaderOptions<bus::TrajectoryWindow> wo;
@@ -225,11 +226,23 @@ void FingerNode::collect() noexcept {
   const std::uint64_t now = node::now_ns();
   for (auto& s : channels_) {
     const std::uint8_t f = s.ch->finger();
-    bus::FingerState st;
-    if (state_in_[f].take_new(st) && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
+    RxState in;
+    const bus::FingerState& st = in.msg;
+    if (state_in_[f].take_new(in) && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
         (!s.have_pending || st.tick > s.pending.tick)) {
+      // A tick this controller will never command: superseded while pending, or overwritten
+      // in the hand-off before the loop took it (the gateway sees it as a missing command).
+      const std::uint64_t expected =
+          s.have_pending ? s.pending.tick + 1 : static_cast<std::uint64_t>(s.ch->last_tick() + 1);
+      if (s.ch->last_tick() >= 0 && st.tick > expected) {
+        char cause[48];
+        std::snprintf(cause, sizeof cause, "skipped %s x%llu", bus::finger_name(f).data(),
+                      static_cast<unsigned long long>(st.tick - expected));
+        exec_->recorder().incident(expected, cause, now);
+      }
       if (!s.have_pending) s.pending_since_ns = now;
       s.pending = st;
+      s.pending_rx_ns = in.rx_ns;
       s.have_pending = true;
     }
     bus::TrajectoryWindow w;
@@ -269,6 +282,10 @@ std::uint64_t FingerNode::next_wake() const noexcept {
 
 bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   s.have_pending = false;
+  node::FlightRecorder& fr = exec_->recorder();
+  const std::uint64_t k = s.pending.tick;
+  fr.mark(k, node::Hop::kStateReceived, s.pending_rx_ns);
+  fr.mark(k, node::Hop::kStepStart, now);
   const ChannelStep r = s.ch->on_state(s.pending, s.have_window ? &s.window : nullptr);
   if (r.skipped) return false;
   bus::MotorCommand cmd;
@@ -278,12 +295,20 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   cmd.duty_pct = r.duty;
   cmd.controller_id = config_.controller_id;
   cmd.stamp_ns = node::now_ns();
+  fr.mark(k, node::Hop::kStepEnd, cmd.stamp_ns);
   if (command_writer_.write(cmd) != bus::WriteStatus::kOk) ++write_errors_;
   const std::uint64_t done = node::now_ns();
+  fr.mark(k, node::Hop::kCommandWritten, done);
   // A miss: the command went out a whole period or more after its state arrived.
-  if (done - s.pending_since_ns > seconds_to_ns(config_.channel.ts)) ++deadline_misses_;
+  if (done - s.pending_rx_ns > seconds_to_ns(config_.channel.ts)) {
+    ++deadline_misses_;
+    char cause[48];
+    std::snprintf(cause, sizeof cause, "late %s %.1f ms", bus::finger_name(cmd.finger).data(),
+                  static_cast<double>(done - s.pending_rx_ns) * 1e-6);
+    fr.incident(k, cause, done);
+  }
   s.last_state_ns = done;
-  (void)now;
+  last_tick_ = std::max<std::int64_t>(last_tick_, static_cast<std::int64_t>(k));
   return true;
 }
 
@@ -300,6 +325,9 @@ void FingerNode::check_timeouts(std::uint64_t now) noexcept {
     // restart bumplessly when states resume.
     s.ch->on_state_timeout();
     ++deadline_misses_;
+    char cause[48];
+    std::snprintf(cause, sizeof cause, "no state %s", bus::finger_name(s.ch->finger()).data());
+    exec_->recorder().incident(static_cast<std::uint64_t>(s.ch->last_tick()) + 1, cause, now);
     bus::MotorCommand cmd;
     cmd.finger = s.ch->finger();
     const auto elapsed = static_cast<std::uint64_t>(static_cast<double>(now - s.last_state_ns) *
@@ -323,6 +351,7 @@ bool FingerNode::step(const node::StepContext& ctx) noexcept {
   if (ctx.wake != node::Wake::kInput || n == 0) check_timeouts(node::now_ns());
   (void)command_writer_.assert_liveliness();
   published_ = n;
+  if (n > 0) exec_->end_tick(static_cast<std::uint64_t>(last_tick_));
   return n > 0;
 }
 

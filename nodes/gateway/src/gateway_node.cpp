@@ -13,12 +13,23 @@ namespace {
 class SimBackend final : public PlantBackend {
  public:
   SimBackend(bus::Participant& p, node::Executor& exec)
-      : encoder_(p, exec.input(bus::ReaderOptions<bus::EncoderSample>{})), actuation_(p) {}
+      : encoder_(p, exec.input(opts(&rx_ns_))), actuation_(p) {}
+  std::uint64_t last_receive_ns() const noexcept override {
+    return rx_ns_.load(std::memory_order_acquire);
+  }
   bool take_encoder(bus::EncoderSample& out) noexcept override { return encoder_.take_new(out); }
   bus::WriteStatus send(const bus::Actuation& a) noexcept override { return actuation_.write(a); }
   std::uint64_t received() const noexcept override { return encoder_.received(); }
 
  private:
+  static bus::ReaderOptions<bus::EncoderSample> opts(std::atomic<std::uint64_t>* rx) {
+    bus::ReaderOptions<bus::EncoderSample> o;
+    o.on_sample = [rx](const bus::EncoderSample&) {
+      rx->store(node::now_ns(), std::memory_order_release);
+    };
+    return o;
+  }
+  std::atomic<std::uint64_t> rx_ns_{0};  // before the reader that writes it
   bus::Reader<bus::EncoderSample> encoder_;
   bus::Writer<bus::Actuation> actuation_;
 };
@@ -129,9 +140,11 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
 }
 
 namespace {
-bus::ReaderOptions<bus::MotorCommand> command_opts(double ts, std::atomic<bool>* drop) {
+template <class Queue>
+bus::ReaderOptions<bus::MotorCommand> command_opts(double ts, std::atomic<bool>* drop, Queue* q) {
   bus::ReaderOptions<bus::MotorCommand> o;
-  o.queue_depth = 256;  // every command is validated and counted, none is skipped
+  // Every command is validated and counted, none is skipped: queued with its receive time.
+  o.on_sample = [q](const bus::MotorCommand& m) { (void)q->push({m, node::now_ns()}); };
   // Keep-last 16 per instance (history is not a request-offered policy): a burst of commands
   // on one finger is validated and counted, not overwritten in the DDS cache.
   o.qos = bus::topic_qos(bus::TypeId::kMotorCommand, ts);
@@ -160,7 +173,7 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
       options_(std::move(options)),
       exec_(p, executor_options(config, options_, dispatch)),
       backend_(backend ? std::move(backend) : make_sim_backend(p, exec_)),
-      commands_(p, exec_.input(command_opts(config.ts_s, &liveliness_drop_))),
+      commands_(p, exec_.input(command_opts(config.ts_s, &liveliness_drop_, &command_queue_))),
       estop_(p, exec_.input(bus::ReaderOptions<bus::EmergencyStop>{})),
       states_(p),
       gw_status_(p) {
@@ -187,6 +200,7 @@ void GatewayNode::send_actuation(std::uint64_t now_ns) noexcept {
   a.stamp_ns = now_ns;
   a.seq = ++actuation_seq_;
   if (backend_->send(a) == bus::WriteStatus::kOk) ++actuations_sent_;
+  exec_.recorder().mark(a.tick, node::Hop::kActuationWritten, node::now_ns());
   if (!latency_taken_) {
     latency_taken_ = true;
     latency_.add(static_cast<double>(node::now_ns() - state_sent_ns_) / 1e3);
@@ -204,9 +218,13 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
       std::fprintf(stderr, "[%s] emergency stop %s (%s: %s)\n", options_.name.c_str(),
                    es.engaged ? "ENGAGED" : "released", es.source.c_str(), es.reason.c_str());
   }
+  node::FlightRecorder& fr = exec_.recorder();
   bus::EncoderSample enc;
   if (backend_->take_encoder(enc)) {
     const bool repeat = core_.has_tick() && enc.tick == core_.tick();
+    if (const std::uint64_t rx = backend_->last_receive_ns(); rx != 0)
+      fr.mark(enc.tick, node::Hop::kEncoderReceived, rx);
+    fr.mark(enc.tick, node::Hop::kStepStart, now_ns);
     if (core_.on_encoder(enc, now_ns, state_buf_)) {
       if (repeat && lockstep && sent_for_tick_) send_actuation(now_ns);  // the plant missed it
       if (!repeat) {
@@ -222,10 +240,13 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
           continue;
         (void)states_.write(state_buf_[f]);
       }
+      fr.mark(enc.tick, node::Hop::kStateWritten, node::now_ns());
     }
   }
-  bus::MotorCommand c;
-  while (commands_.take(c)) {
+  RxCommand rc;
+  while (command_queue_.pop(rc)) {
+    const bus::MotorCommand& c = rc.msg;
+    fr.mark(c.tick, node::Hop::kCommandReceived, rc.rx_ns);
     const Verdict v = core_.on_command(c, now_ns);
     if (v == Verdict::kAccepted) changed = true;
     if (!accepted(v) && options_.verbose &&
@@ -251,6 +272,13 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
                      options_.name.c_str(), bus::finger_name(static_cast<std::uint8_t>(f)).data(),
                      static_cast<unsigned>(last_mode_[f]), static_cast<unsigned>(core_.mode(f)),
                      to_string(core_.safe_cause(f)), static_cast<unsigned long long>(core_.tick()));
+      if (core_.mode(f) == FingerMode::kSafe) {
+        char cause[48];
+        std::snprintf(cause, sizeof cause, "safe %s %s",
+                      bus::finger_name(static_cast<std::uint8_t>(f)).data(),
+                      to_string(core_.safe_cause(f)));
+        fr.incident(core_.tick(), cause, now_ns);
+      }
       last_mode_[f] = core_.mode(f);
       changed = true;
     }
@@ -263,6 +291,7 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   } else if (changed && core_.has_tick()) {
     send_actuation(now_ns);  // wall: every accepted command goes out at once (lowest latency)
   }
+  if (core_.has_tick()) exec_.end_tick(core_.tick());
   if (now_ns >= next_status_ns_) {
     publish_gateway_status(now_ns);
     next_status_ns_ = now_ns + static_cast<std::uint64_t>(options_.status_period_s * 1e9);

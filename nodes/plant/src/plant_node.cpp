@@ -218,7 +218,13 @@ void PlantCore::step(std::FILE* log) noexcept {
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-bus::ReaderOptions<bus::Actuation> actuation_opts() { return {}; }
+bus::ReaderOptions<bus::Actuation> actuation_opts(std::atomic<std::uint64_t>* rx) {
+  bus::ReaderOptions<bus::Actuation> o;
+  o.on_sample = [rx](const bus::Actuation&) {
+    rx->store(node::now_ns(), std::memory_order_release);
+  };
+  return o;
+}
 bus::ReaderOptions<bus::TrajectoryWindow> window_opts() {
   bus::ReaderOptions<bus::TrajectoryWindow> o;
   o.queue_depth = 64;  // one per finger per tick, drained every tick
@@ -247,7 +253,7 @@ PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config, node::Dispa
     : config_(config),
       core_(config, hand_params(config)),
       exec_(p, executor_options(config, dispatch)),
-      actuation_(p, exec_.input(actuation_opts())),
+      actuation_(p, exec_.input(actuation_opts(&actuation_rx_ns_))),
       windows_(p, window_opts()),
       encoder_(p),
       clock_(p) {
@@ -279,6 +285,12 @@ void PlantNode::publish_tick(std::uint64_t now_ns) noexcept {
   (void)clock_.write(clk);
   (void)encoder_.write(enc);
   last_publish_ns_ = now_ns;
+  exec_.recorder().mark(enc.tick, node::Hop::kEncoderWritten, node::now_ns());
+}
+
+void PlantNode::note_actuation(const bus::Actuation& a) noexcept {
+  node::FlightRecorder& fr = exec_.recorder();
+  fr.mark(a.tick, node::Hop::kActuationReceived, actuation_rx_ns_.load(std::memory_order_acquire));
 }
 
 void PlantNode::drain_windows() noexcept {
@@ -307,12 +319,18 @@ void PlantNode::fill_status(bus::NodeStatus& n) noexcept {
 bool PlantNode::ready() noexcept {
   // Lockstep: ready when the actuation of the current tick is in; wall: at every actuation
   // (it takes effect from its arrival on).
-  if (!have_pending_ && actuation_.take_new(pending_)) have_pending_ = true;
+  if (!have_pending_ && actuation_.take_new(pending_)) {
+    have_pending_ = true;
+    note_actuation(pending_);
+  }
   if (config_.mode == ClockMode::kWall) return have_pending_;
   while (have_pending_) {
     have_pending_ = false;
     if (core_.offer(pending_) && core_.has_actuation_for_tick()) break;
-    if (actuation_.take_new(pending_)) have_pending_ = true;
+    if (actuation_.take_new(pending_)) {
+      have_pending_ = true;
+      note_actuation(pending_);
+    }
   }
   return started_ && core_.has_actuation_for_tick();
 }
@@ -326,24 +344,34 @@ void PlantNode::finish_tick() noexcept {
 bool PlantNode::step(const node::StepContext& ctx) noexcept {
   if (config_.mode == ClockMode::kWall) {
     if (ctx.wake == node::Wake::kTimer) {
+      node::FlightRecorder& fr = exec_.recorder();
       if (started_) {
-        if (!have_pending_ && actuation_.take_new(pending_)) have_pending_ = true;
+        (void)ready();  // takes a new actuation
         if (have_pending_) (void)core_.offer_at(pending_, 1.0);
         have_pending_ = false;
+        exec_.end_tick(core_.tick());
         finish_tick();
-        if (ctx.timer_lateness_ns * 2 > static_cast<std::int64_t>(config_.ts_s * 1e9))
-          ++deadline_misses_;  // tick published late
       }
       if (done()) {
         exec_.request_stop();
         return true;
+      }
+      // The tick now starting: k = core_.tick().
+      fr.mark(core_.tick(), node::Hop::kTimerWake, ctx.now_ns);
+      fr.lateness(core_.tick(), ctx.timer_lateness_ns);
+      if (ctx.timer_lateness_ns * 2 > static_cast<std::int64_t>(config_.ts_s * 1e9)) {
+        ++deadline_misses_;  // tick published late
+        char cause[48];
+        std::snprintf(cause, sizeof cause, "late tick %.1f ms",
+                      static_cast<double>(ctx.timer_lateness_ns) * 1e-6);
+        fr.incident(core_.tick(), cause, ctx.now_ns);
       }
       started_ = true;
       tick_start_ns_ = ctx.now_ns;
       publish_tick(ctx.now_ns);
       return true;
     }
-    if (!have_pending_ && actuation_.take_new(pending_)) have_pending_ = true;
+    (void)ready();
     if (!have_pending_ || !started_) return false;
     have_pending_ = false;
     const double frac = static_cast<double>(ctx.now_ns - tick_start_ns_) * 1e-9 / config_.ts_s;
@@ -361,6 +389,7 @@ bool PlantNode::step(const node::StepContext& ctx) noexcept {
     return true;
   }
   if (ready()) {
+    exec_.end_tick(core_.tick());
     finish_tick();
     if (done()) {
       exec_.request_stop();

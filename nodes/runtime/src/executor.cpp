@@ -18,7 +18,7 @@ std::uint64_t to_ns(double s) { return static_cast<std::uint64_t>(s * 1e9 + 0.5)
 }  // namespace
 
 Executor::Executor(bus::Participant& p, ExecutorOptions options)
-    : options_(std::move(options)), status_writer_(p), lateness_(4096) {
+    : options_(std::move(options)), status_writer_(p), recorder_(options_.name), lateness_(4096) {
   if (options_.name.size() > 31)
     throw ConfigError("node name '" + options_.name + "' is longer than 31 characters");
   if (!(options_.status_period_s > 0 && options_.status_period_s <= 60))
@@ -58,11 +58,27 @@ bool Executor::spin_once(std::uint64_t deadline_ns) {
   const bool periodic = options_.period_s > 0;
   if (periodic && next_timer_ns_ == 0) next_timer_ns_ = now_ns();  // tick 0 at once
   if (periodic) deadline_ns = std::min(deadline_ns, next_timer_ns_);
-  if (now_ns() < deadline_ns) {
-    (void)trigger_.wait_until(to_time_point(deadline_ns), [&] {
+  // Sleep until ready, the deadline, or the node's own next deadline; an input can bring that
+  // one closer (a state that starts a window wait), so the wait ends to recompute it.
+  for (;;) {
+    std::uint64_t until = deadline_ns;
+    if (next_wake_) {
       std::lock_guard<std::mutex> g(step_mutex_);
-      return ready_ && ready_();
+      const std::uint64_t w = next_wake_();
+      if (w != 0) until = std::min(until, w);
+    }
+    if (now_ns() >= until) break;
+    bool moved = false;
+    (void)trigger_.wait_until(to_time_point(until), [&] {
+      std::lock_guard<std::mutex> g(step_mutex_);
+      if (ready_ && ready_()) return true;
+      if (next_wake_) {
+        const std::uint64_t w = next_wake_();
+        moved = w != 0 && w < until;
+      }
+      return moved;
     });
+    if (!moved) break;
   }
   std::lock_guard<std::mutex> g(step_mutex_);
   StepContext ctx;
@@ -103,17 +119,7 @@ int Executor::run(const StopFlag& stop) {
   next_status_ns_ = now_ns();
   while (!stop.load(std::memory_order_acquire) &&
          !stop_requested_.load(std::memory_order_acquire)) {
-    const std::uint64_t now = now_ns();
-    std::uint64_t deadline = std::min(now + max_sleep, next_status_ns_);
-    if (next_wake_) {
-      std::uint64_t w;
-      {
-        std::lock_guard<std::mutex> g(step_mutex_);
-        w = next_wake_();
-      }
-      if (w != 0) deadline = std::min(deadline, std::max(w, now));
-    }
-    (void)spin_once(deadline);
+    (void)spin_once(std::min(now_ns() + max_sleep, next_status_ns_));
     const std::uint64_t after = now_ns();
     if (after >= next_status_ns_) {
       publish_status();
@@ -122,6 +128,10 @@ int Executor::run(const StopFlag& stop) {
     }
   }
   stopping_ = true;
+  {
+    std::lock_guard<std::mutex> g(step_mutex_);
+    recorder_.flush(stderr);
+  }
   publish_status();
   return 0;
 }

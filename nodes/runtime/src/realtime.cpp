@@ -59,6 +59,7 @@ void prefault_stack() noexcept {
   constexpr std::size_t kBytes = 256 * 1024;
   volatile unsigned char buf[kBytes];
   for (std::size_t i = 0; i < kBytes; i += 4096) buf[i] = 0;
+  (void)buf[0];  // read back: the writes are kept (volatile) and the buffer is used
 }
 
 std::string permission_hint() {

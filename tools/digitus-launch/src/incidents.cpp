@@ -261,8 +261,16 @@ json IncidentLog::incidents_report() const {
 
   // Dumps in incident-tick order (arrival order on ties); a dump within join_ticks of the
   // cluster's latest incident tick joins it.
-  std::vector<std::size_t> order(dumps_.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  // An incident after the stop request is the nodes' shutdown (a controller left without
+  // states when the plant stopped first): counted apart, not reported as an incident.
+  std::vector<std::size_t> order;
+  std::size_t after_stop = 0;
+  for (std::size_t i = 0; i < dumps_.size(); ++i) {
+    if (options_.run_end_ns != 0 && dumps_[i].t_ns > options_.run_end_ns)
+      ++after_stop;
+    else
+      order.push_back(i);
+  }
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return dumps_[a].tick < dumps_[b].tick; });
   std::vector<std::vector<std::size_t>> clusters;
@@ -456,6 +464,7 @@ json IncidentLog::incidents_report() const {
           {"incident_count", incidents.size()},
           {"flight",
            {{"dumps", dumps_.size()},
+            {"after_stop", after_stop},
             {"malformed", malformed_},
             {"malformed_examples", malformed_examples_},
             {"suppressed", suppressed}}}};

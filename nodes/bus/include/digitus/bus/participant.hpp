@@ -189,7 +189,7 @@ class Reader {
   [[nodiscard]] bool latest(T& out) noexcept { return state_->latest.latest(out); }
   /// Oldest queued sample (queue_depth > 0).
   [[nodiscard]] bool take(T& out) noexcept { return state_->queue && state_->queue->pop(out); }
-  std::uint64_t received() const { return state_->received.load(std::memory_order_relaxed); }
+  std::uint64_t received() const { return state_->received.load(std::memory_order_acquire); }
   std::uint64_t dropped() const { return state_->queue ? state_->queue->dropped() : 0; }
   const StatusCounters& status() const { return state_->status; }
 
@@ -199,10 +199,12 @@ class Reader {
         : queue(depth > 0 ? std::make_unique<SampleQueue<T>>(depth) : nullptr) {}
     void deliver(const void* msg) noexcept override {
       const T& m = *static_cast<const T*>(msg);
-      received.fetch_add(1, std::memory_order_relaxed);
       if (on_sample) on_sample(m);
       latest.publish(m);
       if (queue) (void)queue->push(m);
+      // Counted once it can be taken: a consumer that sees received() change finds the sample
+      // (counting first let a loop wake, find nothing, and miss the notification after it).
+      received.fetch_add(1, std::memory_order_release);
       if (trigger) trigger->notify();
     }
     LatestValue<T> latest;

@@ -82,9 +82,15 @@ class FingerNode {
   [[nodiscard]] const FingerNodeConfig& config() const { return config_; }
 
  private:
+  /// A FingerState and when the vendor's thread delivered it (the flight recorder's hop).
+  struct RxState {
+    bus::FingerState msg;
+    std::uint64_t rx_ns = 0;
+  };
   struct Slot {
     std::unique_ptr<FingerChannel> ch;
     bus::FingerState pending{};  // newest state not yet handled
+    std::uint64_t pending_rx_ns = 0;
     bool have_pending = false;
     std::uint64_t pending_since_ns = 0;  // when we saw it
     bus::TrajectoryWindow window{};      // newest window
@@ -104,7 +110,7 @@ class FingerNode {
   FingerNodeConfig config_;
   std::array<int, bus::kFingerCount> slot_of_{};  // finger id -> slot index or -1
   std::vector<Slot> channels_;
-  std::array<bus::LatestValue<bus::FingerState>, bus::kFingerCount> state_in_;
+  std::array<bus::LatestValue<RxState>, bus::kFingerCount> state_in_;
   std::array<bus::LatestValue<bus::TrajectoryWindow>, bus::kFingerCount> window_in_;
   bus::Writer<bus::MotorCommand> command_writer_;
   std::unique_ptr<node::Executor> exec_;  // before the readers: they are its inputs
@@ -113,6 +119,7 @@ class FingerNode {
   std::uint64_t deadline_misses_ = 0;
   std::uint64_t write_errors_ = 0;
   int published_ = 0;  // commands of the last step
+  std::int64_t last_tick_ = -1;  // newest tick commanded (the flight recorder's tick)
   std::string last_logged_;
 };
 

@@ -26,6 +26,8 @@ class PlantBackend {
   [[nodiscard]] virtual bus::WriteStatus send(const bus::Actuation& a) noexcept = 0;
   /// Samples received so far (wakes the gateway loop).
   [[nodiscard]] virtual std::uint64_t received() const noexcept = 0;
+  /// When the newest sample arrived (now_ns clock; 0 = unknown), for the flight recorder.
+  [[nodiscard]] virtual std::uint64_t last_receive_ns() const noexcept { return 0; }
 };
 
 /// Backend for the simulated hand (digitus-plant) over plant/encoder and plant/actuation; the
@@ -77,6 +79,12 @@ class GatewayNode {
   GatewayNodeOptions options_;
   node::Executor exec_;  // before the inputs
   std::unique_ptr<PlantBackend> backend_;
+  /// A command and when the vendor's thread delivered it (the flight recorder's hop).
+  struct RxCommand {
+    bus::MotorCommand msg;
+    std::uint64_t rx_ns = 0;
+  };
+  bus::SampleQueue<RxCommand> command_queue_{256};  // every command validated and counted
   bus::Reader<bus::MotorCommand> commands_;
   bus::Reader<bus::EmergencyStop> estop_;
   bus::Writer<bus::FingerState> states_;

@@ -3,6 +3,7 @@
 // stack's one tick counter: every tick it publishes SimClock{k} and EncoderSample{k}, then
 // holds the latest validated Actuation over [k, k+1) (zero-order hold). docs/plant-node.md.
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -113,10 +114,12 @@ class PlantNode {
   bool ready() noexcept;
   bool step(const node::StepContext& ctx) noexcept;
   void finish_tick() noexcept;
+  void note_actuation(const bus::Actuation& a) noexcept;
 
   PlantConfig config_;
   PlantCore core_;
   node::Executor exec_;  // before the inputs
+  std::atomic<std::uint64_t> actuation_rx_ns_{0};  // when the newest Actuation arrived
   bus::Reader<bus::Actuation> actuation_;
   bus::Reader<bus::TrajectoryWindow> windows_;
   bus::Writer<bus::EncoderSample> encoder_;

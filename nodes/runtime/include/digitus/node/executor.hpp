@@ -13,13 +13,17 @@
 // vendor's thread when that input makes the node ready (no hand-off: one wake-up per hop);
 // timers and deadlines still run on the executor's thread. docs/architecture.md says which is
 // the default and why (measured).
+// The executor owns the node's flight recorder (flight_recorder.hpp): the step marks the hops
+// it sees under the step lock and calls end_tick(k); run() flushes it at the end.
 #include <atomic>
+#include <cstdio>
 #include <cstdint>
 #include <functional>
 #include <mutex>
 #include <string>
 
 #include "digitus/bus/participant.hpp"
+#include "digitus/node/flight_recorder.hpp"
 #include "digitus/node/runtime.hpp"
 
 namespace digitus::node {
@@ -109,6 +113,15 @@ class Executor {
   /// The NodeStatus publish_status() would send.
   [[nodiscard]] bus::NodeStatus make_status();
 
+  /// The node's flight recorder (use it from the step: the step lock serialises it).
+  [[nodiscard]] FlightRecorder& recorder() { return recorder_; }
+  /// End of the node's work for tick k: samples rusage into the recorder and writes a dump
+  /// that is due (to stderr, the node's log). From the step.
+  void end_tick(std::uint64_t tick) noexcept {
+    recorder_.sample_rusage(tick);
+    recorder_.poll(tick, stderr);
+  }
+
   [[nodiscard]] StepStats& step_stats() { return step_stats_; }
   /// Timer lateness (us) of the periodic tick.
   [[nodiscard]] StepStats& lateness() { return lateness_; }
@@ -130,6 +143,7 @@ class Executor {
   std::function<std::uint64_t()> next_wake_;
   std::function<void(bus::NodeStatus&)> status_;
   const std::uint64_t* misses_ = nullptr;
+  FlightRecorder recorder_;
   StepStats step_stats_;
   StepStats lateness_;
   std::uint64_t status_seq_ = 0;

@@ -25,7 +25,8 @@ namespace digitus::node {
 /// The hops of the control chain, in chain order. A tick k flows: the plant wakes
 /// (kTimerWake) and writes EncoderSample k, the gateway turns it into FingerState k, the
 /// controller steps and writes MotorCommand k, the gateway shapes it into Actuation k, the
-/// plant applies it. Each process marks the hops it sees; step start/end are each node's own.
+/// plant applies it. Each process marks only its own events (what it received, stepped and
+/// wrote; the join pairs X_received with the upstream X_written); step start/end are its own.
 enum class Hop : std::uint8_t {
   kEncoderWritten,     ///< plant wrote EncoderSample k
   kEncoderReceived,    ///< gateway got EncoderSample k

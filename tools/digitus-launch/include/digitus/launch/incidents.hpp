@@ -29,6 +29,9 @@ struct IncidentOptions {
   double ts = 0.01;
   /// CLOCK_MONOTONIC ns at the start of the run (node::now_ns()); 0 = unknown.
   std::uint64_t run_start_ns = 0;
+  /// ... and at the stop request: later incidents are the shutdown, counted in
+  /// flight.after_stop only (0 = none).
+  std::uint64_t run_end_ns = 0;
   /// A step is off the CPU when its wall time > ratio * the CPU time of the process over it +
   /// slack (the rusage windows around it); nivcsw > 0 says so too.
   double off_cpu_ratio = 2.0;
@@ -51,6 +54,8 @@ class IncidentLog {
 
   /// CLOCK_MONOTONIC ns at which the run started (for each incident's t_s).
   void set_run_start_ns(std::uint64_t ns) { options_.run_start_ns = ns; }
+  /// CLOCK_MONOTONIC ns of the stop request (see IncidentOptions::run_end_ns).
+  void set_run_end_ns(std::uint64_t ns) { options_.run_end_ns = ns; }
 
   /// Dumps parsed so far (suppressed-count lines not included).
   std::size_t dumps() const;
