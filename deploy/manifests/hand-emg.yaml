@@ -45,22 +45,26 @@ nodes:
     critical: true
   - name: plant
     executable: digitus-plant
-    realtime: {policy: fifo, priority: 20}
+    # The clock starts last, once every node has joined the bus: a participant that joins
+    # a running 100 Hz loop delays it (Fast DDS: commands 10-20 ms late; docs/realtime.md).
+    depends_on: [emg]
+    realtime: {policy: fifo, priority: 24}
     args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant-emg.csv"]
     restart: never
     critical: true
   - name: gateway
     executable: digitus-gateway
-    realtime: {policy: fifo, priority: 20}
+    ready_log: "mode, Ts"
+    realtime: {policy: fifo, priority: 23}
     args: [--mode, wall, --ts, "${TS:-0.01}"]
-    depends_on: [plant]
     restart: on-failure
     max_restarts: 3
     critical: true
   - name: controllers
     status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     executable: digitus-finger
-    realtime: {policy: fifo, priority: 20}
+    ready_log: " up ("
+    realtime: {policy: fifo, priority: 22}
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model-emg.json", --controller, gpc_preview]
     depends_on: [model, gateway]
     restart: on-failure
@@ -68,11 +72,13 @@ nodes:
     backoff_s: 0.2
   - name: trajectory
     executable: digitus-trajectory   # grasps from intent/grasp (no --script)
-    realtime: {policy: fifo, priority: 20}
+    ready_log: ": up ("
+    realtime: {policy: fifo, priority: 21}
     depends_on: [controllers]
     restart: on-failure
   - name: intent
     executable: digitus-intent
+    ready_log: "strength"
     realtime: {policy: fifo, priority: 10}
     args: [--model, "${OUT_DIR}/intent-model-emg.json", --classifier, lda, --strength, "20"]
     status_name: "intent*"
@@ -85,6 +91,7 @@ nodes:
   # grasps, seven grasp changes, 12 s; the source loops the script in a longer run.
   - name: emg
     executable: digitus-emg-source
+    ready_log: "frames/s"
     realtime: {policy: fifo, priority: 10}
     args: [--script, "1:1,2:2,1:1.5,3:2,4:2,1:1.5,5:1.5,1:0.5"]
     status_name: "emg*"

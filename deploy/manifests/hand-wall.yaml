@@ -25,22 +25,26 @@ nodes:
     critical: true
   - name: plant
     executable: digitus-plant
-    realtime: {policy: fifo, priority: 20}
+    # The clock starts last, once every node has joined the bus: a participant that joins
+    # a running 100 Hz loop delays it (Fast DDS: commands 10-20 ms late; docs/realtime.md).
+    depends_on: [trajectory]
+    realtime: {policy: fifo, priority: 24}
     args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant.csv"]
     restart: never
     critical: true
   - name: gateway
     executable: digitus-gateway
-    realtime: {policy: fifo, priority: 20}
+    ready_log: "mode, Ts"
+    realtime: {policy: fifo, priority: 23}
     args: [--mode, wall, --ts, "${TS:-0.01}"]
-    depends_on: [plant]
     restart: on-failure
     max_restarts: 3
     critical: true
   - name: controllers
     status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     executable: digitus-finger
-    realtime: {policy: fifo, priority: 20}
+    ready_log: " up ("
+    realtime: {policy: fifo, priority: 22}
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]
     depends_on: [model, gateway]
     restart: on-failure
@@ -48,7 +52,8 @@ nodes:
     backoff_s: 0.2
   - name: trajectory
     executable: digitus-trajectory
-    realtime: {policy: fifo, priority: 20}
+    ready_log: ": up ("
+    realtime: {policy: fifo, priority: 21}
     args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv", --ts, "${TS:-0.01}"]
     depends_on: [controllers]
     restart: on-failure

@@ -36,22 +36,26 @@ nodes:
   - name: plant
     board: hand
     executable: digitus-plant
-    realtime: {policy: fifo, priority: 20}
+    # The clock starts last, once every node has joined the bus: a participant that joins
+    # a running 100 Hz loop delays it (Fast DDS: commands 10-20 ms late; docs/realtime.md).
+    depends_on: [emg]
+    realtime: {policy: fifo, priority: 24}
     args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant-split.csv"]
     critical: true
   - name: gateway
     board: hand
     executable: digitus-gateway
-    realtime: {policy: fifo, priority: 20}
+    ready_log: "mode, Ts"
+    realtime: {policy: fifo, priority: 23}
     args: [--mode, wall, --ts, "${TS:-0.01}"]
-    depends_on: [plant]
     restart: on-failure
     critical: true
   - name: controllers
     status_name: "finger_*"   # digitus-finger names itself finger_<fingers>
     board: hand
     executable: digitus-finger
-    realtime: {policy: fifo, priority: 20}
+    ready_log: " up ("
+    realtime: {policy: fifo, priority: 22}
     args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]
     depends_on: [model, gateway]
     restart: on-failure
@@ -76,12 +80,14 @@ nodes:
   - name: trajectory
     board: forearm
     executable: digitus-trajectory
-    realtime: {policy: fifo, priority: 20}
+    ready_log: ": up ("
+    realtime: {policy: fifo, priority: 21}
     depends_on: [controllers]
     restart: on-failure
   - name: intent
     board: forearm
     executable: digitus-intent
+    ready_log: "strength"
     realtime: {policy: fifo, priority: 10}
     args: [--model, "${OUT_DIR}/intent-model.json", --classifier, lda]
     status_name: "intent*"
@@ -90,6 +96,7 @@ nodes:
   - name: emg
     board: forearm
     executable: digitus-emg-source
+    ready_log: "frames/s"
     realtime: {policy: fifo, priority: 10}
     args: [--script, "1:1,2:2.5,1:2,3:2.5,1:1,5:2.5,1:2"]
     status_name: "emg*"

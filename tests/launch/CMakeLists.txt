@@ -33,16 +33,17 @@ endif()
 # The real stack through the shipped manifests, once the node executables are in this build
 # (they come from the node branches): six DoF, the scripted grasp sequence, tolerances as
 # arguments (rmse, max |e| in deg). Lockstep is deterministic: tight; wall mode runs on a
-# shared 2-core machine: loose.
+# shared 2-core machine: looser tracking, but no SAFE transition and no deadline miss that a
+# machine stall does not explain (run_launch.sh).
 if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
    TARGET digitus-trajectory AND TARGET digitus-sim AND TARGET digitus-launch)
   # name domain max_rmse max_abs_error max_safe_transitions
   set(_stack "hand-lockstep-fastdds 163 2.0 6.0 0" "hand-lockstep-cyclonedds 164 2.0 6.0 0"
-             "hand-wall-fastdds 165 4.0 20.0 1" "hand-wall-cyclonedds 166 4.0 20.0 1")
+             "hand-wall-fastdds 165 4.0 20.0 0" "hand-wall-cyclonedds 166 4.0 20.0 0")
   if(TARGET digitus-intent AND TARGET digitus-emg-source AND TARGET digitus-train)
     # The intent-driven runs (two-board.yaml mixed vendors, hand-emg.yaml one vendor) also
     # assert that intent_to_command and intent_to_motion were measured.
-    list(APPEND _stack "hand-split-mixed 167 4.0 20.0 1" "hand-emg-fastdds 168 4.0 20.0 1")
+    list(APPEND _stack "hand-split-mixed 167 4.0 20.0 0" "hand-emg-fastdds 168 4.0 20.0 0")
   endif()
   foreach(_s IN LISTS _stack)
     separate_arguments(_a UNIX_COMMAND "${_s}")

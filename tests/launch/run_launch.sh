@@ -175,9 +175,12 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   rc=$?
   cat out.log
   [[ $rc -eq 0 ]] || fail "launcher exit $rc"
-  # Per finger: rmse, max_abs_error below the tolerances; energy known; at most MAX_SAFE
-  # ACTIVE->SAFE transitions (0 in lockstep; wall mode allows the start-up one); no restart.
-  awk -v max_rmse="$MAX_RMSE" -v max_err="$MAX_ERR" -v max_safe="$MAX_SAFE" '
+  # Per finger: rmse, max_abs_error below the tolerances; energy known; no ACTIVE->SAFE
+  # transition and (wall clock) no deadline miss, except those a machine stall explains (a CPU
+  # that did not run at all: the launcher's StallWatch, docs/realtime.md; they are printed);
+  # no restart.
+  grep -E '^machine stalls|MACHINE STALL' out.log || true
+  awk -v max_rmse="$MAX_RMSE" -v max_err="$MAX_ERR" -v max_safe="$MAX_SAFE" -v wall="$([[ $MODE == lockstep ]] && echo 0 || echo 1)" '
     /^  "fingers": \{/ { inf = 1; next }
     inf && /^  \}/ { inf = 0 }
     inf && /^    "[a-z_]+": \{/ { f = $1; gsub(/[":]/, "", f); n++ }
@@ -185,9 +188,17 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
     inf && /"max_abs_error":/ { v = $2 + 0; if (v > max_err) { print "FAIL: " f " max_abs_error " v " > " max_err; bad = 1 } }
     inf && /"energy_j": null/ { print "FAIL: " f " energy unknown"; bad = 1 }
     inf && /"iae": null/ { print "FAIL: " f " no tracking samples"; bad = 1 }
-    inf && /"safe_transitions":/ { v = $2 + 0; if (v > max_safe) { print "FAIL: " f " went SAFE " v " times (allowed " max_safe ")"; bad = 1 } }
+    inf && /"deadline_misses":/ { miss[f] = $2 + 0 }
+    inf && /"deadline_misses_in_stalls":/ { mst[f] = $2 + 0 }
+    inf && /"safe_transitions":/ { safe[f] = $2 + 0 }
+    inf && /"safe_transitions_in_stalls":/ { sst[f] = $2 + 0 }
     /"restarts": [1-9]/ { print "FAIL: a node restarted: " $0; bad = 1 }
-    END { if (n != 6) { print "FAIL: " n " fingers in the report, wanted 6"; bad = 1 } exit bad }
+    END {
+      if (n != 6) { print "FAIL: " n " fingers in the report, wanted 6"; bad = 1 }
+      for (f in safe) if (safe[f] - sst[f] > max_safe) { print "FAIL: " f " went SAFE " safe[f] " times, " sst[f] " in machine stalls (allowed " max_safe " outside them)"; bad = 1 }
+      if (wall) for (f in miss) if (miss[f] - mst[f] > 0) { print "FAIL: " f ": " miss[f] " deadline misses, " mst[f] " in machine stalls (allowed 0 outside them)"; bad = 1 }
+      exit bad
+    }
   ' report.json || { cat report.json; exit 1; }
   if [[ $MODE == split || $MODE == emg ]]; then  # EMG-driven: the chain's latencies measured
     tr -d ' \n' < report.json > flat.json

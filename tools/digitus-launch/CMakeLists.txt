@@ -9,6 +9,7 @@ digitus_add_library(launch NO_INSTALL
     src/monitor.cpp
     src/plant_log.cpp
     src/incidents.cpp
+    src/stall_watch.cpp
   PUBLIC digitus::bus digitus::common digitus::node_runtime nlohmann_json::nlohmann_json
   PRIVATE digitus::controller digitus::plot yaml-cpp)
 

@@ -18,6 +18,7 @@
 #include "digitus/launch/manifest.hpp"
 #include "digitus/launch/monitor.hpp"
 #include "digitus/launch/plant_log.hpp"
+#include "digitus/launch/stall_watch.hpp"
 #include "digitus/launch/supervisor.hpp"
 #include "digitus/node/runtime.hpp"
 
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
   std::string build_dir = DIGITUS_LAUNCH_BUILD_DIR, out_dir = "out";
   int domain = -1;
   double duration = -1, grace = -1;
-  bool no_monitor = false, dry_run = false, quiet = false;
+  bool no_monitor = false, dry_run = false, quiet = false, no_stall_watch = false;
   std::vector<std::string> sets;
   app.add_option("manifest", manifest_path, "deploy manifest (deploy/manifests/*.yaml)")
       ->required();
@@ -56,6 +57,9 @@ int main(int argc, char** argv) {
                  "vendor of the monitor (default: --dds or manifest's)");
   app.add_option("--set", sets, "manifest variable NAME=VALUE (repeatable), e.g. --set TS=0.001");
   app.add_flag("--no-monitor", no_monitor, "do not join the bus (no report metrics)");
+  app.add_flag("--no-stall-watch", no_stall_watch,
+               "do not watch for machine stalls (a SCHED_FIFO 99 thread per CPU waking every "
+               "1 ms; docs/realtime.md)");
   app.add_flag("--dry-run", dry_run, "print the command lines in start order and exit");
   app.add_flag("--quiet", quiet, "do not echo node output (log files only)");
   try {
@@ -132,11 +136,21 @@ int main(int argc, char** argv) {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
-    incidents.set_run_start_ns(
-        static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                       std::chrono::steady_clock::now().time_since_epoch())
-                                       .count()));  // node::now_ns()'s clock: the dumps' t_ns
+    const std::uint64_t run_start_ns = digitus::node::now_ns();  // the dumps' clock
+    incidents.set_run_start_ns(run_start_ns);
+    // Machine stalls (a CPU that does not run at all) explain misses no node can prevent.
+    std::optional<digitus::launch::StallWatch> stall_watch;
+    if (!no_stall_watch) {
+      stall_watch.emplace();
+      stall_watch->start();
+    }
     const int rc = sup.run(g_stop);
+    std::vector<digitus::launch::Stall> stalls;
+    if (stall_watch) {
+      stall_watch->stop();
+      stalls = stall_watch->stalls();
+      incidents.set_stalls(stalls);
+    }
 
     std::map<std::string, digitus::launch::FingerTrace> plant;
     bool have_plant = false;
@@ -150,7 +164,8 @@ int main(int argc, char** argv) {
     }
     nlohmann::json report;
     if (monitor) {
-      report = monitor->report(sup.reports(), have_plant ? &plant : nullptr);
+      report = monitor->report(sup.reports(), have_plant ? &plant : nullptr,
+                               stall_watch ? &stalls : nullptr);
       monitor.reset();
     } else {
       digitus::bus::ParticipantConfig pc;
@@ -161,6 +176,7 @@ int main(int argc, char** argv) {
       report = empty.report(sup.reports(), have_plant ? &plant : nullptr);
     }
     report.update(incidents.incidents_report());  // incidents, incident_count, flight
+    report["machine"] = stall_watch ? stall_watch->report(run_start_ns) : nlohmann::json();
     report["manifest"] = manifest.path;
     report["exit_code"] = rc;
     std::cout << digitus::launch::format_table(report);

@@ -455,6 +455,14 @@ json IncidentLog::incidents_report() const {
     inc["ticks"] = ticks;
     inc["missing"] = missing_all;
     inc["verdict"] = verdict;
+    // The machine's stalls in the 100 ms before the incident was noticed: what no node could
+    // have prevented (docs/realtime.md "Machine stalls").
+    json ms = json::array();
+    for (const auto& st : stalls_)
+      if (st.woke_ns + 5'000'000ULL >= t_ns - std::min<std::uint64_t>(t_ns, 100'000'000ULL) &&
+          st.due_ns <= t_ns + 5'000'000ULL)
+        ms.push_back({{"cpu", st.cpu}, {"ms", st.ms()}, {"due_ns", st.due_ns}});
+    inc["machine_stalls"] = ms;
     incidents.push_back(inc);
   }
 
@@ -496,6 +504,19 @@ std::string format_incidents(const json& report) {
       }
       const std::string why = v.value("why", "");
       if (!why.empty()) out << " (" << why << ")";
+    }
+    const json& stalls = inc.contains("machine_stalls") ? inc["machine_stalls"] : json::array();
+    if (!stalls.empty()) {
+      double worst = 0;
+      std::string cpus;
+      for (const auto& st : stalls) {
+        worst = std::max(worst, st.value("ms", 0.0));
+        const std::string c = std::to_string(st.value("cpu", 0));
+        if (cpus.find(c) == std::string::npos) cpus += (cpus.empty() ? "" : ",") + c;
+      }
+      char b[96];
+      std::snprintf(b, sizeof b, "; MACHINE STALL %.1f ms (cpu %s)", worst, cpus.c_str());
+      out << b;
     }
     const json& miss = inc.contains("missing") ? inc["missing"] : json::array();
     if (!miss.empty()) {

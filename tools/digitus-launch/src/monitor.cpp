@@ -263,15 +263,18 @@ std::uint64_t Monitor::samples() const {
 }
 
 json Monitor::report(const std::vector<NodeReport>& nodes,
-                     const std::map<std::string, FingerTrace>* plant) const {
+                     const std::map<std::string, FingerTrace>* plant,
+                     const std::vector<Stall>* stalls) const {
   std::lock_guard<std::mutex> lk(store_->mu);
   const Store& s = *store_;
   json fingers = json::object();
   for (const auto& [id, fs] : s.fingers) {
     const std::string name(bus::finger_name(id));
     std::vector<double> w, y, u;
-    std::uint64_t misses = 0, states = 0;
+    std::uint64_t misses = 0, states = 0, misses_in_stalls = 0;
+    json miss_ticks = json::array();  // the first misses: tick, and why, to find them in the logs
     const double ts = fs.dt > 0 ? fs.dt : options_.ts;
+    const auto ts_ns = static_cast<std::uint64_t>(ts * 1e9);
     // Misses count between the first and the last command of the finger: states before its
     // controller started or after it stopped are start-up and shutdown, not misses.
     std::uint64_t first_cmd = ~0ULL, last_cmd = 0;
@@ -281,6 +284,10 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
         last_cmd = std::max(last_cmd, k);
       }
     }
+    // The first kStartupTicks ticks from the first command are the loop's start-up: the
+    // participants are still matching (a controller's first states can come later than the
+    // monitor's); misses there are counted apart (deadline_misses_at_start).
+    std::uint64_t misses_at_start = 0;
     for (const auto& [k, row] : fs.ticks) {
       if (!std::isnan(row.y)) ++states;
       // A command that never came, or came a sample period or more after the state.
@@ -288,7 +295,26 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
           (row.command_rx == kNoTime ||
            static_cast<double>(row.command_rx - std::min(row.command_rx, row.state_rx)) >=
                ts * 1e9)) {
+        if (k < first_cmd + kStartupTicks) {
+          ++misses_at_start;
+          continue;
+        }
         ++misses;
+        if (miss_ticks.size() < 20)
+          miss_ticks.push_back(
+              {{"tick", k},
+               {"command_after_state_ms",
+                row.command_rx == kNoTime
+                    ? json()
+                    : json(static_cast<double>(row.command_rx -
+                                               std::min(row.command_rx, row.state_rx)) *
+                           1e-6)}});
+        // Explained by a machine stall of at least Ts/2 during [state, state + Ts] (the
+        // command delayed), or up to 2 Ts before the state (the plant's catch-up ticks after
+        // the stall arrive together: the controller acts on the newest, skipping one).
+        if (stalls != nullptr && overlaps_stall(*stalls, row.state_rx, row.state_rx + ts_ns, ts_ns,
+                                                2 * ts_ns, ts_ns / 2))
+          ++misses_in_stalls;
       }
       if (!std::isnan(row.w) && !std::isnan(row.y) && !std::isnan(row.u)) {
         w.push_back(row.w);
@@ -308,6 +334,19 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     f["deadline_misses"] = misses;
     f["safe_transitions"] = during;
     f["safe_transitions_at_end"] = fs.safe_rx.size() - during;
+    f["deadline_misses_in_stalls"] = misses_in_stalls;
+    f["deadline_misses_at_start"] = misses_at_start;
+    f["deadline_miss_ticks"] = miss_ticks;
+    // A SAFE transition (seen in GatewayStatus, sampled every 0.1 s) within 3 Ts + 0.15 s after
+    // a machine stall of at least Ts: the gateway's 2 Ts deadline expired during the stall.
+    std::uint64_t safe_in_stalls = 0;
+    if (stalls != nullptr)
+      for (std::uint64_t t : fs.safe_rx)
+        if (t <= s.last_state_rx &&
+            overlaps_stall(*stalls, t - std::min<std::uint64_t>(t, 3 * ts_ns + 150'000'000ULL), t,
+                           0, 0, ts_ns))
+          ++safe_in_stalls;
+    f["safe_transitions_in_stalls"] = safe_in_stalls;
     f["source"] = "bus";
     if (!w.empty()) {
       const controller::RunMetrics m = controller::compute_metrics(w, y, u, ts, 0.0);
@@ -425,14 +464,27 @@ std::string format_table(const json& r) {
   std::ostringstream out;
   char line[256];
   out << "fingers\n";
-  std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %8s %6s\n", "finger", "iae", "rmse",
-                "max_err", "energy_j", "misses", "safe");
+  // misses / safe: all of them, and (after the slash) those a machine stall explains.
+  std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %10s %8s\n", "finger", "iae",
+                "rmse", "max_err", "energy_j", "misses/st", "safe/st");
   out << line;
   for (const auto& [name, f] : r.at("fingers").items()) {
-    std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %8s %6s\n", name.c_str(),
+    const std::string m = field(f, "deadline_misses") + "/" + field(f, "deadline_misses_in_stalls");
+    const std::string sf =
+        field(f, "safe_transitions") + "/" + field(f, "safe_transitions_in_stalls");
+    std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %10s %8s\n", name.c_str(),
                   field(f, "iae").c_str(), field(f, "rmse").c_str(),
-                  field(f, "max_abs_error").c_str(), field(f, "energy_j").c_str(),
-                  field(f, "deadline_misses").c_str(), field(f, "safe_transitions").c_str());
+                  field(f, "max_abs_error").c_str(), field(f, "energy_j").c_str(), m.c_str(),
+                  sf.c_str());
+    out << line;
+  }
+  if (r.contains("machine") && r["machine"].is_object()) {
+    const json& mc = r["machine"];
+    std::snprintf(line, sizeof line,
+                  "machine stalls (a CPU not running for > %s ms): %s, max %s ms, total %s ms%s\n",
+                  field(mc, "threshold_ms").c_str(), field(mc, "count").c_str(),
+                  field(mc, "max_ms").c_str(), field(mc, "total_ms").c_str(),
+                  mc.value("conclusive", false) ? "" : " (watch not at SCHED_FIFO 99: a hint)");
     out << line;
   }
   out << "nodes\n";

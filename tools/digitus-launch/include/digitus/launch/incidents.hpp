@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "digitus/launch/stall_watch.hpp"
+
 namespace digitus::launch {
 
 /// Every flight recorder line starts with this.
@@ -54,6 +56,8 @@ class IncidentLog {
 
   /// CLOCK_MONOTONIC ns at which the run started (for each incident's t_s).
   void set_run_start_ns(std::uint64_t ns) { options_.run_start_ns = ns; }
+  /// The machine's stalls (StallWatch): an incident that overlaps one says so.
+  void set_stalls(std::vector<Stall> stalls) { stalls_ = std::move(stalls); }
   /// CLOCK_MONOTONIC ns of the stop request (see IncidentOptions::run_end_ns).
   void set_run_end_ns(std::uint64_t ns) { options_.run_end_ns = ns; }
 
@@ -70,6 +74,7 @@ class IncidentLog {
 
  private:
   IncidentOptions options_;
+  std::vector<Stall> stalls_;
   std::vector<Dump> dumps_;
   std::size_t malformed_ = 0;
   std::vector<std::string> malformed_examples_;

@@ -21,6 +21,7 @@
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/launch/plant_log.hpp"
+#include "digitus/launch/stall_watch.hpp"
 #include "digitus/launch/supervisor.hpp"
 
 namespace digitus::launch {
@@ -30,6 +31,10 @@ namespace digitus::launch {
 /// can show, so intent_to_motion ends at the first FingerState of a finger that has moved by
 /// at least this much since the intent arrived.
 inline constexpr double kEncoderCountDeg = 360.0 / 250.0;
+
+/// Ticks from a finger's first command that are its loop's start-up (participants still
+/// matching): deadline misses there are reported apart, as deadline_misses_at_start.
+inline constexpr std::uint64_t kStartupTicks = 10;
 
 struct MonitorOptions {
   double ts = 0.01;  ///< sample time for the integrals (the windows' dt wins when present)
@@ -57,9 +62,12 @@ class Monitor {
   Monitor& operator=(const Monitor&) = delete;
 
   /// The report. `plant` (may be null) gives energy_j, and the tracking metrics of a finger
-  /// the bus showed nothing of.
+  /// the bus showed nothing of. `stalls` (may be null): the machine's stalls (StallWatch);
+  /// the misses and SAFE transitions they explain are counted apart too
+  /// (deadline_misses_in_stalls, safe_transitions_in_stalls; docs/launch.md).
   nlohmann::json report(const std::vector<NodeReport>& nodes,
-                        const std::map<std::string, FingerTrace>* plant) const;
+                        const std::map<std::string, FingerTrace>* plant,
+                        const std::vector<Stall>* stalls = nullptr) const;
 
   /// From now on samples are ignored: the report covers the run up to here. The launcher
   /// calls it when it starts stopping the nodes, so that their shutdown (controllers gone
