@@ -1,37 +1,85 @@
 #!/usr/bin/env bash
-# bench_stack.sh [BUILD_DIR] [SECONDS] [VENDOR] — benchmark, not a test (issue 5): the whole
-# six-DoF stack of deploy/manifests/hand-wall.yaml (plant, gateway, six GPC-with-preview
-# controllers in one digitus-finger, trajectory; real processes on DDS) in wall mode, for
-# SECONDS (default 60) at Ts = 10 ms (100 Hz) and then at Ts = 1 ms (1 kHz), under
-# digitus-launch. Prints, per rate: deadline misses (per finger, the gateway's; per node),
-# per-node step time, CPU use of each node, the latencies FingerState -> Actuation and
-# GraspIntent -> MotorCommand (p50/p99), the plant's overruns. Reports in OUT (default
-# out/bench-stack). Loopback only in a private network namespace and SCHED_FIFO 20 when root,
-# domain 90. Targets: zero deadline misses at 100 Hz, state->actuation p99 < 1 ms at 100 Hz.
+# bench_stack.sh [--load N] [--manifests hand-wall,hand-emg] [--rates 0.01,0.001]
+#                [--dispatch thread|listener] [BUILD_DIR] [SECONDS] [VENDOR]
+# A benchmark, not a test (issue 10): the whole six-DoF stack under digitus-launch in wall
+# mode, real processes on DDS, for SECONDS (default 60) per case. Cases: every manifest
+# (hand-wall: scripted grasps; hand-emg: the full EMG chain, its training one-shots run during
+# the start) at every sample time (100 Hz and 1 kHz), each with N SCHED_OTHER busy loops
+# running for the whole case (--load N, default 0). Real time comes from the manifests'
+# realtime: entries; --dispatch sets DIGITUS_DISPATCH for every node (docs/realtime.md).
+# Prints each run's table and, at the end, one line per case: ticks, deadline misses per
+# finger (max; outside machine stalls), SAFE transitions, state->actuation p50/p99, plant
+# overruns, machine stalls. Reports in OUT (default out/bench-stack). Loopback only in a
+# private network namespace when root, domain 90.
+# Targets (issue 10), 60 s per case on 2 cores: 100 Hz quiet and loaded: 0 misses, 0 SAFE,
+# state->actuation p99 < 1 ms; 1 kHz quiet and loaded: 0 SAFE, < 1 miss per 10,000 ticks.
 set -uo pipefail
-# The hermetic frame of the multi-process tests: private loopback namespace when root, clean
-# DDS environment, a scratch cwd, RT (SCHED_FIFO 20 when allowed).
 source "$(dirname "$0")/../../tests/support/dds_isolation.sh" "$@"
 shift
+LOAD=0 MANIFESTS=hand-wall,hand-emg RATES=0.01,0.001 DISPATCH=
+while [[ ${1:-} == --* ]]; do
+  case $1 in
+  --load) LOAD=$2; shift 2 ;;
+  --manifests) MANIFESTS=$2; shift 2 ;;
+  --rates) RATES=$2; shift 2 ;;
+  --dispatch) DISPATCH=$2; shift 2 ;;
+  *) echo "bench_stack.sh: unknown option $1 (allowed: --load N, --manifests a,b, --rates" \
+       "ts,ts, --dispatch thread|listener)"; exit 2 ;;
+  esac
+done
+[[ $LOAD =~ ^[0-9]+$ ]] || { echo "bench_stack.sh: --load wants a count, got '$LOAD'"; exit 2; }
 HERE=$(cd "$(dirname "$0")" && pwd)
 SRC=$(cd "$HERE/../.." && pwd)
 B=$(cd "${1:-$SRC/build}" && pwd) SEC=${2:-60} V=${3:-cyclonedds}
 OUT=${OUT:-$SRC/out/bench-stack}
 mkdir -p "$OUT" && OUT=$(cd "$OUT" && pwd)  # absolute: isolation_enter changes the cwd
 isolation_enter 90 bench-stack
-echo "host: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), vendor $V, ${SEC} s per rate," \
-  "real time from the manifest's realtime: entries"
-for TS in 0.01 0.001; do
-  HZ=$(awk -v t="$TS" 'BEGIN { printf "%d", 1 / t + 0.5 }')
-  R="$OUT/$HZ-hz"
-  rm -rf "$R"; mkdir -p "$R"
-  echo
-  echo "===== wall mode, Ts $TS s ($HZ Hz), $SEC s"
-  "$B/tools/digitus-launch/digitus-launch" "$SRC/deploy/manifests/hand-wall.yaml" \
-    --build-dir "$B" --out-dir "$R" --dds "$V" --domain 90 --set TS="$TS" --duration "$SEC" \
-    --report "$R/report.json" --quiet
-  echo "rc $?; node summaries (from their logs):"
-  grep -h "stopped" "$R"/logs/*.log | sed 's/^/  /'
+[[ -n $DISPATCH ]] && export DIGITUS_DISPATCH=$DISPATCH
+LOADERS=()
+isolation_on_exit() { for p in "${LOADERS[@]}"; do kill "$p" 2>/dev/null; done; }
+echo "host: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), vendor $V, ${SEC} s per case," \
+  "$LOAD busy loop(s), dispatch ${DISPATCH:-default}; real time from the manifests"
+SUMMARY=()
+for M in ${MANIFESTS//,/ }; do
+  for TS in ${RATES//,/ }; do
+    HZ=$(awk -v t="$TS" 'BEGIN { printf "%d", 1 / t + 0.5 }')
+    R="$OUT/$M-$HZ-hz-load$LOAD"
+    rm -rf "$R"; mkdir -p "$R"
+    LOADERS=()
+    for _ in $(seq 1 "$LOAD"); do  # SCHED_OTHER busy loops, stopped by pid after the case
+      bash -c 'while :; do :; done' &
+      LOADERS+=($!)
+    done
+    echo
+    echo "===== $M, wall mode, Ts $TS s ($HZ Hz), $SEC s, $LOAD busy loop(s)"
+    "$B/tools/digitus-launch/digitus-launch" "$SRC/deploy/manifests/$M.yaml" \
+      --build-dir "$B" --out-dir "$R" --dds "$V" --domain 90 --set TS="$TS" --duration "$SEC" \
+      --report "$R/report.json" --quiet
+    echo "rc $?; node summaries (from their logs):"
+    grep -h "stopped" "$R"/logs*/*.log | sed 's/^/  /'
+    for p in "${LOADERS[@]}"; do kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
+    LOADERS=()
+    SUMMARY+=("$(python3 - "$R/report.json" "$M" "$HZ" "$LOAD" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+f = list(r["fingers"].values())
+def worst(k, minus=None):
+    return max((v.get(k) or 0) - ((v.get(minus) or 0) if minus else 0) for v in f)
+lat = r["latency_us"]["state_to_actuation"] or {}
+mc = r.get("machine") or {}
+print(f"{sys.argv[2]:9} {sys.argv[3]:>5} Hz, {sys.argv[4]} busy: ticks {worst('states')}, "
+      f"misses/finger max {worst('deadline_misses')} "
+      f"({worst('deadline_misses', 'deadline_misses_in_stalls')} outside machine stalls, "
+      f"{worst('deadline_misses_at_start')} at start), SAFE/finger max "
+      f"{worst('safe_transitions')} ({worst('safe_transitions', 'safe_transitions_in_stalls')} "
+      f"outside stalls), state->actuation p50 {lat.get('p50') or 0:.0f} us p99 "
+      f"{lat.get('p99') or 0:.0f} us, machine stalls {mc.get('count')} "
+      f"(max {mc.get('max_ms') or 0:.1f} ms)")
+PY
+)")
+  done
 done
 echo
-echo "reports: $OUT/{100,1000}-hz/report.json"
+echo "===== summary ($V, ${SEC} s per case, dispatch ${DISPATCH:-default})"
+printf '%s\n' "${SUMMARY[@]}"
+echo "reports: $OUT/<manifest>-<Hz>-hz-load$LOAD/report.json"
