@@ -3,12 +3,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include <catch2/catch.hpp>
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/launch/monitor.hpp"
 #include "digitus/launch/plant_log.hpp"
+#include "digitus/launch/stall_watch.hpp"
 
 using namespace digitus;
 
@@ -285,4 +287,77 @@ TEST_CASE("monitor + plant log: energy from the log, tracking from it when the b
   std::ofstream(dir + "/huge.csv") << "t,finger,setpoint,position,duty,current,energy\n"
                                       "0,ring,1,2,1e999,0,0\n";
   CHECK_THROWS_WITH(launch::read_plant_log(dir + "/huge.csv"), Catch::Contains("'duty' = '1e999'"));
+}
+
+TEST_CASE("monitor: misses a machine stall explains, and start-up misses, are counted apart") {
+  // The test's clock: states every 10 ms, each command 1 ms after its state, except the ticks
+  // chosen below. Ticks 3 (start-up: within 10 ticks of the first command), 30 (command 12 ms
+  // late, inside a 15 ms stall) and 60 (12 ms late, no stall near) are misses; only 60 is
+  // outside both.
+  std::uint64_t now = 5'000'000'000ULL;
+  launch::MonitorOptions opt;
+  opt.ts = 0.01;
+  opt.clock = [&now] { return now; };
+  bus::Participant p = fake(165);
+  launch::Monitor mon(p, opt);
+  bus::Writer<bus::FingerState> ws(p);
+  bus::Writer<bus::MotorCommand> wc(p);
+  const std::uint64_t ms = 1'000'000ULL;
+  std::vector<launch::Stall> stalls;
+  for (std::uint64_t k = 1; k <= 80; ++k) {
+    now = 5'000'000'000ULL + k * 10 * ms;
+    bus::FingerState st;
+    st.finger = 2;
+    st.tick = k;
+    st.position_deg = 10.0;
+    REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
+    const bool late = k == 3 || k == 30 || k == 60;
+    if (k == 30) stalls.push_back({0, now + 1 * ms, now + 16 * ms});
+    now += late ? 12 * ms : 1 * ms;
+    bus::MotorCommand c;
+    c.finger = 2;
+    c.tick = k;
+    c.seq = k;
+    REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+  }
+  const auto r = mon.report({}, nullptr, &stalls);
+  const auto& f = r["fingers"]["middle"];
+  CHECK(f["deadline_misses"] == 2);
+  CHECK(f["deadline_misses_in_stalls"] == 1);
+  CHECK(f["deadline_misses_at_start"] == 1);
+  REQUIRE(f["deadline_miss_ticks"].size() == 2);
+  CHECK(f["deadline_miss_ticks"][0]["tick"] == 30);
+  CHECK(f["deadline_miss_ticks"][1]["tick"] == 60);
+  CHECK(f["deadline_miss_ticks"][1]["command_after_state_ms"].get<double>() == Approx(12.0));
+  // Without the stall list nothing is explained.
+  CHECK(mon.report({}, nullptr)["fingers"]["middle"]["deadline_misses_in_stalls"] == 0);
+  // A stall shorter than Ts/2 explains nothing.
+  std::vector<launch::Stall> short_one{{0, stalls[0].due_ns, stalls[0].due_ns + 4 * ms}};
+  CHECK(mon.report({}, nullptr, &short_one)["fingers"]["middle"]["deadline_misses_in_stalls"] ==
+        0);
+}
+
+TEST_CASE("stall watch: overlaps_stall widens each stall and ignores short ones") {
+  const std::vector<launch::Stall> s{{1, 1000, 6000}};  // 5 us long
+  CHECK(launch::overlaps_stall(s, 6500, 7000, 0, 1000, 0));   // within `after`
+  CHECK_FALSE(launch::overlaps_stall(s, 7500, 8000, 0, 1000, 0));
+  CHECK(launch::overlaps_stall(s, 200, 600, 500, 0, 0));       // within `before`
+  CHECK_FALSE(launch::overlaps_stall(s, 200, 400, 500, 0, 0));
+  CHECK_FALSE(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5001));  // shorter than min
+  CHECK(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5000));
+}
+
+TEST_CASE("stall watch: runs, stops, and reports what it could see") {
+  launch::StallWatchOptions o;
+  o.threshold_s = 0.002;
+  launch::StallWatch w(o);
+  w.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  w.stop();
+  const auto r = w.report(0);
+  CHECK(r["threshold_ms"].get<double>() == Approx(2.0));
+  CHECK(r["count"].get<std::size_t>() == r["stalls"].size());
+  if (!r["conclusive"].get<bool>())  // not permitted SCHED_FIFO 99: it says so
+    CHECK(r["watch"].get<std::string>().find("not permitted") != std::string::npos);
+  for (const auto& s : r["stalls"]) CHECK(s["ms"].get<double>() > 2.0);
 }

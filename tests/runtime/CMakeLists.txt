@@ -16,3 +16,8 @@ digitus_add_catch_test(test_flight_recorder_no_alloc
   SOURCES test_flight_recorder_no_alloc.cpp
   LIBS digitus_test_alloc digitus::node_runtime
   LABELS unit)
+
+digitus_add_catch_test(test_executor
+  SOURCES test_executor.cpp
+  LIBS digitus::node_runtime
+  LABELS unit)

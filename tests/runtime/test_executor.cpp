@@ -1,0 +1,165 @@
+// node::Executor over the fake bus: steps on inputs, re-arms its wait when an input brings the
+// node's deadline closer, timer ticks with lateness, listener dispatch on the delivering thread,
+// NodeStatus at its cadence with the node's mode and text.
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <catch2/catch.hpp>
+
+#include "digitus/bus/participant.hpp"
+#include "digitus/node/executor.hpp"
+
+using namespace digitus;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+bus::Participant fake(int domain) {
+  bus::ParticipantConfig c;
+  c.vendor = bus::Vendor::kFake;
+  c.domain_id = domain;
+  return bus::Participant(c);
+}
+}  // namespace
+
+TEST_CASE("executor: an input wakes the step, and without one the step runs at the deadline") {
+  bus::Participant p = fake(201);
+  node::ExecutorOptions o;
+  o.name = "exec_test";
+  node::Executor ex(p, o);
+  bus::LatestValue<bus::SimClock> in;
+  bus::SimClock got{};
+  int inputs = 0, deadlines = 0;
+  ex.set_ready([&] {
+    bus::SimClock c;
+    if (!in.take_new(c)) return false;
+    got = c;
+    return true;
+  });
+  ex.set_step([&](const node::StepContext& c) {
+    (c.wake == node::Wake::kInput ? inputs : deadlines)++;
+    return c.wake == node::Wake::kInput;
+  });
+  bus::ReaderOptions<bus::SimClock> ro;
+  ro.on_sample = [&](const bus::SimClock& m) { in.publish(m); };
+  bus::Reader<bus::SimClock> r(p, ex.input(ro));
+  bus::Writer<bus::SimClock> w(p);
+  bus::SimClock c;
+  c.tick = 7;
+  REQUIRE(w.write(c) == bus::WriteStatus::kOk);
+  CHECK(ex.spin_once(node::now_ns() + 2'000'000'000ULL));
+  CHECK(inputs == 1);
+  CHECK(got.tick == 7);
+  CHECK_FALSE(ex.spin_once(node::now_ns() + 1'000'000ULL));  // nothing came: the deadline
+  CHECK(deadlines == 1);
+  CHECK(ex.step_stats().summary().count == 1);  // only the step that did work
+}
+
+TEST_CASE("executor: an input that brings the node's own deadline closer ends the wait") {
+  // The node's deadline starts 100 ms after an input (a window wait); the executor was asked
+  // to wait up to 5 s. The step must come at the node's deadline, long before the 5 s.
+  bus::Participant p = fake(202);
+  node::ExecutorOptions o;
+  o.name = "exec_rearm";
+  node::Executor ex(p, o);
+  std::atomic<std::uint64_t> arrived{0};
+  std::uint64_t pending_since = 0;
+  bool stepped = false;
+  ex.set_ready([&] {
+    if (pending_since == 0 && arrived.load() != 0) pending_since = arrived.load();
+    return false;  // never ready by input: only the deadline releases it
+  });
+  ex.set_next_wake([&] { return pending_since == 0 ? 0 : pending_since + 100'000'000ULL; });
+  ex.set_step([&](const node::StepContext&) {
+    stepped = pending_since != 0 && node::now_ns() >= pending_since + 100'000'000ULL;
+    return stepped;
+  });
+  bus::ReaderOptions<bus::SimClock> ro;
+  ro.on_sample = [&](const bus::SimClock&) { arrived.store(node::now_ns()); };
+  bus::Reader<bus::SimClock> r(p, ex.input(ro));
+  bus::Writer<bus::SimClock> w(p);
+  std::thread writer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    (void)w.write(bus::SimClock{});
+  });
+  const auto t0 = Clock::now();
+  (void)ex.spin_once(node::now_ns() + 5'000'000'000ULL);
+  const double waited = std::chrono::duration<double>(Clock::now() - t0).count();
+  writer.join();
+  CHECK(stepped);
+  CHECK(waited < 2.5);  // the node's 120 ms, not the 5 s the caller allowed
+}
+
+TEST_CASE("executor: timer ticks on absolute deadlines, counted, with their lateness") {
+  bus::Participant p = fake(203);
+  node::ExecutorOptions o;
+  o.name = "exec_timer";
+  o.period_s = 0.005;
+  node::Executor ex(p, o);
+  std::vector<std::uint64_t> ticks;
+  ex.set_step([&](const node::StepContext& c) {
+    if (c.wake != node::Wake::kTimer) return false;
+    CHECK(c.timer_lateness_ns >= 0);
+    ticks.push_back(c.timer_tick);
+    return true;
+  });
+  const std::uint64_t end = node::now_ns() + 100'000'000ULL;
+  while (ticks.size() < 5) (void)ex.spin_once(end);
+  CHECK(ticks == std::vector<std::uint64_t>{0, 1, 2, 3, 4});
+  CHECK(ex.lateness().summary().count == 5);
+}
+
+TEST_CASE("executor: listener dispatch steps on the thread that delivered the input") {
+  bus::Participant p = fake(204);
+  node::ExecutorOptions o;
+  o.name = "exec_listener";
+  o.dispatch = node::Dispatch::kListener;
+  node::Executor ex(p, o);
+  bus::LatestValue<bus::SimClock> in;
+  std::thread::id step_thread;
+  ex.set_ready([&] {
+    bus::SimClock c;
+    return in.take_new(c);
+  });
+  ex.set_step([&](const node::StepContext& c) {
+    step_thread = std::this_thread::get_id();
+    return c.wake == node::Wake::kInput;
+  });
+  bus::ReaderOptions<bus::SimClock> ro;
+  ro.on_sample = [&](const bus::SimClock& m) { in.publish(m); };
+  bus::Reader<bus::SimClock> r(p, ex.input(ro));
+  bus::Writer<bus::SimClock> w(p);
+  std::thread::id writer_thread;
+  std::thread t([&] {
+    writer_thread = std::this_thread::get_id();
+    (void)w.write(bus::SimClock{});  // the fake vendor delivers on the writer's thread
+  });
+  t.join();
+  CHECK(step_thread == writer_thread);
+  CHECK(ex.step_stats().summary().count == 1);
+}
+
+TEST_CASE("executor: NodeStatus carries the node's mode, text and deadline misses") {
+  bus::Participant p = fake(205);
+  node::ExecutorOptions o;
+  o.name = "exec_status";
+  node::Executor ex(p, o);
+  std::uint64_t misses = 4;
+  ex.set_deadline_misses(&misses);
+  ex.set_status([](bus::NodeStatus& s) {
+    s.mode = bus::NodeStatus::kDegraded;
+    (void)s.text.assign("holding");
+  });
+  const bus::NodeStatus st = ex.make_status();
+  CHECK(st.node.view() == "exec_status");
+  CHECK(st.mode == bus::NodeStatus::kDegraded);
+  CHECK(st.text.view() == "holding");
+  CHECK(st.deadline_misses == 4);
+  CHECK_THROWS_AS(node::Executor(p, [] {
+                    node::ExecutorOptions bad;
+                    bad.name = "x";
+                    bad.status_period_s = 0;
+                    return bad;
+                  }()),
+                  ConfigError);
+}
