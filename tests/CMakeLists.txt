@@ -14,3 +14,11 @@ add_subdirectory(nodes_intent)
 add_subdirectory(stack)
 add_subdirectory(launch)
 add_subdirectory(runtime)
+
+# A Catch2 test name with ';' is split by CMake's list handling in catch_discover_tests: each
+# half matches no test case and "passes" without running anything (ten such tests never ran
+# until issue 10 found them). This guards every test source.
+add_test(NAME catch_test_names_have_no_semicolon
+  COMMAND sh -c "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}' --include=*.cpp"
+)
+set_tests_properties(catch_test_names_have_no_semicolon PROPERTIES LABELS unit)

@@ -289,7 +289,7 @@ TEST_CASE("monitor + plant log: energy from the log, tracking from it when the b
   CHECK_THROWS_WITH(launch::read_plant_log(dir + "/huge.csv"), Catch::Contains("'duty' = '1e999'"));
 }
 
-TEST_CASE("monitor: misses a machine stall explains, and start-up misses, are counted apart") {
+TEST_CASE("monitor: misses a machine stall explains and start-up misses are counted apart") {
   // The test's clock: states every 10 ms, each command 1 ms after its state, except the ticks
   // chosen below. Ticks 3 (start-up: within 10 ticks of the first command), 30 (command 12 ms
   // late, inside a 15 ms stall) and 60 (12 ms late, no stall near) are misses; only 60 is
@@ -347,7 +347,7 @@ TEST_CASE("stall watch: overlaps_stall widens each stall and ignores short ones"
   CHECK(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5000));
 }
 
-TEST_CASE("stall watch: runs, stops, and reports what it could see") {
+TEST_CASE("stall watch: runs and stops and reports what it could see") {
   launch::StallWatchOptions o;
   o.threshold_s = 0.002;
   launch::StallWatch w(o);

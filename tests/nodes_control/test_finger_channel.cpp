@@ -168,7 +168,7 @@ TEST_CASE("after a hold, or a gap of ticks, the controller restarts bumplessly f
   }
 }
 
-TEST_CASE("the duty the gateway applied is fed back; an unchanged one changes nothing",
+TEST_CASE("the duty the gateway applied is fed back - an unchanged one changes nothing",
           "[finger_channel]") {
   FingerChannel ch(1, make(controller::ControllerKind::kGpcPreview), ChannelConfig{});
   auto plain = make(controller::ControllerKind::kGpcPreview);     // never told
@@ -182,7 +182,7 @@ TEST_CASE("the duty the gateway applied is fed back; an unchanged one changes no
     std::vector<double> wr(21);
     for (int i = 0; i < 21; ++i) wr[i] = ramp(static_cast<double>(k + i));
     auto s = state(k, y);
-    // From tick 20 to 29 the gateway rate-limits us to half of each command; else as sent.
+    // From tick 21 to 30 the gateway rate-limits us to half of each command; else as sent.
     const bool limited = k >= 21 && k <= 30;
     s.applied_duty_pct = limited ? 0.5 * last : last;
     if (k > 0 && limited) informed->set_applied_input(s.applied_duty_pct);
@@ -191,7 +191,7 @@ TEST_CASE("the duty the gateway applied is fed back; an unchanged one changes no
     (void)informed->step(y, wr.data(), 21, u_informed);
     REQUIRE(r.hold == HoldReason::kNone);
     REQUIRE(r.duty == u_informed);            // bit for bit: the same calls in the same order
-    if (k <= 21) REQUIRE(r.duty == u_plain);  // nothing changed before the first correction
+    if (k < 21) REQUIRE(r.duty == u_plain);  // nothing changed before the first correction
     corrected += limited ? 1 : 0;
     last = r.duty;
     y += 0.02 * r.duty;  // a crude integrating plant, enough to move the finger

@@ -22,23 +22,28 @@ bus::Participant fake(int domain) {
 }
 }  // namespace
 
-TEST_CASE("executor: an input wakes the step, and without one the step runs at the deadline") {
+TEST_CASE("executor: an input wakes the step (without one it runs at the deadline)") {
   bus::Participant p = fake(201);
   node::ExecutorOptions o;
   o.name = "exec_test";
   node::Executor ex(p, o);
   bus::LatestValue<bus::SimClock> in;
   bus::SimClock got{};
+  bool pending = false;
   int inputs = 0, deadlines = 0;
-  ex.set_ready([&] {
+  ex.set_ready([&] {  // true while work is pending (the executor may ask more than once)
     bus::SimClock c;
-    if (!in.take_new(c)) return false;
-    got = c;
-    return true;
+    if (in.take_new(c)) {
+      got = c;
+      pending = true;
+    }
+    return pending;
   });
   ex.set_step([&](const node::StepContext& c) {
     (c.wake == node::Wake::kInput ? inputs : deadlines)++;
-    return c.wake == node::Wake::kInput;
+    const bool worked = pending;
+    pending = false;
+    return worked;
   });
   bus::ReaderOptions<bus::SimClock> ro;
   ro.on_sample = [&](const bus::SimClock& m) { in.publish(m); };
@@ -90,7 +95,7 @@ TEST_CASE("executor: an input that brings the node's own deadline closer ends th
   CHECK(waited < 2.5);  // the node's 120 ms, not the 5 s the caller allowed
 }
 
-TEST_CASE("executor: timer ticks on absolute deadlines, counted, with their lateness") {
+TEST_CASE("executor: timer ticks on absolute deadlines with their lateness") {
   bus::Participant p = fake(203);
   node::ExecutorOptions o;
   o.name = "exec_timer";
@@ -117,12 +122,15 @@ TEST_CASE("executor: listener dispatch steps on the thread that delivered the in
   node::Executor ex(p, o);
   bus::LatestValue<bus::SimClock> in;
   std::thread::id step_thread;
+  bool pending = false;
   ex.set_ready([&] {
     bus::SimClock c;
-    return in.take_new(c);
+    if (in.take_new(c)) pending = true;
+    return pending;
   });
   ex.set_step([&](const node::StepContext& c) {
     step_thread = std::this_thread::get_id();
+    pending = false;
     return c.wake == node::Wake::kInput;
   });
   bus::ReaderOptions<bus::SimClock> ro;
@@ -139,7 +147,7 @@ TEST_CASE("executor: listener dispatch steps on the thread that delivered the in
   CHECK(ex.step_stats().summary().count == 1);
 }
 
-TEST_CASE("executor: NodeStatus carries the node's mode, text and deadline misses") {
+TEST_CASE("executor: NodeStatus carries the mode and text and deadline misses of the node") {
   bus::Participant p = fake(205);
   node::ExecutorOptions o;
   o.name = "exec_status";

@@ -111,7 +111,7 @@ TEST_CASE("the ring wraps: a dump holds only the ticks still in it", "[flight]")
   }
 }
 
-TEST_CASE("a slot reused by a newer tick is reset; a mark for an older tick is dropped",
+TEST_CASE("a slot reused by a newer tick is reset - a mark for an older tick is dropped",
           "[flight]") {
   Capture cap;
   FlightRecorder r("gateway", 4, 1);
@@ -190,7 +190,7 @@ TEST_CASE("the dump comes `after` ticks after the incident, not before", "[fligh
   CHECK(d["incident"]["count"] == 1);
 }
 
-TEST_CASE("incidents within the window merge into one dump; later ones get their own", "[flight]") {
+TEST_CASE("incidents within the window merge into one dump - later ones get their own", "[flight]") {
   Capture cap;
   FlightRecorder r("gateway", 64, 4);
   for (std::uint64_t k = 0; k <= 40; ++k) {

@@ -56,7 +56,7 @@ TEST_CASE("an intent change mid-motion replans without a jump", "[generator]") {
   CHECK(max_step < 2.0);
 }
 
-TEST_CASE("low-confidence and unknown intents change nothing; bad states fall back to the plan",
+TEST_CASE("low-confidence and unknown intents change nothing - bad states fall back to the plan",
           "[generator]") {
   const GraspLibrary lib = GraspLibrary::defaults();
   GeneratorConfig cfg = make_generator_config(lib);
@@ -103,7 +103,7 @@ TEST_CASE("generator settings are validated with the field name", "[generator]")
   CHECK_THROWS_WITH(TrajectoryGenerator(lib, cfg), Catch::Matchers::Contains("limits.ring"));
 }
 
-TEST_CASE("the shipped trajectory config is the built-in default; bad keys name the line",
+TEST_CASE("the shipped trajectory config is the built-in default - bad keys name the line",
           "[generator]") {
   const GraspLibrary lib = GraspLibrary::defaults();
   const GeneratorConfig c = load_generator_config(

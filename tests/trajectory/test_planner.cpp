@@ -121,7 +121,7 @@ TEST_CASE("per-finger delays hold the finger, then run the profile", "[planner]"
   CHECK(p.settle_time() == Approx(1.0 + g.total_time()));
 }
 
-TEST_CASE("a same-grasp request is a no-op; unknown grasps and bad input change nothing",
+TEST_CASE("a same-grasp request is a no-op - unknown grasps and bad input change nothing",
           "[planner]") {
   const GraspLibrary lib = GraspLibrary::defaults();
   TrajectoryPlanner p(lib, planner_config_for(lib));
@@ -241,7 +241,7 @@ TEST_CASE("a replan far from the measurement starts from the measured angle", "[
   CHECK(window(p, 2, 200, 1)[0] == Approx(100.0));
 }
 
-TEST_CASE("mid-motion, a normal tracking lag keeps the plan; a large one takes the measurement",
+TEST_CASE("mid-motion, a normal tracking lag keeps the plan - a large one takes the measurement",
           "[planner]") {
   const GraspLibrary lib = test_library();
   const PlannerConfig cfg = planner_config_for(lib);  // tolerances 5 deg (held), 20 deg (moving)

@@ -87,7 +87,7 @@ TEST_CASE("minimum-jerk from a moving state matches position, velocity, accelera
   CHECK(seg.at(t0 + T - 1e-9).acc == Approx(0.0).margin(1e-3));
 }
 
-TEST_CASE("profile names round-trip; unknown names are rejected", "[profile]") {
+TEST_CASE("profile names round-trip - unknown names are rejected", "[profile]") {
   CHECK(parse_profile("linear") == Profile::kLinear);
   CHECK(parse_profile("minimum_jerk") == Profile::kMinimumJerk);
   CHECK_FALSE(parse_profile("cubic").has_value());

@@ -31,7 +31,7 @@ TEST_CASE("breakpoints interpolate linearly and hold outside", "[setpoints]") {
   CHECK(Breakpoints{}.at(1.0) == 0.0);
 }
 
-TEST_CASE("a set-point file names fingers; its text round-trips", "[setpoints]") {
+TEST_CASE("a set-point file names fingers - its text round-trips", "[setpoints]") {
   const auto p = parse_setpoints("# the seed ramp\ntime_s, index, middle\n0,0,5\n2.5,0,5\n3.5,100,60 # end\n");
   REQUIRE(p.fingers[1]);
   REQUIRE(p.fingers[2]);

@@ -40,7 +40,7 @@ TEST_CASE("an older window is shifted by its age and the last value held", "[ali
   }
 }
 
-TEST_CASE("a window older than max_age is stale; a shorter request is not held", "[align]") {
+TEST_CASE("a window older than max_age is stale - a shorter request is not held", "[align]") {
   const auto w = tick_window(0);
   std::array<double, 10> out{};
   AlignStatus st = align_window(w.data(), 21, 0, 4, out.data(), 10, 3);

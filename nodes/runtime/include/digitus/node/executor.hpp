@@ -65,8 +65,10 @@ class Executor {
   Executor& operator=(const Executor&) = delete;
 
   /// The node's declarations (set before run() or the first input).
-  /// ready(): true when a step has work (checked after every input; executor's thread or, in
-  /// listener dispatch, the vendor's thread, always under the step lock).
+  /// ready(): true when a step has work, and true until the step has done it (the executor
+  /// asks more than once: after every input, and again to tell why it steps). Runs on the
+  /// executor's thread or, in listener dispatch, the vendor's thread, always under the step
+  /// lock, so it may take samples from the node's hand-off buffers (keeping them pending).
   void set_ready(std::function<bool()> ready) { ready_ = std::move(ready); }
   /// step(ctx): returns true when it did work (then its time goes into the statistics).
   void set_step(std::function<bool(const StepContext&)> step) { step_ = std::move(step); }
