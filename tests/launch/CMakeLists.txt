@@ -6,7 +6,7 @@
 digitus_add_catch_test(test_launch
   SOURCES test_launch_manifest.cpp test_launch_supervisor.cpp test_launch_monitor.cpp
           test_launch_incidents.cpp
-  LIBS digitus::launch digitus::bus digitus::node_runtime
+  LIBS digitus::launch digitus::bus digitus::node_runtime digitus_test_support
   LABELS unit)
 
 if(TARGET digitus-bus-probe AND DIGITUS_WITH_CYCLONEDDS AND DIGITUS_WITH_FASTDDS)
@@ -63,3 +63,9 @@ if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
     endif()
   endforeach()
 endif()
+
+# deploy/systemd: the unit template, instantiated, passes systemd-analyze verify (the node's
+# real-time setting comes from its args, docs/realtime.md); skipped (77) without systemd.
+add_test(NAME systemd_units_verify
+  COMMAND sh -c "command -v systemd-analyze >/dev/null || { echo 'SKIP: no systemd-analyze'; exit 77; }; d=$(mktemp -d) && cp '${PROJECT_SOURCE_DIR}/deploy/systemd/digitus@.service' \"$d/digitus@gateway.service\" && cp '${PROJECT_SOURCE_DIR}/deploy/systemd/digitus.target' \"$d/\" && out=$(systemd-analyze verify \"$d/digitus@gateway.service\" 2>&1); rc=$?; rm -rf \"$d\"; echo \"$out\"; [ $rc -eq 0 ] && [ -z \"$out\" ]")
+set_tests_properties(systemd_units_verify PROPERTIES LABELS unit SKIP_RETURN_CODE 77)

@@ -11,16 +11,12 @@
 #include "digitus/launch/monitor.hpp"
 #include "digitus/launch/plant_log.hpp"
 #include "digitus/launch/stall_watch.hpp"
+#include "fake_bus.hpp"
 
 using namespace digitus;
 
 namespace {
-bus::Participant fake(int domain) {
-  bus::ParticipantConfig c;
-  c.vendor = bus::Vendor::kFake;
-  c.domain_id = domain;
-  return bus::Participant(c);
-}
+bus::Participant fake(int domain) { return test::fake_bus(domain); }
 bus::TrajectoryWindow window(std::uint8_t f, std::uint64_t k, double first, double slope) {
   bus::TrajectoryWindow w;
   w.finger = f;
@@ -333,15 +329,14 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
   CHECK(mon.report({}, nullptr)["fingers"]["middle"]["deadline_misses_in_stalls"] == 0);
   // A stall shorter than Ts/2 explains nothing.
   std::vector<launch::Stall> short_one{{0, stalls[0].due_ns, stalls[0].due_ns + 4 * ms}};
-  CHECK(mon.report({}, nullptr, &short_one)["fingers"]["middle"]["deadline_misses_in_stalls"] ==
-        0);
+  CHECK(mon.report({}, nullptr, &short_one)["fingers"]["middle"]["deadline_misses_in_stalls"] == 0);
 }
 
 TEST_CASE("stall watch: overlaps_stall widens each stall and ignores short ones") {
-  const std::vector<launch::Stall> s{{1, 1000, 6000}};  // 5 us long
-  CHECK(launch::overlaps_stall(s, 6500, 7000, 0, 1000, 0));   // within `after`
+  const std::vector<launch::Stall> s{{1, 1000, 6000}};       // 5 us long
+  CHECK(launch::overlaps_stall(s, 6500, 7000, 0, 1000, 0));  // within `after`
   CHECK_FALSE(launch::overlaps_stall(s, 7500, 8000, 0, 1000, 0));
-  CHECK(launch::overlaps_stall(s, 200, 600, 500, 0, 0));       // within `before`
+  CHECK(launch::overlaps_stall(s, 200, 600, 500, 0, 0));  // within `before`
   CHECK_FALSE(launch::overlaps_stall(s, 200, 400, 500, 0, 0));
   CHECK_FALSE(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5001));  // shorter than min
   CHECK(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5000));

@@ -3,7 +3,7 @@
 # its own domain id (190..220), loopback-only, in a private network namespace when root.
 digitus_add_catch_test(test_nodes_intent
   SOURCES test_intent_nodes.cpp
-  LIBS digitus::emg_source_node digitus::intent_node
+  LIBS digitus::emg_source_node digitus::intent_node digitus_test_support
   LABELS unit)
 
 add_executable(digitus-intent-probe intent_probe.cpp)

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 
+#include "fake_bus.hpp"
 #include "digitus/common/error.hpp"
 #include "digitus/intent/synthetic.hpp"
 #include "digitus/intent/training.hpp"
@@ -21,12 +22,7 @@ using digitus::node::IntentNode;
 using digitus::node::IntentNodeConfig;
 
 namespace {
-bus::ParticipantConfig fake(int domain) {
-  bus::ParticipantConfig c;
-  c.vendor = bus::Vendor::kFake;
-  c.domain_id = domain;
-  return c;
-}
+bus::ParticipantConfig fake(int domain) { return digitus::test::fake_bus_config(domain); }
 
 // A recording whose values encode (row, channel): v = row * 10 + channel.
 di::Recording ramp_recording(int rows, int channels) {

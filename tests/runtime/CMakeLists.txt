@@ -19,5 +19,5 @@ digitus_add_catch_test(test_flight_recorder_no_alloc
 
 digitus_add_catch_test(test_executor
   SOURCES test_executor.cpp
-  LIBS digitus::node_runtime
+  LIBS digitus::node_runtime digitus_test_support
   LABELS unit)

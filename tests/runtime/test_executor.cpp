@@ -9,17 +9,13 @@
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/node/executor.hpp"
+#include "fake_bus.hpp"
 
 using namespace digitus;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-bus::Participant fake(int domain) {
-  bus::ParticipantConfig c;
-  c.vendor = bus::Vendor::kFake;
-  c.domain_id = domain;
-  return bus::Participant(c);
-}
+bus::Participant fake(int domain) { return test::fake_bus(domain); }
 }  // namespace
 
 TEST_CASE("executor: an input wakes the step (without one it runs at the deadline)") {
@@ -163,11 +159,12 @@ TEST_CASE("executor: NodeStatus carries the mode and text and deadline misses of
   CHECK(st.mode == bus::NodeStatus::kDegraded);
   CHECK(st.text.view() == "holding");
   CHECK(st.deadline_misses == 4);
-  CHECK_THROWS_AS(node::Executor(p, [] {
-                    node::ExecutorOptions bad;
-                    bad.name = "x";
-                    bad.status_period_s = 0;
-                    return bad;
-                  }()),
+  CHECK_THROWS_AS(node::Executor(p,
+                                 [] {
+                                   node::ExecutorOptions bad;
+                                   bad.name = "x";
+                                   bad.status_period_s = 0;
+                                   return bad;
+                                 }()),
                   ConfigError);
 }

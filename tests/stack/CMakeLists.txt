@@ -3,7 +3,7 @@
 # this folder's), loopback-only, in a private network namespace when root (run_stack.sh).
 digitus_add_catch_test(test_stack_gateway
   SOURCES test_gateway_core.cpp test_gateway_node.cpp
-  LIBS digitus::gateway
+  LIBS digitus::gateway digitus_test_support
   LABELS unit)
 digitus_add_catch_test(test_stack_plant
   SOURCES test_plant_node.cpp

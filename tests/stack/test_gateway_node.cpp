@@ -6,18 +6,14 @@
 #include <fstream>
 #include <limits>
 
+#include "fake_bus.hpp"
 #include "digitus/common/error.hpp"
 #include "digitus/gateway/gateway_node.hpp"
 
 using namespace digitus;
 
 namespace {
-bus::Participant fake(int domain) {
-  bus::ParticipantConfig c;
-  c.vendor = bus::Vendor::kFake;
-  c.domain_id = domain;
-  return bus::Participant(c);
-}
+bus::Participant fake(int domain) { return test::fake_bus(domain); }
 bus::ReaderOptions<bus::Actuation> all_actuations() {
   bus::ReaderOptions<bus::Actuation> o;
   o.queue_depth = 1024;
