@@ -198,7 +198,7 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
       for (f in safe) if (safe[f] - sst[f] > max_safe) { print "FAIL: " f " went SAFE " safe[f] " times, " sst[f] " in machine stalls (allowed " max_safe " outside them)"; bad = 1 }
       # Misses outside machine stalls and the start-up: at most MAX_MISS per finger in the 10 s
       # run (0.3 %). Not 0: this shared virtual machine also slows down without stopping (every
-      # node's CPU time x5 for seconds), which the stall watch cannot tell from the software.
+      # node uses 5 times its CPU time for seconds), which the stall watch cannot tell from the software.
       if (wall) for (f in miss) if (miss[f] - mst[f] > max_miss) { print "FAIL: " f ": " miss[f] " deadline misses, " mst[f] " in machine stalls (allowed " max_miss " outside them)"; bad = 1 }
       exit bad
     }
