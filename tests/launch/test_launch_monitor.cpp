@@ -40,7 +40,12 @@ TEST_CASE("percentiles: nearest rank, as a sorted brute force gives it") {
 
 TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node stats") {
   bus::Participant p = fake(161);
-  launch::Monitor mon(p);
+  // The receive clock advances one 10 ms tick per loop pass, so the SAFE episodes fall
+  // after the start-up (the first 10 ticks from the first command).
+  std::uint64_t now = 1'000'000'000ULL;
+  launch::MonitorOptions mopt;
+  mopt.clock = [&now] { return now; };
+  launch::Monitor mon(p, mopt);
   bus::Writer<bus::TrajectoryWindow> ww(p);
   bus::Writer<bus::FingerState> ws(p);
   bus::Writer<bus::MotorCommand> wc(p);
@@ -54,6 +59,7 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   const int n = 100;
   double iae = 0, se = 0, emax = 0;
   for (int k = 0; k < n; ++k) {
+    now += 10'000'000ULL;
     const double e = (k % 2 == 0) ? 2.0 : -1.0;
     iae += std::abs(e) * 0.01;
     se += e * e;
@@ -83,6 +89,7 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
     g.invalid_commands = 3;
     REQUIRE(wg.write(g) == bus::WriteStatus::kOk);
   }
+  now += 10'000'000ULL;
   bus::GatewayStatus g_end;  // SAFE after the last state: the end of the run, counted apart
   g_end.mode[1] = 2;
   g_end.invalid_commands = 3;
@@ -298,6 +305,7 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
   launch::Monitor mon(p, opt);
   bus::Writer<bus::FingerState> ws(p);
   bus::Writer<bus::MotorCommand> wc(p);
+  bus::Writer<bus::GatewayStatus> wg(p);
   const std::uint64_t ms = 1'000'000ULL;
   std::vector<launch::Stall> stalls;
   for (std::uint64_t k = 1; k <= 80; ++k) {
@@ -307,6 +315,9 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
     st.tick = k;
     st.position_deg = 10.0;
     REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
+    bus::GatewayStatus g;  // SAFE at tick 2 (the start-up) and from tick 70 (during the run)
+    g.mode[2] = k == 2 || k == 70 ? 2 : 1;
+    REQUIRE(wg.write(g) == bus::WriteStatus::kOk);
     const bool late = k == 3 || k == 30 || k == 60;
     if (k == 30) stalls.push_back({0, now + 1 * ms, now + 16 * ms});
     now += late ? 12 * ms : 1 * ms;
@@ -321,6 +332,9 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
   CHECK(f["deadline_misses"] == 2);
   CHECK(f["deadline_misses_in_stalls"] == 1);
   CHECK(f["deadline_misses_at_start"] == 1);
+  CHECK(f["safe_transitions_at_start"] == 1);
+  CHECK(f["safe_transitions"] == 1);
+  CHECK(f["safe_transitions_in_stalls"] == 0);
   REQUIRE(f["deadline_miss_ticks"].size() == 2);
   CHECK(f["deadline_miss_ticks"][0]["tick"] == 30);
   CHECK(f["deadline_miss_ticks"][1]["tick"] == 60);

@@ -325,15 +325,27 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     if (states == 0 && fs.safe_rx.empty()) continue;  // only gateway modes seen
     // SAFE after the last FingerState is the gateway's answer to the plant stopping at the
     // end of the run, not a fault during it: counted apart.
-    const auto during = static_cast<std::uint64_t>(
+    // SAFE within the start-up (kStartupTicks after the first command arrived) is counted
+    // apart too, like the misses there.
+    const auto first_cmd_it = fs.ticks.find(first_cmd);
+    const std::uint64_t startup_end =
+        first_cmd_it == fs.ticks.end() || first_cmd_it->second.command_rx == kNoTime
+            ? 0
+            : first_cmd_it->second.command_rx + kStartupTicks * ts_ns;
+    const auto at_start = static_cast<std::uint64_t>(
         std::count_if(fs.safe_rx.begin(), fs.safe_rx.end(),
-                      [&](std::uint64_t t) { return t <= s.last_state_rx; }));
+                      [&](std::uint64_t t) { return t <= startup_end; }));
+    const auto during = static_cast<std::uint64_t>(
+        std::count_if(fs.safe_rx.begin(), fs.safe_rx.end(), [&](std::uint64_t t) {
+          return t > startup_end && t <= s.last_state_rx;
+        }));
     json f;
     f["samples"] = w.size();
     f["states"] = states;
     f["deadline_misses"] = misses;
     f["safe_transitions"] = during;
-    f["safe_transitions_at_end"] = fs.safe_rx.size() - during;
+    f["safe_transitions_at_end"] = fs.safe_rx.size() - during - at_start;
+    f["safe_transitions_at_start"] = at_start;
     f["deadline_misses_in_stalls"] = misses_in_stalls;
     f["deadline_misses_at_start"] = misses_at_start;
     f["deadline_miss_ticks"] = miss_ticks;
@@ -342,7 +354,7 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     std::uint64_t safe_in_stalls = 0;
     if (stalls != nullptr)
       for (std::uint64_t t : fs.safe_rx)
-        if (t <= s.last_state_rx &&
+        if (t > startup_end && t <= s.last_state_rx &&
             overlaps_stall(*stalls, t - std::min<std::uint64_t>(t, 3 * ts_ns + 150'000'000ULL), t,
                            0, 0, ts_ns))
           ++safe_in_stalls;
