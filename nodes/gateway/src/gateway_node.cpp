@@ -257,11 +257,12 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
                    c.duty_pct, to_string(v));
   }
   if (liveliness_drop_.exchange(false, std::memory_order_acq_rel)) {
-    // The event does not name the instance: the fingers without a command in the last 1.5 Ts
-    // are the ones whose controller died.
+    // The event does not name the instance: the fingers that owe a command for a tick sent
+    // 1.5 Ts ago or more are the ones whose controller died (a finger quiet because the plant
+    // stopped sending ticks owes nothing and stays as it is).
     const auto quiet = static_cast<std::uint64_t>(1.5 * core_.config().ts_s * 1e9);
     for (std::size_t f = 0; f < kFingers; ++f)
-      if (core_.mode(f) == FingerMode::kActive && now_ns > core_.last_valid_ns(f) + quiet)
+      if (core_.mode(f) == FingerMode::kActive && core_.awaiting_command(f, now_ns, quiet))
         core_.on_liveliness_lost(f);
   }
   if (core_.check_deadlines(now_ns) > 0) changed = true;

@@ -120,6 +120,12 @@ class GatewayCore {
   [[nodiscard]] double duty(std::size_t f) const { return fingers_.at(f).duty; }
   [[nodiscard]] const FingerCounters& counters(std::size_t f) const { return fingers_.at(f).n; }
   [[nodiscard]] std::uint64_t last_valid_ns(std::size_t f) const { return fingers_.at(f).last_valid_ns; }
+  /// True when a plant tick has waited at least for_ns for finger f's command (f owes one).
+  [[nodiscard]] bool awaiting_command(std::size_t f, std::uint64_t now_ns,
+                                      std::uint64_t for_ns) const {
+    const auto& s = fingers_.at(f);
+    return s.pending && now_ns >= s.pending_since_ns + for_ns;
+  }
   [[nodiscard]] bool has_tick() const { return has_tick_; }
   [[nodiscard]] std::uint64_t tick() const { return tick_; }
   [[nodiscard]] bool estop() const { return estop_; }
