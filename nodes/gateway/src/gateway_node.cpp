@@ -13,23 +13,13 @@ namespace {
 class SimBackend final : public PlantBackend {
  public:
   SimBackend(bus::Participant& p, node::Executor& exec)
-      : encoder_(p, exec.input(opts(&rx_ns_))), actuation_(p) {}
-  std::uint64_t last_receive_ns() const noexcept override {
-    return rx_ns_.load(std::memory_order_acquire);
-  }
+      : encoder_(p, exec.input(bus::ReaderOptions<bus::EncoderSample>{})), actuation_(p) {}
+  std::uint64_t last_receive_ns() const noexcept override { return encoder_.last_receive_ns(); }
   bool take_encoder(bus::EncoderSample& out) noexcept override { return encoder_.take_new(out); }
   bus::WriteStatus send(const bus::Actuation& a) noexcept override { return actuation_.write(a); }
   std::uint64_t received() const noexcept override { return encoder_.received(); }
 
  private:
-  static bus::ReaderOptions<bus::EncoderSample> opts(std::atomic<std::uint64_t>* rx) {
-    bus::ReaderOptions<bus::EncoderSample> o;
-    o.on_sample = [rx](const bus::EncoderSample&) {
-      rx->store(node::now_ns(), std::memory_order_release);
-    };
-    return o;
-  }
-  std::atomic<std::uint64_t> rx_ns_{0};  // before the reader that writes it
   bus::Reader<bus::EncoderSample> encoder_;
   bus::Writer<bus::Actuation> actuation_;
 };

@@ -218,13 +218,7 @@ void PlantCore::step(std::FILE* log) noexcept {
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-bus::ReaderOptions<bus::Actuation> actuation_opts(std::atomic<std::uint64_t>* rx) {
-  bus::ReaderOptions<bus::Actuation> o;
-  o.on_sample = [rx](const bus::Actuation&) {
-    rx->store(node::now_ns(), std::memory_order_release);
-  };
-  return o;
-}
+
 bus::ReaderOptions<bus::TrajectoryWindow> window_opts() {
   bus::ReaderOptions<bus::TrajectoryWindow> o;
   o.queue_depth = 64;  // one per finger per tick, drained every tick
@@ -253,7 +247,7 @@ PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config, node::Dispa
     : config_(config),
       core_(config, hand_params(config)),
       exec_(p, executor_options(config, dispatch)),
-      actuation_(p, exec_.input(actuation_opts(&actuation_rx_ns_))),
+      actuation_(p, exec_.input(bus::ReaderOptions<bus::Actuation>{})),
       windows_(p, window_opts()),
       encoder_(p),
       clock_(p) {
@@ -290,7 +284,7 @@ void PlantNode::publish_tick(std::uint64_t now_ns) noexcept {
 
 void PlantNode::note_actuation(const bus::Actuation& a) noexcept {
   node::FlightRecorder& fr = exec_.recorder();
-  fr.mark(a.tick, node::Hop::kActuationReceived, actuation_rx_ns_.load(std::memory_order_acquire));
+  fr.mark(a.tick, node::Hop::kActuationReceived, actuation_.last_receive_ns());
 }
 
 void PlantNode::drain_windows() noexcept {

@@ -2,6 +2,7 @@
 // The typed bus API: Participant, Writer<T>, Reader<T>. Three backends sit behind it (Fast DDS,
 // Cyclone DDS, an in-process fake for unit tests), chosen at run time by Participant's vendor;
 // node code never branches on the vendor and never sees a vendor header.
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -190,6 +191,8 @@ class Reader {
   /// Oldest queued sample (queue_depth > 0).
   [[nodiscard]] bool take(T& out) noexcept { return state_->queue && state_->queue->pop(out); }
   std::uint64_t received() const { return state_->received.load(std::memory_order_acquire); }
+  /// When the newest sample was delivered (steady_clock ns, node::now_ns's clock; 0 = none).
+  std::uint64_t last_receive_ns() const { return state_->rx_ns.load(std::memory_order_acquire); }
   std::uint64_t dropped() const { return state_->queue ? state_->queue->dropped() : 0; }
   const StatusCounters& status() const { return state_->status; }
 
@@ -199,6 +202,11 @@ class Reader {
         : queue(depth > 0 ? std::make_unique<SampleQueue<T>>(depth) : nullptr) {}
     void deliver(const void* msg) noexcept override {
       const T& m = *static_cast<const T*>(msg);
+      rx_ns.store(
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now().time_since_epoch())
+                                         .count()),
+          std::memory_order_release);
       if (on_sample) on_sample(m);
       latest.publish(m);
       if (queue) (void)queue->push(m);
@@ -213,6 +221,7 @@ class Reader {
     Trigger* trigger = nullptr;
     StatusCounters status;
     std::atomic<std::uint64_t> received{0};
+    std::atomic<std::uint64_t> rx_ns{0};
   };
   std::unique_ptr<State> state_;
   std::unique_ptr<detail::ReaderBackend> impl_;

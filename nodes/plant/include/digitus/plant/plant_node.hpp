@@ -3,7 +3,6 @@
 // stack's one tick counter: every tick it publishes SimClock{k} and EncoderSample{k}, then
 // holds the latest validated Actuation over [k, k+1) (zero-order hold). docs/plant-node.md.
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -119,7 +118,6 @@ class PlantNode {
   PlantConfig config_;
   PlantCore core_;
   node::Executor exec_;  // before the inputs
-  std::atomic<std::uint64_t> actuation_rx_ns_{0};  // when the newest Actuation arrived
   bus::Reader<bus::Actuation> actuation_;
   bus::Reader<bus::TrajectoryWindow> windows_;
   bus::Writer<bus::EncoderSample> encoder_;
