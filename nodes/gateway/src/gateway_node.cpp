@@ -212,6 +212,8 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   bus::EncoderSample enc;
   if (backend_->take_encoder(enc)) {
     const bool repeat = core_.has_tick() && enc.tick == core_.tick();
+    // A new tick: the work of the previous one (its commands, its actuation) is done.
+    if (!repeat && core_.has_tick()) exec_.end_tick(core_.tick());
     if (const std::uint64_t rx = backend_->last_receive_ns(); rx != 0)
       fr.mark(enc.tick, node::Hop::kEncoderReceived, rx);
     fr.mark(enc.tick, node::Hop::kStepStart, now_ns);
@@ -282,7 +284,6 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   } else if (changed && core_.has_tick()) {
     send_actuation(now_ns);  // wall: every accepted command goes out at once (lowest latency)
   }
-  if (core_.has_tick()) exec_.end_tick(core_.tick());
   if (now_ns >= next_status_ns_) {
     publish_gateway_status(now_ns);
     next_status_ns_ = now_ns + static_cast<std::uint64_t>(options_.status_period_s * 1e9);

@@ -16,8 +16,8 @@
 // The executor owns the node's flight recorder (flight_recorder.hpp): the step marks the hops
 // it sees under the step lock and calls end_tick(k); run() flushes it at the end.
 #include <atomic>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <mutex>
 #include <string>
@@ -117,9 +117,13 @@ class Executor {
 
   /// The node's flight recorder (use it from the step: the step lock serialises it).
   [[nodiscard]] FlightRecorder& recorder() { return recorder_; }
-  /// End of the node's work for tick k: samples rusage into the recorder and writes a dump
-  /// that is due (to stderr, the node's log). From the step.
+  /// End of the node's work for tick k: samples rusage into the recorder (one getrusage) and
+  /// writes a dump that is due (to stderr, the node's log). From the step; a repeat for the
+  /// same tick does nothing, so the rusage sample is taken once per tick.
   void end_tick(std::uint64_t tick) noexcept {
+    if (ended_any_ && tick == ended_tick_) return;
+    ended_any_ = true;
+    ended_tick_ = tick;
     recorder_.sample_rusage(tick);
     recorder_.poll(tick, stderr);
   }
@@ -154,6 +158,8 @@ class Executor {
   std::uint64_t timer_tick_ = 0;
   std::uint64_t overruns_ = 0;
   std::uint64_t write_errors_ = 0;
+  std::uint64_t ended_tick_ = 0;  // end_tick's last tick
+  bool ended_any_ = false;
   std::atomic<bool> stop_requested_{false};
   bool stopping_ = false;
 };
