@@ -175,7 +175,6 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
     return true;
   });
   exec_.set_status([this](bus::NodeStatus& n) { fill_status(n); });
-  exec_.set_deadline_misses(&deadline_misses_);
 }
 
 GatewayNode::~GatewayNode() = default;
@@ -295,14 +294,12 @@ void GatewayNode::publish_gateway_status(std::uint64_t now_ns) noexcept {
   core_.status(g);
   g.stamp_ns = now_ns;
   g.seq = ++status_seq_;
-  deadline_misses_ = g.deadline_misses;
   (void)gw_status_.write(g);
 }
 
 void GatewayNode::fill_status(bus::NodeStatus& n) noexcept {
   bus::GatewayStatus g;
   core_.status(g);
-  deadline_misses_ = g.deadline_misses;
   n.deadline_misses = g.deadline_misses;
   bool any_safe = false;
   for (std::size_t f = 0; f < kFingers; ++f) any_safe |= core_.mode(f) == FingerMode::kSafe;

@@ -90,7 +90,6 @@ class GatewayNode {
   bus::Writer<bus::FingerState> states_;
   bus::Writer<bus::GatewayStatus> gw_status_;
   std::uint64_t seen_inputs_ = 0;
-  std::uint64_t deadline_misses_ = 0;  // the core's, for NodeStatus
   std::atomic<bool> liveliness_drop_{false};
   std::array<bus::FingerState, kFingers> state_buf_{};
   std::array<FingerMode, kFingers> last_mode_{};
