@@ -43,9 +43,9 @@ Dispatch parse_dispatch(const std::string& name, const std::string& where) {
 
 const char* to_string(Dispatch d) { return d == Dispatch::kThread ? "thread" : "listener"; }
 
-RealtimeConfig NodeCli::effective_realtime() const {
+RealtimeConfig NodeCli::effective_realtime(const YAML::Node& config) const {
   const std::string where = config_path_.empty() ? "command line" : config_path_;
-  RealtimeConfig c = realtime_from_yaml(load_yaml(config_path_)["realtime"], where);
+  RealtimeConfig c = realtime_from_yaml(config["realtime"], where);
   if (!rt_.policy.empty()) {
     c.policy = parse_sched_policy(rt_.policy, "--rt-policy");
     if (rt_.priority < 0) c.priority = 0;  // a new policy does not keep the file's priority
@@ -57,6 +57,14 @@ RealtimeConfig NodeCli::effective_realtime() const {
   return c;
 }
 
+Dispatch NodeCli::effective_dispatch(const YAML::Node& config) const {
+  // --dispatch, else the config's dispatch:, else DIGITUS_DISPATCH, else thread.
+  std::string d = dispatch_;
+  if (d.empty()) yaml_get(config, "dispatch", d, config_path_);
+  if (const char* env = std::getenv("DIGITUS_DISPATCH"); d.empty() && env && *env) d = env;
+  return d.empty() ? Dispatch::kThread : parse_dispatch(d, "--dispatch / dispatch:");
+}
+
 int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContext&)>& body) {
   flush_subnormals_to_zero();  // before any DDS thread exists: they inherit it
   try {
@@ -65,24 +73,16 @@ int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContex
     return app_.exit(e);
   }
   try {
-    const RealtimeConfig rt = effective_realtime();
+    const YAML::Node config = load_yaml(config_path_);  // read once for the runtime's keys
+    const RealtimeConfig rt = effective_realtime(config);
     if (print_config_ && printer_) {
       std::cout << printer_(config_path_) << "realtime: " << rt.to_yaml() << "\n";
       return 0;
     }
     std::signal(SIGINT, on_stop_signal);
     std::signal(SIGTERM, on_stop_signal);
-    // --dispatch, else the config's dispatch:, else DIGITUS_DISPATCH, else thread.
-    std::string dispatch = dispatch_;
-    if (dispatch.empty()) {
-      const YAML::Node d = load_yaml(config_path_)["dispatch"];
-      if (d) dispatch = d.as<std::string>();
-    }
-    if (const char* env = std::getenv("DIGITUS_DISPATCH"); dispatch.empty() && env && *env)
-      dispatch = env;
-    const NodeContext ctx{
-        bus_cli_.finish(name_), config_path_, process_stop_flag(), rt,
-        dispatch.empty() ? Dispatch::kThread : parse_dispatch(dispatch, "--dispatch / dispatch:")};
+    const NodeContext ctx{bus_cli_.finish(name_), config_path_, process_stop_flag(), rt,
+                          effective_dispatch(config)};
     // Before the body makes its participant: the vendor's threads inherit the setting.
     const std::string rt_line = apply_realtime(rt);
     if (!rt_line.empty()) std::cerr << name_ << ": " << rt_line << std::endl;

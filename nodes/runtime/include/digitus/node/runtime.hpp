@@ -87,7 +87,8 @@ class NodeCli {
     int priority = -1;
     bool lock_memory = false;
   } rt_;
-  RealtimeConfig effective_realtime() const;
+  RealtimeConfig effective_realtime(const YAML::Node& config) const;
+  Dispatch effective_dispatch(const YAML::Node& config) const;
   std::function<std::string(const std::string&)> printer_;
 };
 
