@@ -263,7 +263,6 @@ PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config, node::Dispa
   exec_.set_ready([this] { return ready(); });
   exec_.set_step([this](const node::StepContext& c) { return step(c); });
   exec_.set_status([this](bus::NodeStatus& n) { fill_status(n); });
-  exec_.set_deadline_misses(&deadline_misses_);
 }
 
 PlantNode::~PlantNode() {
@@ -354,7 +353,7 @@ bool PlantNode::step(const node::StepContext& ctx) noexcept {
       fr.mark(core_.tick(), node::Hop::kTimerWake, ctx.now_ns);
       fr.lateness(core_.tick(), ctx.timer_lateness_ns);
       if (ctx.timer_lateness_ns * 2 > static_cast<std::int64_t>(config_.ts_s * 1e9)) {
-        ++deadline_misses_;  // tick published late
+        // The executor counts it as an overrun (NodeStatus deadline_misses).
         char cause[48];
         std::snprintf(cause, sizeof cause, "late tick %.1f ms",
                       static_cast<double>(ctx.timer_lateness_ns) * 1e-6);
@@ -422,7 +421,7 @@ int PlantNode::run(const node::StopFlag& stop) {
       config_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
       static_cast<unsigned long long>(core_.stale()),
       static_cast<unsigned long long>(core_.holds_expired()),
-      static_cast<unsigned long long>(deadline_misses_));
+      static_cast<unsigned long long>(exec_.overruns()));
   return 0;
 }
 

@@ -103,7 +103,7 @@ bool Executor::spin_once(std::uint64_t deadline_ns) {
 bus::NodeStatus Executor::make_status() {
   std::lock_guard<std::mutex> g(step_mutex_);
   bus::NodeStatus st = node_status(options_.name, now_ns(), ++status_seq_, step_stats_,
-                                   misses_ != nullptr ? *misses_ : 0);
+                                   misses_ != nullptr ? *misses_ : overruns_);
   if (status_) status_(st);
   return st;
 }

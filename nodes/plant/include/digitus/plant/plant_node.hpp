@@ -125,7 +125,6 @@ class PlantNode {
   std::FILE* log_ = nullptr;
   std::unique_ptr<char[]> log_buf_;
   std::uint64_t seq_ = 0;
-  std::uint64_t deadline_misses_ = 0;  // wall: timer ticks late by more than Ts/2
   std::uint64_t tick_start_ns_ = 0;    // wall: when the current tick was published
   std::uint64_t last_publish_ns_ = 0;
   bool started_ = false;

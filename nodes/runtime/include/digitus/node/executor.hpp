@@ -76,7 +76,8 @@ class Executor {
   void set_next_wake(std::function<std::uint64_t()> f) { next_wake_ = std::move(f); }
   /// status(s): fills mode and text of the NodeStatus about to be published.
   void set_status(std::function<void(bus::NodeStatus&)> f) { status_ = std::move(f); }
-  /// The node's deadline-miss counter, reported in NodeStatus.
+  /// The node's deadline-miss counter, reported in NodeStatus (default: the timer's
+  /// overruns, ticks later than half a period).
   void set_deadline_misses(const std::uint64_t* counter) { misses_ = counter; }
 
   /// Reader options for one of the node's inputs: the executor is woken by every sample, and
@@ -131,6 +132,7 @@ class Executor {
   [[nodiscard]] StepStats& step_stats() { return step_stats_; }
   /// Timer lateness (us) of the periodic tick.
   [[nodiscard]] StepStats& lateness() { return lateness_; }
+  /// Timer ticks that woke later than half a period.
   [[nodiscard]] std::uint64_t overruns() const { return overruns_; }
   [[nodiscard]] const ExecutorOptions& options() const { return options_; }
   /// Serialises with the step (a node's own off-loop work that touches step state).
