@@ -103,6 +103,13 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
   const Eigen::MatrixXd m = hess.ldlt().solve(params_.alpha * g_.transpose());
   k_ = m.row(0);
   kf_ = k_ * f_;
+  // A model whose numbers overflow the design (e.g. B = 1e300) would make every step
+  // non-finite: refused here, at design time, naming what diverged.
+  if (!g_.allFinite() || !f_.allFinite() || !k_.allFinite() || !kf_.allFinite())
+    throw ModelError(std::string("GPC design: the model gives a non-finite ") +
+                     (!g_.allFinite() ? "step-response matrix G"
+                                      : (!f_.allFinite() ? "free-response map F" : "gain K")) +
+                     "; its A/B coefficients are out of any usable range");
   past_ = Eigen::VectorXd::Zero(np);
   w_ = Eigen::VectorXd::Zero(rows);
 
@@ -232,17 +239,32 @@ StepStatus Gpc::step(double y, const double* window, int n, double& u) {
     // The solution meets the limits up to rounding; clamp so the output meets them exactly.
     du = std::clamp(x_[0], -params_.du_max, params_.du_max);
     du = std::clamp(u_prev_ + du, params_.u_min, params_.u_max) - u_prev_;
-    if (!r.converged) {
+    if (r.factor_failed) {
+      status = StepStatus::kQpFailed;
+    } else if (!r.converged) {
       status = StepStatus::kQpIterLimit;
     } else if (r.active > 0) {
       status = StepStatus::kConstrained;
     }
   }
+  // Containment: a non-finite increment (a diverged law, a NaN that reached the memory)
+  // neither leaves nor stays: hold the last output and restart at rest at (y, that output).
+  if (!std::isfinite(du) || !std::isfinite(u_prev_ + du)) return diverged(y, u_prev_, u);
   u_before_ = u_prev_;
   u_prev_ += du;
   push_increment(du);
+  if (!past_.allFinite()) return diverged(y, u_before_, u);
   u = u_prev_;
   return status;
+}
+
+StepStatus Gpc::diverged(double y, double last, double& u) {
+  const double hold =
+      std::isfinite(last) && last >= params_.u_min && last <= params_.u_max ? last : 0.0;
+  reset(std::isfinite(y) ? y : 0.0, hold);
+  ++diverged_;
+  u = hold;
+  return StepStatus::kDiverged;
 }
 
 void Gpc::set_applied_input(double u_applied) {

@@ -42,10 +42,20 @@ StepStatus Pid::step(double w, double y, double& u) {
     return StepStatus::kInvalidInput;
   }
   const double pterm = p_.kp * (p_.b * w - y);
-  d_ = ad_ * d_ - bd_ * (y - y_old_);
-  const double v = pterm + i_ + d_;
+  const double d = ad_ * d_ - bd_ * (y - y_old_);
+  const double v = pterm + i_ + d;
+  // Containment: std::clamp passes NaN through, so a non-finite law value (or an integral
+  // or derivative state gone non-finite) is caught before it reaches u or the memory: the
+  // last output is held and the law restarted bumplessly at (w, y, u).
+  if (!std::isfinite(v)) {
+    reset(w, y, u_);
+    u = u_;
+    return StepStatus::kDiverged;
+  }
+  d_ = d;
   u_ = std::clamp(v, p_.u_min, p_.u_max);
   i_ += bi_ * (w - y) + ar_ * (u_ - v);
+  if (!std::isfinite(i_)) reset(w, y, u_);
   y_old_ = y;
   u = u_;
   return u_ != v ? StepStatus::kSaturated : StepStatus::kOk;

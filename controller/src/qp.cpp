@@ -115,7 +115,12 @@ QpResult DenseQp::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& b, Eige
       p_.noalias() = -h_inv_ * q_;
     } else {
       rhs_.head(w).noalias() = -hinv_at_.leftCols(w).transpose() * q_;
-      (void)factor_working_set(w);  // independent by construction (blocking rows, warm check)
+      // Independent by construction (blocking rows, warm check); a failure means rounding
+      // or non-finite data: stop at the current iterate, which is feasible, and say so.
+      if (!factor_working_set(w)) {
+        res.factor_failed = true;
+        break;
+      }
       solve_working_set(w);
       p_.noalias() = -h_inv_ * q_;
       p_.noalias() -= hinv_at_.leftCols(w) * mu_.head(w);

@@ -1,6 +1,8 @@
-# digitus-gateway: command validation and safety (GatewayCore, bus-free) + the node wiring.
+# digitus-gateway: command validation and safety (three pure parts composed by GatewayCore,
+# bus-free) + the node wiring.
 digitus_add_library(gateway
-  SOURCES src/gateway_core.cpp src/gateway_node.cpp
+  SOURCES src/command_validator.cpp src/ownership_tracker.cpp src/finger_fsm.cpp src/gateway_core.cpp
+          src/gateway_node.cpp
   PUBLIC digitus::bus digitus::node_runtime digitus::common digitus::controller)
 
 add_executable(digitus-gateway src/main.cpp)

@@ -2,7 +2,7 @@
 # multi-process tests start the real executables, each on its own domain id (100..129 are
 # this folder's), loopback-only, in a private network namespace when root (run_stack.sh).
 digitus_add_catch_test(test_stack_gateway
-  SOURCES test_gateway_core.cpp test_gateway_node.cpp
+  SOURCES test_gateway_core.cpp test_gateway_parts.cpp test_gateway_node.cpp
   LIBS digitus::gateway digitus_test_support
   LABELS unit)
 digitus_add_catch_test(test_stack_plant

@@ -36,7 +36,7 @@ struct Rig {
     c.duty_pct = duty;
     c.seq = ++seq[f];
     c.controller_id = id;
-    return core.on_command(c, now);
+    return core.on_command(c, now, id);  // writer id = controller id here
   }
   Verdict cmd_seq(std::uint8_t f, std::uint64_t tick, double duty, std::uint64_t s,
                   std::uint32_t id = 7) {
@@ -46,7 +46,7 @@ struct Rig {
     c.duty_pct = duty;
     c.seq = s;
     c.controller_id = id;
-    return core.on_command(c, now);
+    return core.on_command(c, now, id);
   }
   double act(std::size_t f) const {
     bus::Actuation a;
@@ -183,13 +183,13 @@ TEST_CASE("start-up grace - a finger without a controller goes SAFE after the gr
   CHECK(r.core.ready(r.now + 2 * kTsNs));
 }
 
-TEST_CASE("recovery needs recover_count consecutive valid commands (hysteresis)") {
+TEST_CASE("recovery needs recover_count valid commands for consecutive ticks (hysteresis)") {
   GatewayConfig c;
   c.recover_count = 3;
   Rig r(c);
   r.encoder(0);
   REQUIRE(r.cmd(1, 0, 10.0) == Verdict::kAccepted);
-  r.core.on_liveliness_lost(1);
+  CHECK(r.core.on_liveliness_lost(7) == 1);  // the writer of controller 7 owns index
   CHECK(r.core.mode(1) == FingerMode::kSafe);
   CHECK(r.core.safe_cause(1) == gateway::SafeCause::kLiveliness);
   std::uint64_t k = 0;
@@ -334,6 +334,6 @@ TEST_CASE("bad gateway settings are refused naming the field") {
   CHECK_THROWS_WITH(GatewayCore(c), Catch::Contains("recover_count"));
   c = GatewayConfig{};
   c.min_deg[4] = 200;
-  CHECK_THROWS_WITH(GatewayCore(c), Catch::Contains("fingers.little"));
+  CHECK_THROWS_WITH(GatewayCore(c), Catch::Contains("calibration.little"));
   CHECK_THROWS_AS(gateway::parse_clock_mode("fast"), ConfigError);
 }

@@ -15,9 +15,11 @@
 using namespace digitus;
 
 namespace {
+constexpr std::uint32_t kEpoch = 77;  // the cores below are made with this session id
 bus::Actuation act(std::uint64_t tick, double duty_all) {
   bus::Actuation a;
   a.tick = tick;
+  a.epoch = kEpoch;
   a.duty_pct.fill(duty_all);
   return a;
 }
@@ -40,7 +42,7 @@ std::vector<std::vector<std::string>> read_csv(const std::string& path) {
 TEST_CASE("plant core - lockstep - only the actuation of the current tick is applied") {
   plant::PlantConfig c;
   c.mode = plant::ClockMode::kLockstep;
-  plant::PlantCore core(c, plant_sim::default_hand_params());
+  plant::PlantCore core(c, plant_sim::default_hand_params(), kEpoch);
   CHECK(core.offer(act(0, 20.0)));
   CHECK(core.has_actuation_for_tick());
   core.step(nullptr);
@@ -65,7 +67,7 @@ TEST_CASE("plant core - lockstep - only the actuation of the current tick is app
 TEST_CASE("plant core - wall - k-1 accepted - older stale - an expired hold drops to zero") {
   plant::PlantConfig c;
   c.hold_ticks = 2;
-  plant::PlantCore core(c, plant_sim::default_hand_params());
+  plant::PlantCore core(c, plant_sim::default_hand_params(), kEpoch);
   REQUIRE(core.offer(act(0, 30.0)));
   core.step(nullptr);  // tick 0 with 30
   CHECK(core.offer(act(0, 31.0)));  // late command for k-1: still applied
@@ -100,6 +102,7 @@ TEST_CASE("plant node - lockstep over fake - reproduces an independent loop on p
   ro.on_sample = [&](const bus::EncoderSample& e) {
     bus::Actuation a;
     a.tick = e.tick;
+    a.epoch = e.epoch;
     a.duty_pct[2] = duty_of(e.tick, e.counts[2]);
     (void)actuation.write(a);
   };
@@ -175,7 +178,7 @@ TEST_CASE("plant config - errors name file - line and key") {
 
 TEST_CASE("plant core wall - an actuation takes effect when it arrives within the tick") {
   plant::PlantConfig c;
-  plant::PlantCore core(c, plant_sim::default_hand_params());
+  plant::PlantCore core(c, plant_sim::default_hand_params(), kEpoch);
   REQUIRE(core.offer_at(act(0, 10.0), 0.0));
   core.step(nullptr);                       // tick 0: 10 % over the whole tick
   REQUIRE(core.offer_at(act(1, 60.0), 0.3));  // tick 1: 10 % for 3 ms, then 60 %

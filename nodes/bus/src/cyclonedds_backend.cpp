@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <type_traits>
 
 #include <dds/dds.h>
 
@@ -40,157 +41,40 @@ bool get(const Seq& seq, Bounded<T, N>& b) {
   if (seq._length > 0) std::memcpy(b.data.data(), seq._buffer, seq._length * sizeof(T));
   return true;
 }
-template <class A, class B>
-void copy_array(const A& from, B& to) {
-  for (std::size_t i = 0; i < kFingerCount; ++i) to[i] = from[i];
+template <class T, std::size_t N, class C>
+void put(const std::array<T, N>& a, C (&out)[N]) {
+  for (std::size_t i = 0; i < N; ++i) out[i] = a[i];
+}
+template <class T, std::size_t N, class C>
+bool get(const C (&in)[N], std::array<T, N>& a) {
+  for (std::size_t i = 0; i < N; ++i) a[i] = in[i];
+  return true;
+}
+template <class V, class C, class = std::enable_if_t<std::is_arithmetic_v<V>>>
+void put(V v, C& out) {
+  out = v;
+}
+template <class C, class V, class = std::enable_if_t<std::is_arithmetic_v<V>>>
+bool get(C in, V& v) {
+  v = in;
+  return true;
 }
 
-#define STAMP_SEQ(P, G)    \
-  G.stamp_ns = P.stamp_ns; \
-  G.seq = P.seq;
-
-void to_c(const EmgFrame& p, digitus_msg_EmgFrame& g) {
-  STAMP_SEQ(p, g) g.channels = p.channels;
-  g.samples = p.samples;
-  g.sample_rate_hz = p.sample_rate_hz;
-  put(p.data, g.data);
-}
-bool from_c(const digitus_msg_EmgFrame& g, EmgFrame& p) {
-  STAMP_SEQ(g, p) p.channels = g.channels;
-  p.samples = g.samples;
-  p.sample_rate_hz = g.sample_rate_hz;
-  return get(g.data, p.data);
-}
-void to_c(const GraspIntent& p, digitus_msg_GraspIntent& g) {
-  STAMP_SEQ(p, g) g.grasp_id = p.grasp_id;
-  put(p.grasp_name, g.grasp_name);
-  g.confidence = p.confidence;
-  g.strength = p.strength;
-  put(p.source, g.source);
-}
-bool from_c(const digitus_msg_GraspIntent& g, GraspIntent& p) {
-  STAMP_SEQ(g, p) p.grasp_id = g.grasp_id;
-  p.confidence = g.confidence;
-  p.strength = g.strength;
-  return get(g.grasp_name, p.grasp_name) && get(g.source, p.source);
-}
-void to_c(const TrajectoryWindow& p, digitus_msg_TrajectoryWindow& g) {
-  STAMP_SEQ(p, g) g.finger = p.finger;
-  g.tick = p.tick;
-  g.dt = p.dt;
-  put(p.setpoints_deg, g.setpoints_deg);
-}
-bool from_c(const digitus_msg_TrajectoryWindow& g, TrajectoryWindow& p) {
-  STAMP_SEQ(g, p) p.finger = g.finger;
-  p.tick = g.tick;
-  p.dt = g.dt;
-  return get(g.setpoints_deg, p.setpoints_deg);
-}
-void to_c(const MotorCommand& p, digitus_msg_MotorCommand& g) {
-  STAMP_SEQ(p, g) g.finger = p.finger;
-  g.tick = p.tick;
-  g.duty_pct = p.duty_pct;
-  g.controller_id = p.controller_id;
-}
-bool from_c(const digitus_msg_MotorCommand& g, MotorCommand& p) {
-  STAMP_SEQ(g, p) p.finger = g.finger;
-  p.tick = g.tick;
-  p.duty_pct = g.duty_pct;
-  p.controller_id = g.controller_id;
-  return true;
-}
-void to_c(const FingerState& p, digitus_msg_FingerState& g) {
-  STAMP_SEQ(p, g) g.finger = p.finger;
-  g.tick = p.tick;
-  g.position_deg = p.position_deg;
-  g.velocity_deg_s = p.velocity_deg_s;
-  g.current_a = p.current_a;
-  g.applied_duty_pct = p.applied_duty_pct;
-}
-bool from_c(const digitus_msg_FingerState& g, FingerState& p) {
-  STAMP_SEQ(g, p) p.finger = g.finger;
-  p.tick = g.tick;
-  p.position_deg = g.position_deg;
-  p.velocity_deg_s = g.velocity_deg_s;
-  p.current_a = g.current_a;
-  p.applied_duty_pct = g.applied_duty_pct;
-  return true;
-}
-void to_c(const Actuation& p, digitus_msg_Actuation& g) {
-  STAMP_SEQ(p, g) g.tick = p.tick;
-  copy_array(p.duty_pct, g.duty_pct);
-  g.flags = p.flags;
-}
-bool from_c(const digitus_msg_Actuation& g, Actuation& p) {
-  STAMP_SEQ(g, p) p.tick = g.tick;
-  copy_array(g.duty_pct, p.duty_pct);
-  p.flags = g.flags;
-  return true;
-}
-void to_c(const EncoderSample& p, digitus_msg_EncoderSample& g) {
-  STAMP_SEQ(p, g) g.tick = p.tick;
-  copy_array(p.counts, g.counts);
-  copy_array(p.current_a, g.current_a);
-}
-bool from_c(const digitus_msg_EncoderSample& g, EncoderSample& p) {
-  STAMP_SEQ(g, p) p.tick = g.tick;
-  copy_array(g.counts, p.counts);
-  copy_array(g.current_a, p.current_a);
-  return true;
-}
-void to_c(const SimClock& p, digitus_msg_SimClock& g) {
-  STAMP_SEQ(p, g) g.tick = p.tick;
-  g.sim_time_s = p.sim_time_s;
-}
-bool from_c(const digitus_msg_SimClock& g, SimClock& p) {
-  STAMP_SEQ(g, p) p.tick = g.tick;
-  p.sim_time_s = g.sim_time_s;
-  return true;
-}
-void to_c(const NodeStatus& p, digitus_msg_NodeStatus& g) {
-  STAMP_SEQ(p, g) put(p.node, g.node);
-  g.mode = p.mode;
-  g.step_median_us = p.step_median_us;
-  g.step_p99_us = p.step_p99_us;
-  g.step_max_us = p.step_max_us;
-  g.deadline_misses = p.deadline_misses;
-  put(p.text, g.text);
-}
-bool from_c(const digitus_msg_NodeStatus& g, NodeStatus& p) {
-  STAMP_SEQ(g, p) p.mode = g.mode;
-  p.step_median_us = g.step_median_us;
-  p.step_p99_us = g.step_p99_us;
-  p.step_max_us = g.step_max_us;
-  p.deadline_misses = g.deadline_misses;
-  return get(g.node, p.node) && get(g.text, p.text);
-}
-void to_c(const GatewayStatus& p, digitus_msg_GatewayStatus& g) {
-  STAMP_SEQ(p, g) copy_array(p.mode, g.mode);
-  g.stale_commands = p.stale_commands;
-  g.invalid_commands = p.invalid_commands;
-  g.deadline_misses = p.deadline_misses;
-  g.liveliness_losses = p.liveliness_losses;
-  g.clamped_commands = p.clamped_commands;
-}
-bool from_c(const digitus_msg_GatewayStatus& g, GatewayStatus& p) {
-  STAMP_SEQ(g, p) copy_array(g.mode, p.mode);
-  p.stale_commands = g.stale_commands;
-  p.invalid_commands = g.invalid_commands;
-  p.deadline_misses = g.deadline_misses;
-  p.liveliness_losses = g.liveliness_losses;
-  p.clamped_commands = g.clamped_commands;
-  return true;
-}
-void to_c(const EmergencyStop& p, digitus_msg_EmergencyStop& g) {
-  STAMP_SEQ(p, g) g.engaged = p.engaged;
-  put(p.source, g.source);
-  put(p.reason, g.reason);
-}
-bool from_c(const digitus_msg_EmergencyStop& g, EmergencyStop& p) {
-  STAMP_SEQ(g, p) p.engaged = g.engaged;
-  return get(g.source, p.source) && get(g.reason, p.reason);
-}
-#undef STAMP_SEQ
+// Every message both ways, from the one field list (messages.hpp).
+#define DIGITUS_PUT_(n) put(p.n, g.n);
+#define DIGITUS_GET_(n) ok = get(g.n, p.n) && ok;
+#define DIGITUS_CONVERT_(T)                          \
+  void to_c(const T& p, digitus_msg_##T& g) {        \
+    DIGITUS_FIELDS_##T(DIGITUS_PUT_)                 \
+  }                                                  \
+  bool from_c(const digitus_msg_##T& g, T& p) {      \
+    bool ok = true; /* false: over a bound */        \
+    DIGITUS_FIELDS_##T(DIGITUS_GET_) return ok;      \
+  }
+DIGITUS_MESSAGE_TYPES(DIGITUS_CONVERT_)
+#undef DIGITUS_CONVERT_
+#undef DIGITUS_GET_
+#undef DIGITUS_PUT_
 
 template <class P>
 struct CType;
@@ -281,8 +165,9 @@ const char* policy_name(dds_qos_policy_id_t id) {
 struct Endpoint {
   EndpointSpec spec;
   void record(StatusKind k, std::int32_t total, std::int32_t change, std::int32_t current = 0,
-              std::int32_t not_alive = 0, const char* policy = "") {
-    StatusEvent e{k, total, change, current, not_alive, policy};
+              std::int32_t not_alive = 0, const char* policy = "", std::uint64_t writer_id = 0,
+              std::int32_t alive_change = 0) {
+    StatusEvent e{k, total, change, current, not_alive, policy, writer_id, alive_change};
     const bool writer =
         k == StatusKind::kPublicationMatched || k == StatusKind::kOfferedDeadlineMissed ||
         k == StatusKind::kLivelinessLost || k == StatusKind::kOfferedIncompatibleQos;
@@ -315,7 +200,8 @@ void on_live_lost(dds_entity_t, const dds_liveliness_lost_status_t s, void* a) {
 void on_live_changed(dds_entity_t, const dds_liveliness_changed_status_t s, void* a) {
   ep(a)->record(StatusKind::kLivelinessChanged, 0, s.alive_count_change + s.not_alive_count_change,
                 static_cast<std::int32_t>(s.alive_count),
-                static_cast<std::int32_t>(s.not_alive_count));
+                static_cast<std::int32_t>(s.not_alive_count), "", s.last_publication_handle,
+                s.alive_count_change);
 }
 void on_lost(dds_entity_t, const dds_sample_lost_status_t s, void* a) {
   ep(a)->record(StatusKind::kSampleLost, static_cast<std::int32_t>(s.total_count),
@@ -440,7 +326,7 @@ class CycloneReader final : public ReaderBackend {
       if (n <= 0) break;
       if (info.valid_data) {
         if (from_c(*static_cast<const typename CType<P>::type*>(samples[0]), r->plain_)) {
-          r->sink_->deliver(&r->plain_);
+          r->sink_->deliver(&r->plain_, SampleInfo{info.publication_handle, 0});
         } else {
           r->ep_.record(StatusKind::kSampleRejected, 0, 1);  // over a bound: never truncated
         }

@@ -99,7 +99,7 @@ class FakeWriter final : public WriterBackend {
     std::lock_guard<std::recursive_mutex> lock(bus.mutex);
     for (const auto& r : bus.domains[domain_].readers) {
       if (r.spec.topic == spec_.topic && *incompatible_policy(spec_.qos, r.spec.qos) == '\0')
-        r.sink->deliver(msg);
+        r.sink->deliver(msg, SampleInfo{id_ + 1, 0});  // writer ids from 1
     }
     return WriteStatus::kOk;
   }

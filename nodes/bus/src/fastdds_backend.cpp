@@ -8,6 +8,7 @@
 #include <mutex>
 #include <set>
 #include <thread>
+#include <type_traits>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -54,196 +55,41 @@ bool get(const std::vector<T>& v, Bounded<T, N>& b) {
   std::copy(v.begin(), v.end(), b.data.begin());
   return true;
 }
-template <class A, class B>
-void copy_array(const A& from, B& to) {
-  for (std::size_t i = 0; i < kFingerCount; ++i) to[i] = from[i];
+template <class T, std::size_t N>
+void put(const std::array<T, N>& a, std::array<T, N>& out) {
+  out = a;
+}
+template <class T, std::size_t N>
+bool get(const std::array<T, N>& in, std::array<T, N>& a) {
+  a = in;
+  return true;
+}
+template <class V, class = std::enable_if_t<std::is_arithmetic_v<V>>>
+void put(V v, V& out) {
+  out = v;
+}
+template <class V, class = std::enable_if_t<std::is_arithmetic_v<V>>>
+bool get(V in, V& v) {
+  v = in;
+  return true;
 }
 
-void to_gen(const EmgFrame& p, gen::EmgFrame& g) {
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.channels(p.channels);
-  g.samples(p.samples);
-  g.sample_rate_hz(p.sample_rate_hz);
-  put(p.data, g.data());
-}
-bool from_gen(const gen::EmgFrame& g, EmgFrame& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.channels = g.channels();
-  p.samples = g.samples();
-  p.sample_rate_hz = g.sample_rate_hz();
-  return get(g.data(), p.data);
-}
-void to_gen(const GraspIntent& p, gen::GraspIntent& g) {
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.grasp_id(p.grasp_id);
-  put(p.grasp_name, g.grasp_name());
-  g.confidence(p.confidence);
-  g.strength(p.strength);
-  put(p.source, g.source());
-}
-bool from_gen(const gen::GraspIntent& g, GraspIntent& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.grasp_id = g.grasp_id();
-  p.confidence = g.confidence();
-  p.strength = g.strength();
-  return get(g.grasp_name(), p.grasp_name) && get(g.source(), p.source);
-}
-void to_gen(const TrajectoryWindow& p, gen::TrajectoryWindow& g) {
-  g.finger(p.finger);
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.tick(p.tick);
-  g.dt(p.dt);
-  put(p.setpoints_deg, g.setpoints_deg());
-}
-bool from_gen(const gen::TrajectoryWindow& g, TrajectoryWindow& p) {
-  p.finger = g.finger();
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.tick = g.tick();
-  p.dt = g.dt();
-  return get(g.setpoints_deg(), p.setpoints_deg);
-}
-void to_gen(const MotorCommand& p, gen::MotorCommand& g) {
-  g.finger(p.finger);
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.tick(p.tick);
-  g.duty_pct(p.duty_pct);
-  g.controller_id(p.controller_id);
-}
-bool from_gen(const gen::MotorCommand& g, MotorCommand& p) {
-  p.finger = g.finger();
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.tick = g.tick();
-  p.duty_pct = g.duty_pct();
-  p.controller_id = g.controller_id();
-  return true;
-}
-void to_gen(const FingerState& p, gen::FingerState& g) {
-  g.finger(p.finger);
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.tick(p.tick);
-  g.position_deg(p.position_deg);
-  g.velocity_deg_s(p.velocity_deg_s);
-  g.current_a(p.current_a);
-  g.applied_duty_pct(p.applied_duty_pct);
-}
-bool from_gen(const gen::FingerState& g, FingerState& p) {
-  p.finger = g.finger();
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.tick = g.tick();
-  p.position_deg = g.position_deg();
-  p.velocity_deg_s = g.velocity_deg_s();
-  p.current_a = g.current_a();
-  p.applied_duty_pct = g.applied_duty_pct();
-  return true;
-}
-void to_gen(const Actuation& p, gen::Actuation& g) {
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.tick(p.tick);
-  copy_array(p.duty_pct, g.duty_pct());
-  g.flags(p.flags);
-}
-bool from_gen(const gen::Actuation& g, Actuation& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.tick = g.tick();
-  copy_array(g.duty_pct(), p.duty_pct);
-  p.flags = g.flags();
-  return true;
-}
-void to_gen(const EncoderSample& p, gen::EncoderSample& g) {
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.tick(p.tick);
-  copy_array(p.counts, g.counts());
-  copy_array(p.current_a, g.current_a());
-}
-bool from_gen(const gen::EncoderSample& g, EncoderSample& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.tick = g.tick();
-  copy_array(g.counts(), p.counts);
-  copy_array(g.current_a(), p.current_a);
-  return true;
-}
-void to_gen(const SimClock& p, gen::SimClock& g) {
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.tick(p.tick);
-  g.sim_time_s(p.sim_time_s);
-}
-bool from_gen(const gen::SimClock& g, SimClock& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.tick = g.tick();
-  p.sim_time_s = g.sim_time_s();
-  return true;
-}
-void to_gen(const NodeStatus& p, gen::NodeStatus& g) {
-  put(p.node, g.node());
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.mode(p.mode);
-  g.step_median_us(p.step_median_us);
-  g.step_p99_us(p.step_p99_us);
-  g.step_max_us(p.step_max_us);
-  g.deadline_misses(p.deadline_misses);
-  put(p.text, g.text());
-}
-bool from_gen(const gen::NodeStatus& g, NodeStatus& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.mode = g.mode();
-  p.step_median_us = g.step_median_us();
-  p.step_p99_us = g.step_p99_us();
-  p.step_max_us = g.step_max_us();
-  p.deadline_misses = g.deadline_misses();
-  return get(g.node(), p.node) && get(g.text(), p.text);
-}
-void to_gen(const GatewayStatus& p, gen::GatewayStatus& g) {
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  copy_array(p.mode, g.mode());
-  g.stale_commands(p.stale_commands);
-  g.invalid_commands(p.invalid_commands);
-  g.deadline_misses(p.deadline_misses);
-  g.liveliness_losses(p.liveliness_losses);
-  g.clamped_commands(p.clamped_commands);
-}
-bool from_gen(const gen::GatewayStatus& g, GatewayStatus& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  copy_array(g.mode(), p.mode);
-  p.stale_commands = g.stale_commands();
-  p.invalid_commands = g.invalid_commands();
-  p.deadline_misses = g.deadline_misses();
-  p.liveliness_losses = g.liveliness_losses();
-  p.clamped_commands = g.clamped_commands();
-  return true;
-}
-void to_gen(const EmergencyStop& p, gen::EmergencyStop& g) {
-  g.stamp_ns(p.stamp_ns);
-  g.seq(p.seq);
-  g.engaged(p.engaged);
-  put(p.source, g.source());
-  put(p.reason, g.reason());
-}
-bool from_gen(const gen::EmergencyStop& g, EmergencyStop& p) {
-  p.stamp_ns = g.stamp_ns();
-  p.seq = g.seq();
-  p.engaged = g.engaged();
-  return get(g.source(), p.source) && get(g.reason(), p.reason);
-}
+// Every message both ways, from the one field list (messages.hpp): g.name() is fastddsgen's
+// accessor, a reference on a non-const object.
+#define DIGITUS_PUT_(n) put(p.n, g.n());
+#define DIGITUS_GET_(n) ok = get(g.n(), p.n) && ok;
+#define DIGITUS_CONVERT_(T)                         \
+  void to_gen(const T& p, gen::T& g) {              \
+    DIGITUS_FIELDS_##T(DIGITUS_PUT_)                \
+  }                                                 \
+  bool from_gen(const gen::T& g, T& p) {            \
+    bool ok = true; /* false: over a bound */       \
+    DIGITUS_FIELDS_##T(DIGITUS_GET_) return ok;     \
+  }
+DIGITUS_MESSAGE_TYPES(DIGITUS_CONVERT_)
+#undef DIGITUS_CONVERT_
+#undef DIGITUS_GET_
+#undef DIGITUS_PUT_
 
 template <class P>
 struct GenType;
@@ -338,9 +184,18 @@ const char* policy_name(dds::QosPolicyId_t id) {
 
 void record(const EndpointSpec& spec, bool writer, StatusKind k, std::int32_t total,
             std::int32_t change, std::int32_t current = 0, std::int32_t not_alive = 0,
-            const char* policy = "") {
-  StatusEvent e{k, total, change, current, not_alive, policy};
+            const char* policy = "", std::uint64_t writer_id = 0, std::int32_t alive_change = 0) {
+  StatusEvent e{k, total, change, current, not_alive, policy, writer_id, alive_change};
   spec.status->record(e, spec.topic.c_str(), writer);
+}
+
+/// A writer's id for SampleInfo and StatusEvent: its publication handle (the writer's
+/// 16-byte GUID in Fast DDS) folded to 64 bits with FNV-1a; the same writer gives the same id
+/// in a sample's info and in a liveliness event.
+std::uint64_t writer_id(const dds::InstanceHandle_t& h) {
+  std::uint64_t x = 14695981039346656037ULL;
+  for (std::size_t i = 0; i < 16; ++i) x = (x ^ static_cast<std::uint8_t>(h.value[i])) * 1099511628211ULL;
+  return x;
 }
 
 class FastParticipant;
@@ -436,7 +291,7 @@ class FastReader final : public ReaderBackend, public dds::DataReaderListener {
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (from_gen(sample_, plain_)) {
-        sink_->deliver(&plain_);
+        sink_->deliver(&plain_, SampleInfo{writer_id(info.publication_handle), 0});
       } else {  // over a bound: rejected and counted, never truncated
         record(spec_, false, StatusKind::kSampleRejected, 0, 1);
       }
@@ -453,7 +308,8 @@ class FastReader final : public ReaderBackend, public dds::DataReaderListener {
   void on_liveliness_changed(dds::DataReader*,
                              const eprosima::fastrtps::LivelinessChangedStatus& s) override {
     record(spec_, false, StatusKind::kLivelinessChanged, 0,
-           s.alive_count_change + s.not_alive_count_change, s.alive_count, s.not_alive_count);
+           s.alive_count_change + s.not_alive_count_change, s.alive_count, s.not_alive_count, "",
+           writer_id(s.last_publication_handle), s.alive_count_change);
   }
   void on_sample_rejected(dds::DataReader*,
                           const eprosima::fastrtps::SampleRejectedStatus& s) override {

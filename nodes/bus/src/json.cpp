@@ -12,7 +12,7 @@ namespace digitus::bus {
 namespace {
 using nlohmann::json;
 
-// One visitor per direction; each struct lists its fields once in `fields()` below.
+// One visitor per direction over each struct's one field list (visit_fields, messages.hpp).
 struct ToJson {
   json& j;
   template <class V>
@@ -140,93 +140,6 @@ struct Describe {
   }
 };
 
-// The field lists (names as in idl/digitus.idl).
-template <class M, class F>
-void fields(M& m, F& f) {
-  using T = std::remove_const_t<M>;
-  if constexpr (std::is_same_v<T, EmgFrame>) {
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("channels", m.channels);
-    f("samples", m.samples);
-    f("sample_rate_hz", m.sample_rate_hz);
-    f("data", m.data);
-  } else if constexpr (std::is_same_v<T, GraspIntent>) {
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("grasp_id", m.grasp_id);
-    f("grasp_name", m.grasp_name);
-    f("confidence", m.confidence);
-    f("strength", m.strength);
-    f("source", m.source);
-  } else if constexpr (std::is_same_v<T, TrajectoryWindow>) {
-    f("finger", m.finger);
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("tick", m.tick);
-    f("dt", m.dt);
-    f("setpoints_deg", m.setpoints_deg);
-  } else if constexpr (std::is_same_v<T, MotorCommand>) {
-    f("finger", m.finger);
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("tick", m.tick);
-    f("duty_pct", m.duty_pct);
-    f("controller_id", m.controller_id);
-  } else if constexpr (std::is_same_v<T, FingerState>) {
-    f("finger", m.finger);
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("tick", m.tick);
-    f("position_deg", m.position_deg);
-    f("velocity_deg_s", m.velocity_deg_s);
-    f("current_a", m.current_a);
-    f("applied_duty_pct", m.applied_duty_pct);
-  } else if constexpr (std::is_same_v<T, Actuation>) {
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("tick", m.tick);
-    f("duty_pct", m.duty_pct);
-    f("flags", m.flags);
-  } else if constexpr (std::is_same_v<T, EncoderSample>) {
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("tick", m.tick);
-    f("counts", m.counts);
-    f("current_a", m.current_a);
-  } else if constexpr (std::is_same_v<T, SimClock>) {
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("tick", m.tick);
-    f("sim_time_s", m.sim_time_s);
-  } else if constexpr (std::is_same_v<T, NodeStatus>) {
-    f("node", m.node);
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("mode", m.mode);
-    f("step_median_us", m.step_median_us);
-    f("step_p99_us", m.step_p99_us);
-    f("step_max_us", m.step_max_us);
-    f("deadline_misses", m.deadline_misses);
-    f("text", m.text);
-  } else if constexpr (std::is_same_v<T, GatewayStatus>) {
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("mode", m.mode);
-    f("stale_commands", m.stale_commands);
-    f("invalid_commands", m.invalid_commands);
-    f("deadline_misses", m.deadline_misses);
-    f("liveliness_losses", m.liveliness_losses);
-    f("clamped_commands", m.clamped_commands);
-  } else if constexpr (std::is_same_v<T, EmergencyStop>) {
-    f("stamp_ns", m.stamp_ns);
-    f("seq", m.seq);
-    f("engaged", m.engaged);
-    f("source", m.source);
-    f("reason", m.reason);
-  }
-}
-
 }  // namespace
 
 json to_json(TypeId t, const void* msg) {
@@ -234,7 +147,7 @@ json to_json(TypeId t, const void* msg) {
     using T = decltype(tag);
     json j = json::object();
     ToJson v{j};
-    fields(*static_cast<const T*>(msg), v);
+    visit_fields(*static_cast<const T*>(msg), v);
     return j;
   });
 }
@@ -245,7 +158,7 @@ void from_json(TypeId t, const json& j, void* msg) {
   visit_type(t, [&](auto tag) {
     using T = decltype(tag);
     FromJson v{j, type, {}};
-    fields(*static_cast<T*>(msg), v);
+    visit_fields(*static_cast<T*>(msg), v);
     for (auto it = j.begin(); it != j.end(); ++it)
       if (v.seen.count(it.key()) == 0)
         throw DataError(type + ": unknown field '" + it.key() + "'; fields:\n" +
@@ -258,7 +171,7 @@ std::string describe_fields(TypeId t) {
   std::ostringstream out;
   visit_type(t, [&](auto tag) {
     Describe d{out};
-    fields(tag, d);
+    visit_fields(tag, d);
     return 0;
   });
   return out.str();

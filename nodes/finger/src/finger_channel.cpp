@@ -20,6 +20,8 @@ std::string_view to_string(HoldReason r) noexcept {
       return "invalid trajectory window";
     case HoldReason::kInvalidState:
       return "invalid finger state";
+    case HoldReason::kDiverged:
+      return "law diverged (last output held, restarted)";
   }
   return "?";
 }
@@ -43,6 +45,13 @@ void FingerChannel::on_state_timeout() noexcept {
   hold_ = HoldReason::kNoState;
   running_ = false;
   ++counters_.state_timeouts;
+}
+
+void FingerChannel::new_epoch() noexcept {
+  last_tick_ = -1;
+  running_ = false;
+  hold_ = HoldReason::kNotStarted;
+  ++counters_.epochs;
 }
 
 ChannelStep FingerChannel::on_state(const bus::FingerState& state,
@@ -98,6 +107,16 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
   }
   s.step = ctl_->step(state.position_deg, aligned_.data(), n, s.duty);
   if (s.step == controller::StepStatus::kInvalidInput) return hold(HoldReason::kInvalidState);
+  if (s.step == controller::StepStatus::kDiverged) {
+    // The law went non-finite: it held its last output and restarted itself at (y, u); the
+    // command is that held value (finite by the controller's contract), reported.
+    ++counters_.diverged;
+    last_duty_ = s.duty;
+    hold_ = HoldReason::kDiverged;
+    s.hold = HoldReason::kDiverged;
+    ++counters_.commands;
+    return s;
+  }
   if (s.step == controller::StepStatus::kSaturated ||
       s.step == controller::StepStatus::kConstrained)
     ++counters_.saturated;

@@ -228,7 +228,18 @@ void FingerNode::collect() noexcept {
     const std::uint8_t f = s.ch->finger();
     RxState in;
     const bus::FingerState& st = in.msg;
-    if (state_in_[f].take_new(in) && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
+    const bool got = state_in_[f].take_new(in);
+    if (got && s.have_epoch && st.epoch != s.epoch) {
+      // The plant restarted: ticks from 0 again; a pending state of the old session is void.
+      s.ch->new_epoch();
+      s.have_pending = false;
+      exec_->recorder().incident(st.tick, "plant restarted", now);
+    }
+    if (got) {
+      s.epoch = st.epoch;
+      s.have_epoch = true;
+    }
+    if (got && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
         (!s.have_pending || st.tick > s.pending.tick)) {
       // A tick this controller will never command: superseded while pending, or overwritten
       // in the hand-off before the loop took it (the gateway sees it as a missing command).

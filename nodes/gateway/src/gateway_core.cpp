@@ -14,6 +14,18 @@ ClockMode parse_clock_mode(const std::string& s) {
 }
 const char* to_string(ClockMode m) { return m == ClockMode::kWall ? "wall" : "lockstep"; }
 
+const char* to_string(FingerMode m) {
+  switch (m) {
+    case FingerMode::kOff:
+      return "off";
+    case FingerMode::kActive:
+      return "active";
+    case FingerMode::kSafe:
+      return "safe";
+  }
+  return "?";
+}
+
 const char* to_string(SafeCause c) {
   switch (c) {
     case SafeCause::kNone:
@@ -50,6 +62,8 @@ const char* to_string(Verdict v) {
       return "wrong_owner";
     case Verdict::kNoState:
       return "no_state";
+    case Verdict::kCount:
+      break;
   }
   return "?";
 }
@@ -78,14 +92,32 @@ void GatewayConfig::validate() const {
   need(recover_count >= 1 && recover_count <= 10000, "recover_count", "1..10000");
   for (std::size_t f = 0; f < kFingers; ++f) {
     const std::string name(bus::finger_name(static_cast<std::uint8_t>(f)));
-    need(std::isfinite(deg_per_count[f]) && deg_per_count[f] != 0.0,
-         "fingers." + name + ".deg_per_count", "finite, non-zero");
+    need(std::isfinite(deg_per_count[f]) && deg_per_count[f] > 0.0 && deg_per_count[f] <= 360.0,
+         "calibration." + name + ".deg_per_count",
+         "(0, 360] deg per count (positive duty must raise the angle: the joint guard relies on "
+         "it; correct a reversed encoder in the hand backend)");
     need(std::isfinite(min_deg[f]) && std::isfinite(max_deg[f]) && min_deg[f] < max_deg[f],
-         "fingers." + name + ".min_deg/max_deg", "finite, min < max");
+         "calibration." + name + ".min_deg/max_deg", "finite, min < max");
   }
 }
 
-GatewayCore::GatewayCore(const GatewayConfig& config) : config_(config) { config_.validate(); }
+GatewayCore::GatewayCore(const GatewayConfig& config)
+    : config_(config), validator_(config.mode, config.active) {
+  config_.validate();
+  for (auto& f : fingers_) f.fsm = FingerFsm(config_.recover_count);
+}
+
+void GatewayCore::new_epoch(std::uint32_t epoch) noexcept {
+  if (has_tick_) ++epoch_changes_;
+  epoch_ = epoch;
+  has_tick_ = false;
+  for (FingerSlot& s : fingers_) {
+    s.own.new_epoch();
+    s.fsm.new_epoch();
+    s.pending = false;
+    s.has_position = false;
+  }
+}
 
 bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
                              std::array<bus::FingerState, kFingers>& out) noexcept {
@@ -93,8 +125,11 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
     started_ = true;
     start_ns_ = now_ns;
   }
-  if (has_tick_ && s.tick < tick_) return false;
-  const bool first = !has_tick_;
+  if (!has_tick_ || s.epoch != epoch_) {
+    new_epoch(s.epoch);  // the first sample, or a restarted plant
+  } else if (s.tick < tick_) {
+    return false;
+  }
   has_tick_ = true;
   tick_ = s.tick;
   tick_start_ns_ = now_ns;
@@ -106,12 +141,23 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
     st.stamp_ns = now_ns;
     st.seq = s.tick;
     st.tick = s.tick;
+    st.epoch = s.epoch;
+    // Over the ticks since the last sample (a skipped sample must not double it); a
+    // repeated tick repeats its velocity; the first sample of a session has none.
+    if (!slot.has_position) {
+      slot.velocity_deg_s = 0.0;
+    } else if (s.tick > slot.position_tick) {
+      slot.velocity_deg_s = (pos - slot.position_deg) /
+                            (static_cast<double>(s.tick - slot.position_tick) * config_.ts_s);
+    }
     st.position_deg = pos;
-    st.velocity_deg_s = first ? 0.0 : (pos - slot.position_deg) / config_.ts_s;
+    st.velocity_deg_s = slot.velocity_deg_s;
     st.current_a = s.current_a[f];
     st.applied_duty_pct = applied_duty(f);  // what the plant held up to this tick
     slot.position_deg = pos;
-    if (!slot.pending && !(slot.has_tick && slot.last_tick == tick_)) {
+    slot.position_tick = s.tick;
+    slot.has_position = true;
+    if (!slot.pending && !(slot.own.has_tick() && slot.own.last_tick() == tick_)) {
       slot.pending = true;
       slot.pending_since_ns = now_ns;
     }
@@ -121,6 +167,7 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
 }
 
 Verdict GatewayCore::reject(FingerSlot& s, Verdict v) noexcept {
+  ++s.n.verdicts[static_cast<std::size_t>(v)];
   switch (v) {
     case Verdict::kStale:
       ++s.n.stale;
@@ -137,69 +184,39 @@ Verdict GatewayCore::reject(FingerSlot& s, Verdict v) noexcept {
       ++s.n.invalid;
       break;
   }
-  s.valid_streak = 0;  // recovery needs *consecutive* valid commands
+  s.fsm.on_rejected();  // recovery needs valid commands for consecutive ticks
   return v;
 }
 
-Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns) noexcept {
+Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns,
+                                std::uint64_t writer) noexcept {
   if (!started_) {
     started_ = true;
     start_ns_ = now_ns;
   }
-  if (c.finger >= kFingers || !config_.active[c.finger]) {
+  const Verdict content = validator_.check(c, has_tick_, tick_);
+  if (content == Verdict::kUnknownFinger) {
     ++invalid_unknown_finger_;
-    return Verdict::kUnknownFinger;
+    return content;
   }
   FingerSlot& s = fingers_[c.finger];
-  if (!has_tick_) return reject(s, Verdict::kNoState);
-  if (!std::isfinite(c.duty_pct)) return reject(s, Verdict::kNotFinite);
-  if (std::fabs(c.duty_pct) > 100.0) return reject(s, Verdict::kOutOfRange);
-  if (c.tick > tick_) return reject(s, Verdict::kFuture);
-  // Fresh: the command for the plant's tick k (wall mode also k-1, which the plant still
-  // holds over [k, k+1) when it arrives late); never older, never twice for the same tick.
-  const std::uint64_t oldest = config_.mode == ClockMode::kWall && tick_ > 0 ? tick_ - 1 : tick_;
-  if (c.tick < oldest) return reject(s, Verdict::kStale);
-  // Owner: the first writer of the finger; a new controller takes over only once the old
-  // one is not live (the finger is not ACTIVE: SAFE after deadline/liveliness, or OFF). A
-  // restarted controller (same id, its sequence counting from 1 again) is such a new one.
-  bool new_owner = !s.has_owner;
-  if (s.has_owner && c.controller_id != s.owner) {
-    if (s.mode == FingerMode::kActive) return reject(s, Verdict::kWrongOwner);
-    new_owner = true;
-  } else if (s.has_owner && s.mode != FingerMode::kActive && s.has_seq && c.seq <= s.last_seq) {
-    new_owner = true;
-  }
-  if (!new_owner) {
-    if (s.has_seq && c.seq <= s.last_seq) return reject(s, Verdict::kOutOfSequence);
-    if (s.has_tick && c.tick <= s.last_tick) return reject(s, Verdict::kStale);
-  }
-  s.has_owner = true;
-  s.owner = c.controller_id;
-  s.has_seq = true;
-  s.last_seq = c.seq;
-  s.has_tick = true;
-  s.last_tick = c.tick;
+  if (content != Verdict::kAccepted) return reject(s, content);
+  const FingerMode before = s.fsm.mode();
+  const Verdict owned = s.own.admit(c, writer, s.fsm.live());
+  if (owned != Verdict::kAccepted) return reject(s, owned);
+  s.n.takeovers = s.own.takeovers();
   s.last_valid_ns = now_ns;
   if (c.tick == tick_) s.pending = false;
   s.ever_commanded = true;
   ++s.n.accepted;
-  if (s.mode == FingerMode::kOff) {
-    if (estop_) {
-      s.mode = FingerMode::kSafe;
-      s.cause = SafeCause::kEmergencyStop;
-      s.valid_streak = 0;
-      return Verdict::kAcceptedSafe;
-    }
-    s.mode = FingerMode::kActive;
-  } else if (s.mode == FingerMode::kSafe) {
-    if (estop_) return Verdict::kAcceptedSafe;
-    if (++s.valid_streak < config_.recover_count) return Verdict::kAcceptedSafe;
-    s.mode = FingerMode::kActive;  // hysteresis passed: resume from duty 0, rate-limited
-    s.cause = SafeCause::kNone;
-    s.valid_streak = 0;
-  }
+  const Verdict v = s.fsm.on_admitted(c.tick);
+  ++s.n.verdicts[static_cast<std::size_t>(v)];
+  s.n.safe_transitions = s.fsm.safe_transitions();
+  s.n.recoveries = s.fsm.recoveries();
+  if (v != Verdict::kAccepted) return v;
+  if (before != FingerMode::kActive) s.duty = 0.0;  // resume from 0, rate-limited
   s.duty = shape_duty(c.finger, c.duty_pct);
-  return Verdict::kAccepted;
+  return v;
 }
 
 double GatewayCore::shape_duty(std::size_t f, double duty) noexcept {
@@ -213,19 +230,22 @@ double GatewayCore::shape_duty(std::size_t f, double duty) noexcept {
   return r.duty;
 }
 
-void GatewayCore::go_safe(FingerSlot& s, SafeCause cause) noexcept {
-  if (s.mode != FingerMode::kSafe) ++s.n.safe_transitions;
-  s.mode = FingerMode::kSafe;
-  s.cause = cause;
-  s.duty = 0.0;  // type-1 plant: zero duty holds the position
-  s.valid_streak = 0;
+void GatewayCore::go_safe(FingerSlot& s, SafeCause cause, bool from_off) noexcept {
+  if (s.fsm.on_fault(cause, from_off)) s.duty = 0.0;  // type-1 plant: zero duty holds
+  s.n.safe_transitions = s.fsm.safe_transitions();
 }
 
-void GatewayCore::on_liveliness_lost(std::size_t finger) noexcept {
-  if (finger >= kFingers || !config_.active[finger]) return;
-  FingerSlot& s = fingers_[finger];
-  ++s.n.liveliness_losses;
-  if (s.mode == FingerMode::kActive) go_safe(s, SafeCause::kLiveliness);
+int GatewayCore::on_liveliness_lost(std::uint64_t writer) noexcept {
+  if (writer == 0) return 0;
+  int owned = 0;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    FingerSlot& s = fingers_[f];
+    if (!config_.active[f] || !s.own.has_owner() || s.own.owner_writer() != writer) continue;
+    ++owned;
+    ++s.n.liveliness_losses;
+    go_safe(s, SafeCause::kLiveliness);
+  }
+  return owned;
 }
 
 void GatewayCore::on_estop(bool engaged) noexcept {
@@ -233,8 +253,9 @@ void GatewayCore::on_estop(bool engaged) noexcept {
   for (std::size_t f = 0; f < kFingers; ++f) {
     FingerSlot& s = fingers_[f];
     if (!config_.active[f]) continue;
-    if (engaged && s.mode != FingerMode::kOff) go_safe(s, SafeCause::kEmergencyStop);
-    if (!engaged) s.valid_streak = 0;  // recovery counts only commands after the release
+    s.fsm.on_estop(engaged);
+    if (s.fsm.mode() == FingerMode::kSafe) s.duty = 0.0;
+    s.n.safe_transitions = s.fsm.safe_transitions();
   }
 }
 
@@ -249,13 +270,14 @@ int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
     if (!config_.active[f]) continue;
     // The deadline runs from the first plant tick the finger has not answered: a controller
     // is never blamed for a state it has not received (a late plant, a waiting lockstep).
-    if (s.mode == FingerMode::kActive && s.pending && now_ns > s.pending_since_ns + deadline) {
+    const FingerMode m = s.fsm.mode();
+    if (m == FingerMode::kActive && s.pending && now_ns > s.pending_since_ns + deadline) {
       ++s.n.deadline_misses;
       go_safe(s, SafeCause::kDeadline);
       ++n;
-    } else if (s.mode == FingerMode::kOff && !s.ever_commanded && now_ns > start_ns_ + grace) {
+    } else if (m == FingerMode::kOff && !s.ever_commanded && now_ns > start_ns_ + grace) {
       ++s.n.deadline_misses;  // no controller showed up within the start-up grace
-      go_safe(s, SafeCause::kDeadline);
+      go_safe(s, SafeCause::kDeadline, true);
       ++n;
     }
   }
@@ -269,9 +291,10 @@ bool GatewayCore::ready(std::uint64_t now_ns) const noexcept {
   for (std::size_t f = 0; f < kFingers; ++f) {
     const FingerSlot& s = fingers_[f];
     if (!config_.active[f]) continue;
-    if (s.has_tick && s.last_tick == tick_) continue;
-    if (s.mode == FingerMode::kActive) return false;  // check_deadlines decides
-    if (s.mode == FingerMode::kOff) return false;     // start-up grace, then SAFE
+    if (s.own.has_tick() && s.own.last_tick() == tick_) continue;
+    const FingerMode m = s.fsm.mode();
+    if (m == FingerMode::kActive) return false;  // check_deadlines decides
+    if (m == FingerMode::kOff) return false;     // start-up grace, then SAFE
     // SAFE: wait up to one deadline per tick for a (recovering) controller.
     if (now_ns < tick_start_ns_ + deadline) return false;
   }
@@ -280,16 +303,17 @@ bool GatewayCore::ready(std::uint64_t now_ns) const noexcept {
 
 double GatewayCore::applied_duty(std::size_t f) const noexcept {
   const FingerSlot& s = fingers_[f];
-  return config_.active[f] && s.mode == FingerMode::kActive ? s.duty : 0.0;
+  return config_.active[f] && s.fsm.live() ? s.duty : 0.0;
 }
 
 void GatewayCore::actuation(bus::Actuation& out) const noexcept {
   out.tick = tick_;
+  out.epoch = epoch_;
   out.flags = config_.mode == ClockMode::kLockstep ? bus::Actuation::kFlagLockstep : 0U;
   for (std::size_t f = 0; f < kFingers; ++f) {
     const FingerSlot& s = fingers_[f];
     out.duty_pct[f] = applied_duty(f);
-    if (config_.active[f] && s.mode == FingerMode::kSafe)
+    if (config_.active[f] && s.fsm.mode() == FingerMode::kSafe)
       out.flags |= bus::Actuation::kFlagSafeState;
   }
 }
@@ -302,7 +326,7 @@ void GatewayCore::status(bus::GatewayStatus& out) const noexcept {
   out.clamped_commands = 0;
   for (std::size_t f = 0; f < kFingers; ++f) {
     const FingerSlot& s = fingers_[f];
-    out.mode[f] = static_cast<std::uint8_t>(config_.active[f] ? s.mode : FingerMode::kOff);
+    out.mode[f] = static_cast<std::uint8_t>(config_.active[f] ? s.fsm.mode() : FingerMode::kOff);
     out.stale_commands += s.n.stale;
     out.invalid_commands += s.n.invalid;
     out.deadline_misses += s.n.deadline_misses;

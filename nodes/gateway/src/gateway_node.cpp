@@ -130,18 +130,24 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
 }
 
 namespace {
-template <class Queue>
-bus::ReaderOptions<bus::MotorCommand> command_opts(double ts, std::atomic<bool>* drop, Queue* q) {
+template <class Queue, class Lost>
+bus::ReaderOptions<bus::MotorCommand> command_opts(double ts, Queue* q, Lost* lost,
+                                                   std::atomic<std::uint64_t>* overflow) {
   bus::ReaderOptions<bus::MotorCommand> o;
-  // Every command is validated and counted, none is skipped: queued with its receive time.
-  o.on_sample = [q](const bus::MotorCommand& m) { (void)q->push({m, node::now_ns()}); };
+  // Every command is validated and counted, none is skipped: queued with its receive time
+  // and its writer.
+  o.on_sample = [q](const bus::MotorCommand& m, const bus::SampleInfo& i) {
+    (void)q->push({m, i.rx_ns, i.writer});
+  };
   // Keep-last 16 per instance (history is not a request-offered policy): a burst of commands
   // on one finger is validated and counted, not overwritten in the DDS cache.
   o.qos = bus::topic_qos(bus::TypeId::kMotorCommand, ts);
   o.qos->depth = 16;
-  o.on_status = [drop](const bus::StatusEvent& e) {
-    if (e.kind == bus::StatusKind::kLivelinessChanged && e.not_alive > 0)
-      drop->store(true, std::memory_order_release);
+  // The event names the writer that is no longer alive: the fingers it owns go SAFE.
+  o.on_status = [lost, overflow](const bus::StatusEvent& e) {
+    if (e.kind == bus::StatusKind::kLivelinessChanged && e.alive_change < 0 &&
+        !lost->push(e.writer))
+      overflow->fetch_add(1, std::memory_order_relaxed);
   };
   return o;
 }
@@ -163,7 +169,8 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
       options_(std::move(options)),
       exec_(p, executor_options(config, options_, dispatch)),
       backend_(backend ? std::move(backend) : make_sim_backend(p, exec_)),
-      commands_(p, exec_.input(command_opts(config.ts_s, &liveliness_drop_, &command_queue_))),
+      commands_(p, exec_.input(command_opts(config.ts_s, &command_queue_, &liveliness_lost_,
+                                            &liveliness_overflow_))),
       estop_(p, exec_.input(bus::ReaderOptions<bus::EmergencyStop>{})),
       states_(p),
       gw_status_(p) {
@@ -238,7 +245,7 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   while (command_queue_.pop(rc)) {
     const bus::MotorCommand& c = rc.msg;
     fr.mark(c.tick, node::Hop::kCommandReceived, rc.rx_ns);
-    const Verdict v = core_.on_command(c, now_ns);
+    const Verdict v = core_.on_command(c, now_ns, rc.writer);
     if (v == Verdict::kAccepted) changed = true;
     if (!accepted(v) && options_.verbose &&
         (rejections_logged_++ < 10 || rejections_logged_ % 1000 == 0))
@@ -247,14 +254,24 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
                    static_cast<unsigned long long>(c.tick), static_cast<unsigned long long>(c.seq),
                    c.duty_pct, to_string(v));
   }
-  if (liveliness_drop_.exchange(false, std::memory_order_acq_rel)) {
-    // The event does not name the instance: the fingers that owe a command for a tick sent
-    // 1.5 Ts ago or more are the ones whose controller died (a finger quiet because the plant
-    // stopped sending ticks owes nothing and stays as it is).
-    const auto quiet = static_cast<std::uint64_t>(1.5 * core_.config().ts_s * 1e9);
+  std::uint64_t lost_writer = 0;
+  while (liveliness_lost_.pop(lost_writer)) {
+    // A writer that owns no finger (a controller that never got one, or the old writer of
+    // a finger taken over since) changes nothing; counted in the status text.
+    if (core_.on_liveliness_lost(lost_writer) == 0) {
+      ++liveliness_unowned_;
+      if (options_.verbose)
+        std::fprintf(stderr, "[%s] a command writer that owns no finger lost liveliness (%llu so far)\n",
+                     options_.name.c_str(), static_cast<unsigned long long>(liveliness_unowned_));
+    }
+    changed = true;
+  }
+  if (liveliness_overflow_.exchange(0, std::memory_order_acq_rel) > 0) {
+    // More losses than the queue held: which writers is unknown, so every owner is taken
+    // as lost (fail safe).
     for (std::size_t f = 0; f < kFingers; ++f)
-      if (core_.mode(f) == FingerMode::kActive && core_.awaiting_command(f, now_ns, quiet))
-        core_.on_liveliness_lost(f);
+      (void)core_.on_liveliness_lost(core_.ownership(f).owner_writer());
+    changed = true;
   }
   if (core_.check_deadlines(now_ns) > 0) changed = true;
   for (std::size_t f = 0; f < kFingers; ++f) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -123,8 +124,18 @@ std::string to_yaml(const PlantConfig& c) {
 
 // ---------------------------------------------------------------------------------------------
 
-PlantCore::PlantCore(const PlantConfig& config, const plant_sim::HandParams& hand)
-    : config_(config), hand_(hand, config.seed) {
+namespace {
+std::uint32_t draw_epoch() {
+  std::random_device rd;  // a session id, not a secret: distinct across restarts is enough
+  std::uint32_t e = 0;
+  while (e == 0) e = rd();
+  return e;
+}
+}  // namespace
+
+PlantCore::PlantCore(const PlantConfig& config, const plant_sim::HandParams& hand,
+                     std::uint32_t epoch)
+    : config_(config), hand_(hand, config.seed), epoch_(epoch != 0 ? epoch : draw_epoch()) {
   config_.validate();
   hand_.reset(config_.initial_deg);
 }
@@ -139,20 +150,24 @@ void PlantCore::sample(bus::EncoderSample& enc, bus::SimClock& clock,
   const auto current = hand_.current_a();
   enc.stamp_ns = now_ns;
   enc.tick = tick_;
+  enc.epoch = epoch_;
   for (std::size_t f = 0; f < kFingers; ++f) {
     enc.counts[f] = static_cast<std::int32_t>(counts[f]);
     enc.current_a[f] = current[f];
   }
   clock.stamp_ns = now_ns;
   clock.tick = tick_;
+  clock.epoch = epoch_;
   clock.sim_time_s = static_cast<double>(tick_) * config_.ts_s;
 }
 
 bool PlantCore::offer_at(const bus::Actuation& a, double frac) noexcept {
   const bool wall = config_.mode == ClockMode::kWall;
   const bool fresh = a.tick == tick_ || (wall && tick_ > 0 && a.tick + 1 == tick_);
-  if (!fresh || a.tick > tick_ || (has_applied_ && a.tick < applied_tick_)) {
-    ++stale_;  // an Actuation for tick j < k-1 (or an older one than applied) is never applied
+  if (a.epoch != epoch_ || !fresh || a.tick > tick_ || (has_applied_ && a.tick < applied_tick_)) {
+    // An Actuation for tick j < k-1 (or an older one than applied), or for another session
+    // (a gateway still answering the plant before a restart), is never applied.
+    ++stale_;
     return false;
   }
   frac = std::isfinite(frac) ? std::min(std::max(frac, 0.0), 1.0) : 0.0;

@@ -30,7 +30,8 @@ TrajectoryNode::TrajectoryNode(bus::Participant& p, const trajectory::GraspLibra
                                TrajectoryNodeConfig config, trajectory::SetpointProfile setpoints,
                                node::Dispatch dispatch)
     : config_(std::move(config)),
-      generator_(library, generator, std::move(script), std::move(setpoints)),
+      initial_generator_(library, generator, std::move(script), std::move(setpoints)),
+      generator_(initial_generator_),
       window_writer_(p) {
   config_.validate();
   node::ExecutorOptions eo;
@@ -60,9 +61,24 @@ TrajectoryNode::~TrajectoryNode() {
 
 bool TrajectoryNode::ready() noexcept {
   bus::SimClock clk;
-  if (clock_reader_->take_new(clk) && static_cast<std::int64_t>(clk.tick) > last_tick_) {
-    clock_ = clk;
-    have_clock_ = true;
+  if (clock_reader_->take_new(clk)) {
+    if (have_epoch_ && clk.epoch != epoch_) {
+      // The plant restarted: its ticks count from 0 again, and so does the timeline (a fresh
+      // copy of the generator; allocates, once per restart, off the per-tick path).
+      ++epoch_changes_;
+      last_tick_ = -1;
+      have_clock_ = false;
+      generator_.emplace(initial_generator_);
+      std::fprintf(stderr, "[%s] the plant restarted (session %u -> %u): timeline from tick 0\n",
+                   config_.node_name.c_str(), static_cast<unsigned>(epoch_),
+                   static_cast<unsigned>(clk.epoch));
+    }
+    epoch_ = clk.epoch;
+    have_epoch_ = true;
+    if (static_cast<std::int64_t>(clk.tick) > last_tick_) {
+      clock_ = clk;
+      have_clock_ = true;
+    }
   }
   return have_clock_;
 }
@@ -87,14 +103,14 @@ bool TrajectoryNode::step() noexcept {
   bus::GraspIntent intent;
   if (intent_reader_->take_new(intent)) {
     ++intents_;
-    generator_.on_intent(static_cast<int>(intent.grasp_id), static_cast<double>(intent.confidence));
+    generator_->on_intent(static_cast<int>(intent.grasp_id), static_cast<double>(intent.confidence));
   }
   for (std::size_t f = 0; f < bus::kFingerCount; ++f) {
     bus::FingerState st;
     if (state_in_[f].take_new(st) && std::isfinite(st.position_deg))
-      generator_.on_state(f, st.position_deg);
+      generator_->on_state(f, st.position_deg);
   }
-  last_status_ = generator_.tick(k, out_);
+  last_status_ = generator_->tick(k, out_);
   if (last_status_ == trajectory::TickStatus::kUnknownGrasp ||
       last_status_ == trajectory::TickStatus::kIntentIgnored)
     ++bad_intents_;
@@ -125,7 +141,7 @@ void TrajectoryNode::fill_status(bus::NodeStatus& st) noexcept {
   std::snprintf(text, sizeof(text), "tick %lld, intents %llu (rejected %llu), script %s, last %s",
                 static_cast<long long>(last_tick_), static_cast<unsigned long long>(intents_),
                 static_cast<unsigned long long>(bad_intents_),
-                generator_.script_finished() ? "done" : "running",
+                generator_->script_finished() ? "done" : "running",
                 trajectory::to_string(last_status_).data());
   (void)st.text.assign(std::string_view(text, std::min<std::size_t>(std::strlen(text), 127)));
 }

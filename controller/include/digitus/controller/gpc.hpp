@@ -52,7 +52,8 @@ class Gpc {
   /// One control step at tick t. `y` is the measured output y(t); `window[0..n-1]` holds the
   /// set points w(t), w(t+1), ... (n >= 1). Beyond min(n - 1, preview) the last value is held;
   /// with preview = 0 w(t) is held over the horizon. Writes the input u(t) to `u`.
-  /// No allocation, never throws; on non-finite input holds the previous u.
+  /// No allocation, never throws; on non-finite input holds the previous u; a non-finite
+  /// result or memory is contained (kDiverged): u is then the last output, held.
   StepStatus step(double y, const double* window, int n, double& u);
 
   /// Tells the controller the input actually applied (e.g. after a gateway clamp), so the
@@ -73,9 +74,14 @@ class Gpc {
   /// The optimal increment sequence of the last step (constrained variant only; else empty).
   [[nodiscard]] const Eigen::VectorXd& last_increments() const { return x_; }
   [[nodiscard]] double last_input() const { return u_prev_; }
+  /// Steps that returned kDiverged.
+  [[nodiscard]] std::uint64_t divergences() const { return diverged_; }
 
  private:
   void fill_reference(const double* window, int n);
+  /// Containment of a non-finite step: holds `last` (the last output, 0 if it is not a valid
+  /// one), restarts at rest at (y, last), counts it. Returns kDiverged.
+  StepStatus diverged(double y, double last, double& u);
   void push_output(double y);
   void push_increment(double du);
 
@@ -92,6 +98,7 @@ class Gpc {
   double u_prev_ = 0.0;          // u(t), the last input returned (or applied)
   double u_before_ = 0.0;        // u(t-1)
   double last_filter_mem_ = 0.0; // filter-memory part of the last du_f
+  std::uint64_t diverged_ = 0;
   // Constrained variant.
   std::unique_ptr<DenseQp> qp_;
   Eigen::MatrixXd qp_g_;        // alpha G'

@@ -14,7 +14,10 @@ namespace digitus::controller {
 struct QpResult {
   int iterations = 0;
   int active = 0;          ///< size of the final working set
-  bool converged = false;  ///< KKT conditions met (false: iteration bound hit)
+  bool converged = false;  ///< KKT conditions met (false: iteration bound hit, or failed)
+  /// The working set's S could not be factored (numerically dependent rows, or non-finite
+  /// data): the solve stopped at its last feasible iterate.
+  bool factor_failed = false;
 };
 
 class DenseQp {

@@ -10,6 +10,10 @@ enum class [[nodiscard]] StepStatus {
   kConstrained,    ///< the QP ran and at least one constraint is active at its solution
   kQpIterLimit,    ///< the QP hit its iteration bound; a feasible, suboptimal value is returned
   kInvalidInput,   ///< a measurement or set point was not finite; the previous output is held
+  kDiverged,       ///< the law's output or memory went non-finite: the last finite output is
+                   ///< held and the controller restarted bumplessly at (y, that output)
+  kQpFailed,       ///< the QP could not factor its working set; its last feasible iterate
+                   ///< is used (a value within every limit)
 };
 
 constexpr std::string_view to_string(StepStatus s) {
@@ -19,6 +23,8 @@ constexpr std::string_view to_string(StepStatus s) {
     case StepStatus::kConstrained: return "constrained";
     case StepStatus::kQpIterLimit: return "qp_iteration_limit";
     case StepStatus::kInvalidInput: return "invalid_input";
+    case StepStatus::kDiverged: return "diverged";
+    case StepStatus::kQpFailed: return "qp_factorisation_failed";
   }
   return "unknown";
 }

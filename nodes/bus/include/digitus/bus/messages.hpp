@@ -117,6 +117,7 @@ struct FingerState {
   std::uint64_t stamp_ns = 0;
   std::uint64_t seq = 0;
   std::uint64_t tick = 0;
+  std::uint32_t epoch = 0;  ///< the plant session (EncoderSample::epoch) `tick` counts in
   double position_deg = 0.0;
   double velocity_deg_s = 0.0;
   double current_a = 0.0;
@@ -133,6 +134,7 @@ struct Actuation {
   std::uint64_t stamp_ns = 0;
   std::uint64_t seq = 0;
   std::uint64_t tick = 0;
+  std::uint32_t epoch = 0;  ///< the plant session it answers; a plant applies only its own
   std::array<double, kFingerCount> duty_pct{};
   std::uint32_t flags = 0;
 };
@@ -142,6 +144,9 @@ struct EncoderSample {
   std::uint64_t stamp_ns = 0;
   std::uint64_t seq = 0;
   std::uint64_t tick = 0;
+  /// The plant's session id, drawn at its start (never 0): ticks count from 0 in each
+  /// session, so a new epoch tells the gateway and the controllers that the plant restarted.
+  std::uint32_t epoch = 0;
   std::array<std::int32_t, kFingerCount> counts{};
   std::array<double, kFingerCount> current_a{};
 };
@@ -151,6 +156,7 @@ struct SimClock {
   std::uint64_t stamp_ns = 0;
   std::uint64_t seq = 0;
   std::uint64_t tick = 0;
+  std::uint32_t epoch = 0;  ///< as EncoderSample::epoch
   double sim_time_s = 0.0;
 };
 
@@ -188,5 +194,48 @@ struct EmergencyStop {
   FixedString<31> source;
   FixedString<127> reason;
 };
+
+// ---- one list of every message's fields -------------------------------------------------
+// Each message's fields, in idl/digitus.idl's order and with its names. The vendor adapters'
+// conversions and the JSON codec expand these lists, so a field is declared three times in
+// all: the IDL, the struct above, and here (a compile error names any that disagree).
+#define DIGITUS_FIELDS_EmgFrame(F) F(stamp_ns) F(seq) F(channels) F(samples) F(sample_rate_hz) F(data)
+#define DIGITUS_FIELDS_GraspIntent(F) \
+  F(stamp_ns) F(seq) F(grasp_id) F(grasp_name) F(confidence) F(strength) F(source)
+#define DIGITUS_FIELDS_TrajectoryWindow(F) F(finger) F(stamp_ns) F(seq) F(tick) F(dt) F(setpoints_deg)
+#define DIGITUS_FIELDS_MotorCommand(F) \
+  F(finger) F(stamp_ns) F(seq) F(tick) F(duty_pct) F(controller_id)
+#define DIGITUS_FIELDS_FingerState(F)                                                    \
+  F(finger) F(stamp_ns) F(seq) F(tick) F(epoch) F(position_deg) F(velocity_deg_s) F(current_a) \
+      F(applied_duty_pct)
+#define DIGITUS_FIELDS_Actuation(F) F(stamp_ns) F(seq) F(tick) F(epoch) F(duty_pct) F(flags)
+#define DIGITUS_FIELDS_EncoderSample(F) F(stamp_ns) F(seq) F(tick) F(epoch) F(counts) F(current_a)
+#define DIGITUS_FIELDS_SimClock(F) F(stamp_ns) F(seq) F(tick) F(epoch) F(sim_time_s)
+#define DIGITUS_FIELDS_NodeStatus(F)                                                      \
+  F(node) F(stamp_ns) F(seq) F(mode) F(step_median_us) F(step_p99_us) F(step_max_us) \
+      F(deadline_misses) F(text)
+#define DIGITUS_FIELDS_GatewayStatus(F)                                                  \
+  F(stamp_ns) F(seq) F(mode) F(stale_commands) F(invalid_commands) F(deadline_misses) \
+      F(liveliness_losses) F(clamped_commands)
+#define DIGITUS_FIELDS_EmergencyStop(F) F(stamp_ns) F(seq) F(engaged) F(source) F(reason)
+/// Every message type, for code generated per type (X(T) for each).
+#define DIGITUS_MESSAGE_TYPES(X)                                                          \
+  X(EmgFrame) X(GraspIntent) X(TrajectoryWindow) X(MotorCommand) X(FingerState) X(Actuation) \
+      X(EncoderSample) X(SimClock) X(NodeStatus) X(GatewayStatus) X(EmergencyStop)
+
+/// Calls f(name, field) for each field of m, in IDL order (m may be const).
+#define DIGITUS_VISIT_FIELD_(n) f(#n, m.n);
+#define DIGITUS_DEFINE_VISIT_(T)                \
+  template <class F>                            \
+  void visit_fields(T& m, F&& f) {              \
+    DIGITUS_FIELDS_##T(DIGITUS_VISIT_FIELD_)    \
+  }                                             \
+  template <class F>                            \
+  void visit_fields(const T& m, F&& f) {        \
+    DIGITUS_FIELDS_##T(DIGITUS_VISIT_FIELD_)    \
+  }
+DIGITUS_MESSAGE_TYPES(DIGITUS_DEFINE_VISIT_)
+#undef DIGITUS_DEFINE_VISIT_
+#undef DIGITUS_VISIT_FIELD_
 
 }  // namespace digitus::bus

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include "digitus/bus/handoff.hpp"
 #include "digitus/bus/messages.hpp"
@@ -62,12 +63,41 @@ enum class WriteStatus : std::uint8_t {
 };
 const char* to_string(WriteStatus s);
 
+/// What a reader knows about one sample besides its content.
+struct SampleInfo {
+  /// The writer that sent it: an id that is the same in StatusEvent::writer when that
+  /// writer's liveliness changes (the vendor's publication handle, folded to 64 bits); 0 =
+  /// unknown.
+  std::uint64_t writer = 0;
+  std::uint64_t rx_ns = 0;  ///< when it was delivered (steady_clock ns, node::now_ns's clock)
+};
+
+/// A reader's per-sample callback: callable as f(msg) or f(msg, info).
+template <class T>
+class SampleCallback {
+ public:
+  SampleCallback() = default;
+  template <class F, std::enable_if_t<std::is_invocable_v<F&, const T&, const SampleInfo&>, int> = 0>
+  SampleCallback(F f) : fn_(std::move(f)) {}  // NOLINT(google-explicit-constructor)
+  template <class F, std::enable_if_t<std::is_invocable_v<F&, const T&> &&
+                                          !std::is_invocable_v<F&, const T&, const SampleInfo&>,
+                                      int> = 0>
+  SampleCallback(F f)  // NOLINT(google-explicit-constructor)
+      : fn_([f = std::move(f)](const T& m, const SampleInfo&) mutable { f(m); }) {}
+  explicit operator bool() const { return static_cast<bool>(fn_); }
+  void operator()(const T& m, const SampleInfo& i) const { fn_(m, i); }
+
+ private:
+  std::function<void(const T&, const SampleInfo&)> fn_;
+};
+
 namespace detail {
 /// Receives converted samples on a DDS thread.
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
-  virtual void deliver(const void* msg) noexcept = 0;
+  /// info.writer from the vendor; the sink stamps info.rx_ns.
+  virtual void deliver(const void* msg, SampleInfo info) noexcept = 0;
 };
 /// What a backend needs to create an endpoint.
 struct EndpointSpec {
@@ -157,8 +187,8 @@ struct ReaderOptions {
   /// 0: latest-value only. N > 0: also keep the last N samples for take().
   std::size_t queue_depth = 0;
   /// Called on the DDS thread for every sample, before the hand-off (lowest latency path:
-  /// e.g. a reply written from here). Must not block.
-  std::function<void(const T&)> on_sample;
+  /// e.g. a reply written from here), as f(msg) or f(msg, info). Must not block.
+  SampleCallback<T> on_sample;
   Trigger* trigger = nullptr;  ///< notified after every sample
   StatusCallback on_status;    ///< runs on a DDS thread
 };
@@ -200,14 +230,14 @@ class Reader {
   struct State final : detail::SampleSink {
     explicit State(std::size_t depth)
         : queue(depth > 0 ? std::make_unique<SampleQueue<T>>(depth) : nullptr) {}
-    void deliver(const void* msg) noexcept override {
+    void deliver(const void* msg, SampleInfo info) noexcept override {
       const T& m = *static_cast<const T*>(msg);
-      rx_ns.store(
-          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                         std::chrono::steady_clock::now().time_since_epoch())
-                                         .count()),
-          std::memory_order_release);
-      if (on_sample) on_sample(m);
+      info.rx_ns = static_cast<std::uint64_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(
+              std::chrono::steady_clock::now().time_since_epoch())
+              .count());
+      rx_ns.store(info.rx_ns, std::memory_order_release);
+      if (on_sample) on_sample(m, info);
       latest.publish(m);
       if (queue) (void)queue->push(m);
       // Counted once it can be taken: a consumer that sees received() change finds the sample
@@ -217,7 +247,7 @@ class Reader {
     }
     LatestValue<T> latest;
     std::unique_ptr<SampleQueue<T>> queue;
-    std::function<void(const T&)> on_sample;
+    SampleCallback<T> on_sample;
     Trigger* trigger = nullptr;
     StatusCounters status;
     std::atomic<std::uint64_t> received{0};

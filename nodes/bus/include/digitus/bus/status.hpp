@@ -34,6 +34,10 @@ struct StatusEvent {
   std::int32_t current = 0;    ///< matched count, or alive writers for kLivelinessChanged
   std::int32_t not_alive = 0;  ///< kLivelinessChanged: writers not alive
   const char* policy = "";     ///< incompatible QoS: the policy name
+  /// kLivelinessChanged: the writer whose liveliness changed last (SampleInfo::writer's id),
+  /// and the change of the alive count (< 0: that writer is no longer alive).
+  std::uint64_t writer = 0;
+  std::int32_t alive_change = 0;
 };
 
 using StatusCallback = std::function<void(const StatusEvent&)>;

@@ -28,6 +28,7 @@ enum class HoldReason : std::uint8_t {
   kStaleWindow,    ///< the newest window is older than max_window_age ticks
   kInvalidWindow,  ///< empty window, wrong dt, or set points not finite
   kInvalidState,   ///< position not finite
+  kDiverged,       ///< the law went non-finite: its last output is held, the law restarted
 };
 std::string_view to_string(HoldReason r) noexcept;
 
@@ -42,7 +43,8 @@ struct ChannelConfig {
 /// Outcome of one tick of a channel. Never thrown: this is the per-cycle path.
 struct [[nodiscard]] ChannelStep {
   double duty = 0.0;                    ///< the command to publish, %
-  HoldReason hold = HoldReason::kNone;  ///< != kNone: duty is the safe hold 0
+  HoldReason hold = HoldReason::kNone;  ///< != kNone: duty is the safe hold 0 (kDiverged: the
+                                        ///< law's last finite output, held)
   trajectory::AlignStatus align{};      ///< how the window was aligned (when one was used)
   controller::StepStatus step = controller::StepStatus::kOk;
   bool restarted = false;  ///< the controller was reset(y, 0) before this step
@@ -54,6 +56,8 @@ struct ChannelCounters {
   std::uint64_t commands = 0, holds = 0, restarts = 0, held_past_end = 0, saturated = 0,
                 duplicates = 0, state_timeouts = 0;
   std::uint64_t applied_corrections = 0;  ///< steps whose past input the gateway had changed
+  std::uint64_t epochs = 0;    ///< plant restarts followed (new_epoch)
+  std::uint64_t diverged = 0;  ///< steps whose law went non-finite (held, restarted)
 };
 
 /// The control channel of one finger. on_state() never throws nor allocates.
@@ -67,6 +71,9 @@ class FingerChannel {
   ChannelStep on_state(const bus::FingerState& state, const bus::TrajectoryWindow* window) noexcept;
   /// No state arrived in time: the next command is a hold; the law restarts on the next state.
   void on_state_timeout() noexcept;
+  /// The plant restarted (a new FingerState epoch): its ticks count from 0 again; the law
+  /// restarts bumplessly on the next state.
+  void new_epoch() noexcept;
 
   [[nodiscard]] std::uint8_t finger() const noexcept { return finger_; }
   [[nodiscard]] HoldReason hold_reason() const noexcept { return hold_; }

@@ -97,6 +97,8 @@ class FingerNode {
     bool have_window = false;
     std::uint64_t last_state_ns = 0;  // receipt time of the last handled state
     std::uint64_t seq = 0;
+    std::uint32_t epoch = 0;  // the plant session of the states (FingerState::epoch)
+    bool have_epoch = false;
   };
   void collect() noexcept;
   bool ready(const Slot& s, std::uint64_t now) const noexcept;

@@ -1,57 +1,30 @@
 #pragma once
 // The motor gateway's validation and safety logic as a plain class (no bus, no clock, no
 // threads): the node feeds it encoder samples, commands, liveliness and e-stop events with a
-// time stamp, and publishes what it returns. ARCHITECTURE.md sections 2-3, docs/gateway.md.
+// time stamp, and publishes what it returns. It composes three pure parts per finger:
+// CommandValidator (content), OwnershipTracker (who and which tick), FingerFsm (mode), and
+// adds what needs the clock: calibration, deadlines, duty shaping. ARCHITECTURE.md sections
+// 2-3, docs/gateway.md.
 #include <array>
 #include <cstdint>
 #include <string>
 
 #include "digitus/bus/messages.hpp"
+#include "digitus/gateway/command_validator.hpp"
+#include "digitus/gateway/finger_fsm.hpp"
+#include "digitus/gateway/ownership_tracker.hpp"
+#include "digitus/gateway/safety_types.hpp"
 
 namespace digitus::gateway {
-
-inline constexpr std::size_t kFingers = bus::kFingerCount;
-
-enum class ClockMode : std::uint8_t { kWall, kLockstep };
-/// "wall" | "lockstep"; throws ConfigError listing both.
-ClockMode parse_clock_mode(const std::string& s);
-const char* to_string(ClockMode m);
-
-/// Per-finger mode, as published in GatewayStatus::mode.
-enum class FingerMode : std::uint8_t {
-  kOff = 0,     ///< not active, or no command yet (duty 0)
-  kActive = 1,  ///< validated commands are forwarded
-  kSafe = 2     ///< duty 0 until `recover_count` consecutive valid commands
-};
-
-/// Why a finger went SAFE (last cause), for logs and status text.
-enum class SafeCause : std::uint8_t { kNone, kDeadline, kLiveliness, kEmergencyStop };
-const char* to_string(SafeCause c);
-
-/// Verdict on one MotorCommand. Everything but kAccepted* is a rejection: counted, never
-/// forwarded.
-enum class [[nodiscard]] Verdict : std::uint8_t {
-  kAccepted,        ///< forwarded (possibly clamped / rate-limited / joint-guarded)
-  kAcceptedSafe,    ///< valid, counts towards recovery, but the finger stays SAFE (duty 0)
-  kUnknownFinger,   ///< finger id >= 6 or finger not active in this gateway
-  kNotFinite,       ///< NaN or infinite duty
-  kOutOfRange,      ///< |duty| > 100
-  kStale,           ///< tick older than allowed (k, or k-1 in wall mode), or not newer than
-                    ///< the last accepted tick
-  kFuture,          ///< tick ahead of the plant's tick
-  kOutOfSequence,   ///< seq not strictly increasing for this finger and owner
-  kWrongOwner,      ///< controller_id differs from the live owner of the finger
-  kNoState          ///< no encoder sample yet: nothing to validate the tick against
-};
-const char* to_string(Verdict v);
-inline bool accepted(Verdict v) { return v == Verdict::kAccepted || v == Verdict::kAcceptedSafe; }
 
 /// Gateway settings; in-class defaults are the embedded defaults (docs/gateway.md).
 struct GatewayConfig {
   ClockMode mode = ClockMode::kWall;
   double ts_s = 0.01;                         ///< sample time Ts
   std::array<bool, kFingers> active{true, true, true, true, true, true};
-  std::array<double, kFingers> deg_per_count{};  ///< calibration; default 360/250 each
+  /// Calibration, > 0 (positive duty raises the angle: the joint guard relies on it; a
+  /// reversed encoder is the hand backend's to correct); default 360/250 each.
+  std::array<double, kFingers> deg_per_count{};
   double duty_limit_pct = 100.0;              ///< clamp (<= 100)
   double rate_limit_pct_per_tick = 100.0;     ///< max |duty(k) - duty(k-1)|
   bool joint_guard = true;                    ///< zero duty pushing past a joint limit
@@ -59,7 +32,7 @@ struct GatewayConfig {
   std::array<double, kFingers> max_deg{};     ///< default: the simulated hand's end stops
   double deadline_ts = 2.0;                   ///< command deadline in sample periods
   double startup_grace_s = 10.0;              ///< deadline before a finger's first command
-  int recover_count = 5;                      ///< consecutive valid commands to leave SAFE
+  int recover_count = 5;  ///< valid commands for consecutive ticks to leave SAFE
 
   GatewayConfig();
   /// Throws ConfigError naming the field and the allowed range.
@@ -79,6 +52,10 @@ struct FingerCounters {
   std::uint64_t deadline_misses = 0;
   std::uint64_t liveliness_losses = 0;
   std::uint64_t safe_transitions = 0;
+  std::uint64_t recoveries = 0;   ///< SAFE -> ACTIVE
+  std::uint64_t takeovers = 0;    ///< a new or restarted controller took the finger over
+  /// Every verdict on this finger's commands, indexed by Verdict (kUnknownFinger: none).
+  std::array<std::uint64_t, kVerdictCount> verdicts{};
 };
 
 /// The gateway's state machine. Never throws and never allocates after construction; every
@@ -89,13 +66,17 @@ class GatewayCore {
   explicit GatewayCore(const GatewayConfig& config);
 
   /// Plant tick k: converts counts to FingerState per finger (out[i], for active fingers),
-  /// makes k the current tick. Returns false for an out-of-order sample (tick < current): ignored.
+  /// makes k the current tick. A sample of another epoch (a restarted plant) starts a new
+  /// session: tick bookkeeping reset, modes kept. Returns false for an out-of-order sample
+  /// (tick < current in the same epoch): ignored.
   [[nodiscard]] bool on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
                                 std::array<bus::FingerState, kFingers>& out) noexcept;
-  /// Validates one command received at now_ns.
-  Verdict on_command(const bus::MotorCommand& c, std::uint64_t now_ns) noexcept;
-  /// A controller lost liveliness: its finger goes SAFE at once.
-  void on_liveliness_lost(std::size_t finger) noexcept;
+  /// Validates one command received at now_ns from DDS writer `writer` (SampleInfo::writer).
+  Verdict on_command(const bus::MotorCommand& c, std::uint64_t now_ns,
+                     std::uint64_t writer = 0) noexcept;
+  /// DDS writer `writer` lost liveliness: every ACTIVE finger it owns goes SAFE at once.
+  /// Returns how many fingers it owned (0: not an owner's writer, or writer 0 = unknown).
+  int on_liveliness_lost(std::uint64_t writer) noexcept;
   /// Emergency stop engaged: every finger SAFE and held there until it is released.
   void on_estop(bool engaged) noexcept;
   /// Deadline supervision: an ACTIVE finger that has not answered a plant tick within
@@ -115,46 +96,44 @@ class GatewayCore {
   /// Fills mode and counters.
   void status(bus::GatewayStatus& out) const noexcept;
 
-  [[nodiscard]] FingerMode mode(std::size_t f) const { return fingers_.at(f).mode; }
-  [[nodiscard]] SafeCause safe_cause(std::size_t f) const { return fingers_.at(f).cause; }
+  [[nodiscard]] FingerMode mode(std::size_t f) const { return fingers_.at(f).fsm.mode(); }
+  [[nodiscard]] SafeCause safe_cause(std::size_t f) const { return fingers_.at(f).fsm.cause(); }
+  [[nodiscard]] const OwnershipTracker& ownership(std::size_t f) const { return fingers_.at(f).own; }
   [[nodiscard]] double duty(std::size_t f) const { return fingers_.at(f).duty; }
   [[nodiscard]] const FingerCounters& counters(std::size_t f) const { return fingers_.at(f).n; }
   [[nodiscard]] std::uint64_t last_valid_ns(std::size_t f) const { return fingers_.at(f).last_valid_ns; }
-  /// True when a plant tick has waited at least for_ns for finger f's command (f owes one).
-  [[nodiscard]] bool awaiting_command(std::size_t f, std::uint64_t now_ns,
-                                      std::uint64_t for_ns) const {
-    const auto& s = fingers_.at(f);
-    return s.pending && now_ns >= s.pending_since_ns + for_ns;
-  }
   [[nodiscard]] bool has_tick() const { return has_tick_; }
   [[nodiscard]] std::uint64_t tick() const { return tick_; }
+  [[nodiscard]] std::uint32_t epoch() const { return epoch_; }
+  /// Plant sessions seen after the first (restarts).
+  [[nodiscard]] std::uint64_t epoch_changes() const { return epoch_changes_; }
+  /// Commands for a finger id >= 6 or an inactive finger.
+  [[nodiscard]] std::uint64_t unknown_finger_commands() const { return invalid_unknown_finger_; }
   [[nodiscard]] bool estop() const { return estop_; }
   const GatewayConfig& config() const { return config_; }
 
  private:
   struct FingerSlot {
-    FingerMode mode = FingerMode::kOff;
-    SafeCause cause = SafeCause::kNone;
+    OwnershipTracker own;
+    FingerFsm fsm;
     bool ever_commanded = false;
-    bool has_owner = false;
-    std::uint32_t owner = 0;
-    bool has_seq = false;
-    std::uint64_t last_seq = 0;
-    bool has_tick = false;
-    std::uint64_t last_tick = 0;   ///< tick of the last accepted command
     std::uint64_t last_valid_ns = 0;
     bool pending = false;              ///< a plant tick is waiting for this finger's command
     std::uint64_t pending_since_ns = 0;  ///< when the oldest unanswered tick arrived
-    int valid_streak = 0;          ///< consecutive valid commands while SAFE
     double duty = 0.0;             ///< validated duty being applied
-    double position_deg = 0.0;     ///< last measured position (joint guard)
+    double position_deg = 0.0;     ///< last measured position (joint guard, velocity)
+    double velocity_deg_s = 0.0;   ///< last velocity (a repeated tick repeats it)
+    bool has_position = false;     ///< position_deg is of this session, at tick position_tick
+    std::uint64_t position_tick = 0;
     FingerCounters n;
   };
-  void go_safe(FingerSlot& s, SafeCause cause) noexcept;
   Verdict reject(FingerSlot& s, Verdict v) noexcept;
   double shape_duty(std::size_t f, double duty) noexcept;
+  void new_epoch(std::uint32_t epoch) noexcept;
+  void go_safe(FingerSlot& s, SafeCause cause, bool from_off = false) noexcept;
 
   GatewayConfig config_;
+  CommandValidator validator_;
   std::array<FingerSlot, kFingers> fingers_{};
   std::uint64_t start_ns_ = 0;
   bool started_ = false;
@@ -162,6 +141,8 @@ class GatewayCore {
   std::uint64_t tick_ = 0;
   std::uint64_t tick_start_ns_ = 0;
   bool estop_ = false;
+  std::uint32_t epoch_ = 0;
+  std::uint64_t epoch_changes_ = 0;
   std::uint64_t invalid_unknown_finger_ = 0;
 };
 

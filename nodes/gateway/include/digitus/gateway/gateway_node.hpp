@@ -79,10 +79,12 @@ class GatewayNode {
   GatewayNodeOptions options_;
   node::Executor exec_;  // before the inputs
   std::unique_ptr<PlantBackend> backend_;
-  /// A command and when the vendor's thread delivered it (the flight recorder's hop).
+  /// A command, when the vendor's thread delivered it (the flight recorder's hop) and from
+  /// which writer (ownership, liveliness).
   struct RxCommand {
     bus::MotorCommand msg;
     std::uint64_t rx_ns = 0;
+    std::uint64_t writer = 0;
   };
   bus::SampleQueue<RxCommand> command_queue_{256};  // every command validated and counted
   bus::Reader<bus::MotorCommand> commands_;
@@ -90,7 +92,10 @@ class GatewayNode {
   bus::Writer<bus::FingerState> states_;
   bus::Writer<bus::GatewayStatus> gw_status_;
   std::uint64_t seen_inputs_ = 0;
-  std::atomic<bool> liveliness_drop_{false};
+  /// Command writers that lost liveliness (DDS thread -> loop); a full queue is counted.
+  bus::SampleQueue<std::uint64_t> liveliness_lost_{64};
+  std::atomic<std::uint64_t> liveliness_overflow_{0};
+  std::uint64_t liveliness_unowned_ = 0;  ///< lost writers that owned no finger
   std::array<bus::FingerState, kFingers> state_buf_{};
   std::array<FingerMode, kFingers> last_mode_{};
   /// FingerState{k} published -> Actuation{k} sent (the first one per tick that carries a

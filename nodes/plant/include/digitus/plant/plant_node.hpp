@@ -48,13 +48,16 @@ std::string to_yaml(const PlantConfig& c);
 /// methods never throw and never allocate.
 class PlantCore {
  public:
-  /// hand params validated by plant_sim (ConfigError).
-  PlantCore(const PlantConfig& config, const plant_sim::HandParams& hand);
+  /// hand params validated by plant_sim (ConfigError). epoch: this session's id, carried in
+  /// every EncoderSample and SimClock; 0 = draw a random non-zero one.
+  PlantCore(const PlantConfig& config, const plant_sim::HandParams& hand,
+            std::uint32_t epoch = 0);
 
   /// EncoderSample and SimClock of the current tick k.
   void sample(bus::EncoderSample& enc, bus::SimClock& clock, std::uint64_t now_ns) const noexcept;
   /// Offers an Actuation; returns true when it is accepted for the coming step: tick k, or
-  /// (wall) k-1. Older ticks are stale: ignored and counted. Non-finite duties -> 0.
+  /// (wall) k-1, of this session (epoch). Older ticks and other sessions' actuations are
+  /// stale: ignored and counted. Non-finite duties -> 0.
   [[nodiscard]] bool offer(const bus::Actuation& a) noexcept { return offer_at(a, 0.0); }
   /// Wall mode: the Actuation arrived at fraction `frac` (0..1) of the current tick and takes
   /// effect from then on; the hand holds the previous duties until then (ARCHITECTURE.md
@@ -67,6 +70,7 @@ class PlantCore {
   void set_window(const bus::TrajectoryWindow& w) noexcept;
 
   [[nodiscard]] std::uint64_t tick() const noexcept { return tick_; }
+  [[nodiscard]] std::uint32_t epoch() const noexcept { return epoch_; }
   [[nodiscard]] const std::array<double, kFingers>& duty() const noexcept { return duty_; }
   [[nodiscard]] bool has_actuation_for_tick() const noexcept { return have_k_; }
   [[nodiscard]] std::uint64_t stale() const noexcept { return stale_; }
@@ -78,6 +82,7 @@ class PlantCore {
  private:
   PlantConfig config_;
   plant_sim::Hand hand_;
+  std::uint32_t epoch_;
   std::uint64_t tick_ = 0;
   std::array<double, kFingers> duty_{};
   bool have_k_ = false;

@@ -94,8 +94,8 @@ class Executor {
     // deadline), so a stepped input costs no second wake-up.
     o.trigger = nullptr;
     auto inner = std::move(o.on_sample);
-    o.on_sample = [this, inner = std::move(inner)](const T& m) {
-      if (inner) inner(m);
+    o.on_sample = [this, inner = std::move(inner)](const T& m, const bus::SampleInfo& i) {
+      if (inner) inner(m, i);
       on_listener_input();
     };
     return o;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,13 +47,21 @@ class TrajectoryNode {
   [[nodiscard]] bus::NodeStatus make_status();
 
   [[nodiscard]] std::int64_t last_tick() const { return last_tick_; }
-  [[nodiscard]] const trajectory::TrajectoryGenerator& generator() const { return generator_; }
+  [[nodiscard]] const trajectory::TrajectoryGenerator& generator() const { return *generator_; }
+  /// Plant sessions seen after the first (each restarts the timeline from tick 0).
+  [[nodiscard]] std::uint64_t epoch_changes() const { return epoch_changes_; }
   /// Status of the last tick (intent ignored, unknown grasp, ...).
   [[nodiscard]] trajectory::TickStatus last_status() const { return last_status_; }
 
  private:
   TrajectoryNodeConfig config_;
-  trajectory::TrajectoryGenerator generator_;
+  /// The generator as built (script and set points from t = 0), and the running one: a new
+  /// plant session (SimClock epoch) starts the running one again from the first.
+  trajectory::TrajectoryGenerator initial_generator_;
+  std::optional<trajectory::TrajectoryGenerator> generator_;
+  std::uint32_t epoch_ = 0;
+  bool have_epoch_ = false;
+  std::uint64_t epoch_changes_ = 0;
   trajectory::TickOutput out_{};
   std::array<bus::LatestValue<bus::FingerState>, bus::kFingerCount> state_in_;
   bus::Writer<bus::TrajectoryWindow> window_writer_;
