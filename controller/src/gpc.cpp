@@ -200,6 +200,7 @@ StepStatus Gpc::step(double y, const double* window, int n, double& u) {
   if (!qp_) {
     du = k_.dot(w_) - kf_.dot(past_);
     const double unclipped = u_prev_ + du;
+    if (!std::isfinite(unclipped)) return diverged(y, u_prev_, u);  // never clip an overflow
     const double clipped = std::clamp(unclipped, params_.u_min, params_.u_max);
     if (clipped != unclipped) status = StepStatus::kSaturated;
     du = clipped - u_prev_;

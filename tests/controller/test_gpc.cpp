@@ -236,3 +236,50 @@ TEST_CASE("zoh_integrator_lag samples the continuous step response exactly", "[c
     CHECK(s[i] == Approx(exact).margin(1e-12));
   }
 }
+
+TEST_CASE("GPC contains a non-finite step - last output held, bumpless restart", "[gpc]") {
+  const CarimaModel m = zoh_integrator_lag(5.0, 0.03, 0.01);
+  for (const bool constrained : {false, true}) {
+    INFO("constrained " << constrained);
+    GpcParams p;
+    p.constrained = constrained;
+    Gpc gpc(m, p);
+    gpc.reset(10.0, 0.0);
+    const double w = 20.0;
+    double u = 0;
+    for (int k = 0; k < 5; ++k) REQUIRE(gpc.step(10.0, &w, 1, u) != StepStatus::kDiverged);
+    // Finite measurements at the edge of double (a broken sensor path): the free response
+    // overflows, inf - inf makes NaN. Every output stays finite and within the limits; a
+    // diverged step returns the output before it.
+    int diverged = 0;
+    double before = u;
+    for (int k = 0; k < 8; ++k) {
+      const double y = k % 2 == 0 ? 1.7e308 : -1.7e308;
+      const StepStatus s = gpc.step(y, &w, 1, u);
+      CHECK(std::isfinite(u));
+      CHECK(u >= p.u_min);
+      CHECK(u <= p.u_max);
+      if (s == StepStatus::kDiverged) {
+        ++diverged;
+        CHECK(u == before);
+      }
+      before = u;
+    }
+    CHECK(diverged >= 1);
+    CHECK(gpc.divergences() == static_cast<std::uint64_t>(diverged));
+    // Nothing non-finite stays in the memory: with sane measurements it runs on normally
+    // (the first may still see the huge restart point in its memory, and is contained too).
+    for (int k = 0; k < 60; ++k) {
+      const StepStatus s = gpc.step(10.0, &w, 1, u);
+      CHECK(std::isfinite(u));
+      if (k >= 2) CHECK(s != StepStatus::kDiverged);
+    }
+  }
+}
+
+TEST_CASE("GPC design refuses a model whose numbers overflow it", "[gpc]") {
+  CarimaModel m = zoh_integrator_lag(5.0, 0.03, 0.01);
+  m.b *= 1e300;
+  CHECK_THROWS_AS(Gpc(m), digitus::ModelError);
+  CHECK_THROWS_WITH(Gpc(m), Catch::Matchers::Contains("non-finite"));
+}

@@ -143,3 +143,31 @@ TEST_CASE("PID configuration errors name the field", "[pid]") {
   p.ts = -1;
   CHECK_THROWS_AS(Pid(p), digitus::ConfigError);
 }
+
+TEST_CASE("PID contains a non-finite step - last output held, bumpless restart", "[pid]") {
+  PidParams p;
+  p.kp = 2.0;
+  p.ti = 0.5;
+  p.td = 0.1;
+  p.n = 8;
+  p.ts = 0.01;
+  Pid pid(p);
+  pid.reset(5.0, 4.0, 0.0);
+  double u = 0;
+  for (int k = 0; k < 10; ++k) REQUIRE(pid.step(5.0, 4.0, u) != StepStatus::kDiverged);
+  const double last = u;
+  // Finite inputs whose difference overflows: w - y = +inf. std::clamp would pass a NaN
+  // (and an inf would saturate silently while the integral became inf for good).
+  CHECK(pid.step(1.7e308, -1.7e308, u) == StepStatus::kDiverged);
+  CHECK(u == last);
+  // The restart is bumpless at (w, y, u): the next step from the same signals is the one of
+  // a PID reset there by hand.
+  Pid by_hand(p);
+  by_hand.reset(5.0, 4.0, last);
+  double u_ref = 0, u_next = 0;
+  (void)by_hand.step(5.0, 4.0, u_ref);
+  pid.reset(5.0, 4.0, last);
+  (void)pid.step(5.0, 4.0, u_next);
+  CHECK(std::isfinite(u_next));
+  CHECK(u_next == Approx(u_ref).margin(1e-12));
+}

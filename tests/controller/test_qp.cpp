@@ -83,3 +83,21 @@ TEST_CASE("DenseQp returns a feasible point when stopped at its iteration bound"
   CHECK_FALSE(res.converged);
   CHECK(((a * x - b).array() <= 1e-12).all());
 }
+
+TEST_CASE("DenseQp reports a working set it cannot factor and stops feasible", "[qp]") {
+  // min 1/2 |x|^2 - 10 (x1 + x2) with x1 <= 1 and x1 + 1e-9 x2 <= 1 + 5e-9: x1 <= 1 blocks
+  // first at (1, 1); along it the second row blocks at x2 = 5; both active, their S =
+  // [[1, 1], [1, 1 + 1e-18]] is singular in double precision.
+  const Eigen::MatrixXd h = Eigen::MatrixXd::Identity(2, 2);
+  Eigen::MatrixXd a(2, 2);
+  a << 1, 0, 1, 1e-9;
+  Eigen::VectorXd b(2), g(2), x = Eigen::VectorXd::Zero(2);
+  b << 1, 1 + 5e-9;
+  g << -10, -10;
+  DenseQp qp(h, a);
+  const QpResult r = qp.solve(g, b, x);
+  CHECK(r.factor_failed);
+  CHECK_FALSE(r.converged);
+  CHECK((a * x - b).maxCoeff() <= 1e-12);  // still feasible
+  CHECK(x.allFinite());
+}

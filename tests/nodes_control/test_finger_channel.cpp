@@ -199,3 +199,57 @@ TEST_CASE("the duty the gateway applied is fed back - an unchanged one changes n
   CHECK(ch.counters().applied_corrections == static_cast<std::uint64_t>(corrected));
   CHECK(u_plain != u_informed);  // the feedback made a difference the test can see
 }
+
+TEST_CASE("a diverged law is reported - its last output held - and the channel runs on",
+          "[finger_channel]") {
+  for (const auto kind : {controller::ControllerKind::kGpcPreview, controller::ControllerKind::kPid}) {
+    INFO(controller::to_string(kind));
+    FingerChannel ch(1, make(kind), ChannelConfig{});
+    std::uint64_t k = 0;
+    double last = 0;
+    for (; k < 20; ++k) {
+      const auto w = window(k, 21, ramp);
+      const auto r = ch.on_state(state(k, 5.0), &w);
+      REQUIRE(r.hold == HoldReason::kNone);
+      last = r.duty;
+    }
+    int diverged = 0;
+    for (int i = 0; i < 6; ++i, ++k) {  // measurements at the edge of double
+      const auto w = window(k, 21, [](double) { return -1.7e308; });
+      const auto r = ch.on_state(state(k, i % 2 == 0 ? 1.7e308 : -1.7e308), &w);
+      CHECK(std::isfinite(r.duty));
+      if (r.hold == HoldReason::kDiverged) {
+        ++diverged;
+        CHECK(r.step == controller::StepStatus::kDiverged);
+        CHECK(r.duty == last);
+        CHECK(ch.hold_reason() == HoldReason::kDiverged);
+      }
+      last = r.duty;
+    }
+    CHECK(diverged >= 1);
+    CHECK(ch.counters().diverged == static_cast<std::uint64_t>(diverged));
+    for (int i = 0; i < 20; ++i, ++k) {
+      const auto w = window(k, 21, ramp);
+      const auto r = ch.on_state(state(k, 5.0), &w);
+      CHECK(std::isfinite(r.duty));
+      if (i >= 2) CHECK(r.hold == HoldReason::kNone);
+    }
+  }
+}
+
+TEST_CASE("a new plant epoch: ticks from 0 again are followed, the law restarts bumplessly",
+          "[finger_channel]") {
+  FingerChannel ch(1, make(controller::ControllerKind::kGpcPreview), ChannelConfig{});
+  for (std::uint64_t k = 0; k < 30; ++k) {
+    const auto w = window(k, 21, ramp);
+    REQUIRE(ch.on_state(state(k, 5.0), &w).hold == HoldReason::kNone);
+  }
+  const auto w0 = window(0, 21, ramp);
+  CHECK(ch.on_state(state(0, 5.0), &w0).skipped);  // same session: tick 0 is old
+  ch.new_epoch();
+  const auto r = ch.on_state(state(0, 5.0), &w0);
+  CHECK_FALSE(r.skipped);
+  CHECK(r.restarted);
+  CHECK(r.hold == HoldReason::kNone);
+  CHECK(ch.counters().epochs == 1);
+}

@@ -5,6 +5,11 @@ digitus_add_catch_test(test_stack_gateway
   SOURCES test_gateway_core.cpp test_gateway_parts.cpp test_gateway_node.cpp
   LIBS digitus::gateway digitus_test_support
   LABELS unit)
+# The gateway's property test: 1e6 seeded random streams against its invariants.
+digitus_add_catch_test(test_stack_gateway_property
+  SOURCES test_gateway_property.cpp
+  LIBS digitus::gateway
+  LABELS unit)
 digitus_add_catch_test(test_stack_plant
   SOURCES test_plant_node.cpp
   LIBS digitus::plant_node
