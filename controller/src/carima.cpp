@@ -1,6 +1,8 @@
 #include "digitus/controller/carima.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -37,8 +39,9 @@ Poly poly_from_json(const nlohmann::json& j, const char* key, const std::string&
     return Poly::Ones(1);
   }
   const auto& v = j.at(key);
-  if (!v.is_array() || v.empty()) {
-    throw ModelError(where + ": field \"" + key + "\" must be a non-empty array of numbers");
+  if (!v.is_array() || v.empty() || v.size() > static_cast<std::size_t>(kMaxPolyLength)) {
+    throw ModelError(where + ": field \"" + key + "\" must be an array of 1.." +
+                     std::to_string(kMaxPolyLength) + " numbers");
   }
   Poly p(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -71,12 +74,17 @@ void CarimaModel::validate(bool require_stable) const {
   if (b.size() == 0 || b.cwiseAbs().maxCoeff() == 0.0) {
     throw ModelError("model field B must have a non-zero coefficient");
   }
-  if (nk < 1) {
-    throw ModelError("model field nk must be >= 1 (samples before b0 acts), got " +
-                     std::to_string(nk));
+  if (nk < 1 || nk > kMaxDelay) {
+    throw ModelError("model field nk must be 1.." + std::to_string(kMaxDelay) +
+                     " (samples before b0 acts), got " + std::to_string(nk));
   }
-  if (!(ts > 0.0) || !std::isfinite(ts)) {
-    throw ModelError("model field ts must be a positive number of seconds, got " +
+  for (const auto* p : {&a, &b, &c}) {
+    if (p->size() > kMaxPolyLength)
+      throw ModelError("model polynomials have at most " + std::to_string(kMaxPolyLength) +
+                       " coefficients, got " + std::to_string(p->size()));
+  }
+  if (!(ts >= 1e-5 && ts <= 10.0)) {
+    throw ModelError("model field ts must be 1e-5..10 s, got " +
                      std::to_string(ts));
   }
   if (!is_stable(c)) throw ModelError("model field C must have all roots inside |z| = 1");
@@ -124,6 +132,17 @@ nlohmann::json to_json(const CarimaModel& m) {
 
 CarimaModel carima_from_json(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw ModelError(where + ": a model file holds a JSON object");
+  static const char* const kKeys[] = {"format", "version", "ts",         "nk",
+                                      "integrating", "A", "B", "C", "input_unit",
+                                      "output_unit", "source"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (std::find_if(std::begin(kKeys), std::end(kKeys),
+                     [&](const char* k) { return it.key() == k; }) == std::end(kKeys)) {
+      std::string allowed;
+      for (const char* k : kKeys) allowed += std::string(allowed.empty() ? "" : ", ") + k;
+      throw ModelError(where + ": unknown field \"" + it.key() + "\"; allowed: " + allowed);
+    }
+  }
   if (j.value("format", std::string()) != kFormat) {
     throw ModelError(where + ": field \"format\" must be \"" + kFormat + "\"");
   }
@@ -142,12 +161,21 @@ CarimaModel carima_from_json(const nlohmann::json& j, const std::string& where) 
   if (!j.contains("nk") || !j.at("nk").is_number_integer()) {
     throw ModelError(where + ": field \"nk\" (delay in samples) must be an integer");
   }
-  m.nk = j.at("nk").get<int>();
+  const auto nk = j.at("nk").get<std::int64_t>();
+  if (nk < 1 || nk > kMaxDelay) {
+    throw ModelError(where + ": field \"nk\" (delay in samples) must be 1.." +
+                     std::to_string(kMaxDelay) + ", got " + std::to_string(nk));
+  }
+  m.nk = static_cast<int>(nk);
   if (j.contains("integrating")) {
     if (!j.at("integrating").is_boolean()) {
       throw ModelError(where + ": field \"integrating\" must be true or false");
     }
     m.integrating = j.at("integrating").get<bool>();
+  }
+  for (const char* k : {"input_unit", "output_unit"}) {
+    if (j.contains(k) && !j.at(k).is_string())
+      throw ModelError(where + ": field \"" + k + "\" must be a string");
   }
   m.input_unit = j.value("input_unit", m.input_unit);
   m.output_unit = j.value("output_unit", m.output_unit);

@@ -64,7 +64,25 @@ TEST_CASE("invalid models give errors naming the field", "[carima]") {
   }
   SECTION("nk below one") {
     j["nk"] = 0;
-    CHECK_THROWS_WITH(carima_from_json(j), Contains("nk must be >= 1"));
+    CHECK_THROWS_WITH(carima_from_json(j), Contains("\"nk\"") && Contains("must be 1..200"));
+  }
+  SECTION("nk above the bound (the GPC sizes its history from it)") {
+    j["nk"] = 2000000000;
+    CHECK_THROWS_WITH(carima_from_json(j), Contains("\"nk\"") && Contains("1..200"));
+  }
+  SECTION("a polynomial longer than the bound") {
+    j["B"] = std::vector<double>(33, 0.1);
+    CHECK_THROWS_WITH(carima_from_json(j), Contains("\"B\"") && Contains("1..32"));
+  }
+  SECTION("an unknown key (a misspelled 'integrating') is refused, naming the allowed ones") {
+    j["integratng"] = true;
+    CHECK_THROWS_WITH(carima_from_json(j, "m.json"),
+                      Contains("m.json") && Contains("unknown field \"integratng\"") &&
+                          Contains("integrating"));
+  }
+  SECTION("a unit that is not a string") {
+    j["input_unit"] = 5;
+    CHECK_THROWS_WITH(carima_from_json(j), Contains("input_unit"));
   }
   SECTION("wrong format tag") {
     j["format"] = "other";

@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <thread>
 #include <type_traits>
+#include <vector>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -200,37 +202,76 @@ std::uint64_t writer_id(const dds::InstanceHandle_t& h) {
 
 class FastParticipant;
 
-// Counts a listener callback in flight, so that a destructor can wait for it.
-class CallbackGuard {
+// The way into an endpoint's callbacks. A callback already dispatched by Fast DDS can still
+// run after set_listener(nullptr) returns, so every callback passes this gate; the endpoint's
+// destructor closes it and waits for those inside, and the listener (with its gate) is kept
+// by the participant until the participant is deleted, so a late callback always finds valid
+// memory and finds the gate closed. Sequentially consistent: a callback that enters after
+// close() has read the counter sees the gate closed.
+class Gate {
  public:
-  explicit CallbackGuard(std::atomic<int>& n) : n_(n) {
-    n_.fetch_add(1, std::memory_order_acq_rel);
+  bool enter() noexcept {
+    in_.fetch_add(1);
+    if (open_.load()) return true;
+    in_.fetch_sub(1);
+    return false;
   }
-  ~CallbackGuard() { n_.fetch_sub(1, std::memory_order_acq_rel); }
-  CallbackGuard(const CallbackGuard&) = delete;
-  CallbackGuard& operator=(const CallbackGuard&) = delete;
+  void leave() noexcept { in_.fetch_sub(1); }
+  void close() noexcept {
+    open_.store(false);
+    while (in_.load() != 0) std::this_thread::yield();
+  }
 
  private:
-  std::atomic<int>& n_;
+  std::atomic<bool> open_{true};
+  std::atomic<int> in_{0};
+};
+class Pass {
+ public:
+  explicit Pass(Gate& g) : g_(g), ok_(g.enter()) {}
+  ~Pass() {
+    if (ok_) g_.leave();
+  }
+  explicit operator bool() const { return ok_; }
+  Pass(const Pass&) = delete;
+  Pass& operator=(const Pass&) = delete;
+
+ private:
+  Gate& g_;
+  bool ok_;
+};
+/// Listeners of deleted endpoints, freed with the participant (after its threads are gone).
+class Graveyard {
+ public:
+  void keep(std::shared_ptr<void> p) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    kept_.push_back(std::move(p));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::shared_ptr<void>> kept_;
 };
 
 template <class P>
-class FastWriter final : public WriterBackend, public dds::DataWriterListener {
+class FastWriter final : public WriterBackend {
  public:
-  FastWriter(dds::Publisher* pub, dds::Topic* topic, const EndpointSpec& spec)
-      : pub_(pub), spec_(spec) {
+  FastWriter(dds::Publisher* pub, dds::Topic* topic, const EndpointSpec& spec, Graveyard& graves)
+      : pub_(pub), spec_(spec), graves_(graves), listener_(std::make_shared<Listener>(spec_)) {
     reserve(sample_);
     dds::DataWriterQos qos = pub->get_default_datawriter_qos();
     apply_common(spec.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(spec.qos.ownership_strength);
-    writer_ = pub->create_datawriter(topic, qos, this, dds::StatusMask::all());
+    writer_ = pub->create_datawriter(topic, qos, listener_.get(), dds::StatusMask::all());
     if (writer_ == nullptr)
       throw ConfigError("Fast DDS: cannot create writer of '" + spec.topic + "' with QoS " +
                         to_string(spec.qos) + " (see the Fast DDS log above)");
   }
   ~FastWriter() override {
     writer_->set_listener(nullptr);
+    listener_->gate.close();
     pub_->delete_datawriter(writer_);
+    graves_.keep(std::move(listener_));
   }
   WriteStatus write(const void* msg) noexcept override {
     to_gen(*static_cast<const P*>(msg), sample_);
@@ -240,53 +281,66 @@ class FastWriter final : public WriterBackend, public dds::DataWriterListener {
     return writer_->assert_liveliness() == ReturnCode_t::RETCODE_OK ? WriteStatus::kOk
                                                                     : WriteStatus::kError;
   }
-  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
-    record(spec_, true, StatusKind::kPublicationMatched, s.total_count, s.current_count_change,
-           s.current_count);
-  }
-  void on_offered_deadline_missed(dds::DataWriter*,
-                                  const dds::OfferedDeadlineMissedStatus& s) override {
-    record(spec_, true, StatusKind::kOfferedDeadlineMissed, s.total_count, s.total_count_change);
-  }
-  void on_offered_incompatible_qos(dds::DataWriter*,
-                                   const dds::OfferedIncompatibleQosStatus& s) override {
-    record(spec_, true, StatusKind::kOfferedIncompatibleQos, static_cast<int>(s.total_count),
-           static_cast<int>(s.total_count_change), 0, 0, policy_name(s.last_policy_id));
-  }
-  void on_liveliness_lost(dds::DataWriter*, const dds::LivelinessLostStatus& s) override {
-    record(spec_, true, StatusKind::kLivelinessLost, s.total_count, s.total_count_change);
-  }
 
  private:
+  struct Listener final : dds::DataWriterListener {
+    explicit Listener(const EndpointSpec& s) : spec(s) {}
+    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+      if (Pass p{gate})
+        record(spec, true, StatusKind::kPublicationMatched, s.total_count, s.current_count_change,
+               s.current_count);
+    }
+    void on_offered_deadline_missed(dds::DataWriter*,
+                                    const dds::OfferedDeadlineMissedStatus& s) override {
+      if (Pass p{gate})
+        record(spec, true, StatusKind::kOfferedDeadlineMissed, s.total_count, s.total_count_change);
+    }
+    void on_offered_incompatible_qos(dds::DataWriter*,
+                                     const dds::OfferedIncompatibleQosStatus& s) override {
+      if (Pass p{gate})
+        record(spec, true, StatusKind::kOfferedIncompatibleQos, static_cast<int>(s.total_count),
+               static_cast<int>(s.total_count_change), 0, 0, policy_name(s.last_policy_id));
+    }
+    void on_liveliness_lost(dds::DataWriter*, const dds::LivelinessLostStatus& s) override {
+      if (Pass p{gate})
+        record(spec, true, StatusKind::kLivelinessLost, s.total_count, s.total_count_change);
+    }
+    const EndpointSpec& spec;
+    Gate gate;
+  };
   dds::Publisher* pub_;
   EndpointSpec spec_;
+  Graveyard& graves_;
+  std::shared_ptr<Listener> listener_;
   dds::DataWriter* writer_ = nullptr;
   typename GenType<P>::type sample_;
 };
 
 template <class P>
-class FastReader final : public ReaderBackend, public dds::DataReaderListener {
+class FastReader final : public ReaderBackend {
  public:
-  FastReader(dds::Subscriber* sub, dds::Topic* topic, const EndpointSpec& spec, SampleSink* sink)
-      : sub_(sub), spec_(spec), sink_(sink) {
+  FastReader(dds::Subscriber* sub, dds::Topic* topic, const EndpointSpec& spec, SampleSink* sink,
+             Graveyard& graves)
+      : sub_(sub), spec_(spec), graves_(graves), listener_(std::make_shared<Listener>(*this)),
+        sink_(sink) {
     reserve(sample_);
     dds::DataReaderQos qos = sub->get_default_datareader_qos();
     apply_common(spec.qos, qos);
-    reader_ = sub->create_datareader(topic, qos, this, dds::StatusMask::all());
+    reader_ = sub->create_datareader(topic, qos, listener_.get(), dds::StatusMask::all());
     if (reader_ == nullptr)
       throw ConfigError("Fast DDS: cannot create reader of '" + spec.topic + "' with QoS " +
                         to_string(spec.qos) + " (see the Fast DDS log above)");
   }
   ~FastReader() override {
-    // Stop deliveries, then wait for a callback already running (set_listener does not).
+    // No callback enters after close(), and those inside have left when it returns.
     reader_->set_listener(nullptr);
-    alive_.store(false, std::memory_order_release);
-    while (in_callback_.load(std::memory_order_acquire) != 0) std::this_thread::yield();
+    listener_->gate.close();
     sub_->delete_datareader(reader_);
+    graves_.keep(std::move(listener_));
   }
-  void on_data_available(dds::DataReader* reader) override {
-    CallbackGuard guard(in_callback_);
-    if (!alive_.load(std::memory_order_acquire)) return;
+
+ private:
+  void take_all(dds::DataReader* reader) {
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
@@ -297,42 +351,58 @@ class FastReader final : public ReaderBackend, public dds::DataReaderListener {
       }
     }
   }
-  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
-    record(spec_, false, StatusKind::kSubscriptionMatched, s.total_count, s.current_count_change,
-           s.current_count);
-  }
-  void on_requested_deadline_missed(
-      dds::DataReader*, const eprosima::fastrtps::RequestedDeadlineMissedStatus& s) override {
-    record(spec_, false, StatusKind::kRequestedDeadlineMissed, s.total_count, s.total_count_change);
-  }
-  void on_liveliness_changed(dds::DataReader*,
-                             const eprosima::fastrtps::LivelinessChangedStatus& s) override {
-    record(spec_, false, StatusKind::kLivelinessChanged, 0,
-           s.alive_count_change + s.not_alive_count_change, s.alive_count, s.not_alive_count, "",
-           writer_id(s.last_publication_handle), s.alive_count_change);
-  }
-  void on_sample_rejected(dds::DataReader*,
-                          const eprosima::fastrtps::SampleRejectedStatus& s) override {
-    record(spec_, false, StatusKind::kSampleRejected, s.total_count, s.total_count_change);
-  }
-  void on_requested_incompatible_qos(dds::DataReader*,
-                                     const dds::RequestedIncompatibleQosStatus& s) override {
-    record(spec_, false, StatusKind::kRequestedIncompatibleQos, static_cast<int>(s.total_count),
-           static_cast<int>(s.total_count_change), 0, 0, policy_name(s.last_policy_id));
-  }
-  void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override {
-    record(spec_, false, StatusKind::kSampleLost, s.total_count, s.total_count_change);
-  }
-
- private:
+  struct Listener final : dds::DataReaderListener {
+    explicit Listener(FastReader& r) : owner(r), spec(r.spec_) {}
+    void on_data_available(dds::DataReader* reader) override {
+      if (Pass p{gate}) owner.take_all(reader);
+    }
+    void on_subscription_matched(dds::DataReader*,
+                                 const dds::SubscriptionMatchedStatus& s) override {
+      if (Pass p{gate})
+        record(spec, false, StatusKind::kSubscriptionMatched, s.total_count,
+               s.current_count_change, s.current_count);
+    }
+    void on_requested_deadline_missed(
+        dds::DataReader*, const eprosima::fastrtps::RequestedDeadlineMissedStatus& s) override {
+      if (Pass p{gate})
+        record(spec, false, StatusKind::kRequestedDeadlineMissed, s.total_count,
+               s.total_count_change);
+    }
+    void on_liveliness_changed(dds::DataReader*,
+                               const eprosima::fastrtps::LivelinessChangedStatus& s) override {
+      if (Pass p{gate})
+        record(spec, false, StatusKind::kLivelinessChanged, 0,
+               s.alive_count_change + s.not_alive_count_change, s.alive_count, s.not_alive_count,
+               "", writer_id(s.last_publication_handle), s.alive_count_change);
+    }
+    void on_sample_rejected(dds::DataReader*,
+                            const eprosima::fastrtps::SampleRejectedStatus& s) override {
+      if (Pass p{gate})
+        record(spec, false, StatusKind::kSampleRejected, s.total_count, s.total_count_change);
+    }
+    void on_requested_incompatible_qos(dds::DataReader*,
+                                       const dds::RequestedIncompatibleQosStatus& s) override {
+      if (Pass p{gate})
+        record(spec, false, StatusKind::kRequestedIncompatibleQos,
+               static_cast<int>(s.total_count), static_cast<int>(s.total_count_change), 0, 0,
+               policy_name(s.last_policy_id));
+    }
+    void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override {
+      if (Pass p{gate})
+        record(spec, false, StatusKind::kSampleLost, s.total_count, s.total_count_change);
+    }
+    FastReader& owner;
+    const EndpointSpec& spec;
+    Gate gate;
+  };
   dds::Subscriber* sub_;
   EndpointSpec spec_;
+  Graveyard& graves_;
+  std::shared_ptr<Listener> listener_;
   SampleSink* sink_;
   dds::DataReader* reader_ = nullptr;
   typename GenType<P>::type sample_;
   P plain_{};
-  std::atomic<bool> alive_{true};
-  std::atomic<int> in_callback_{0};
 };
 
 std::mutex& factory_mutex() {
@@ -409,14 +479,15 @@ class FastParticipant final : public ParticipantBackend {
   std::unique_ptr<WriterBackend> create_writer(const EndpointSpec& spec) override {
     return visit_type(spec.type, [&](auto tag) -> std::unique_ptr<WriterBackend> {
       using P = decltype(tag);
-      return std::make_unique<FastWriter<P>>(publisher_, topic<P>(spec.topic), spec);
+      return std::make_unique<FastWriter<P>>(publisher_, topic<P>(spec.topic), spec, graves_);
     });
   }
   std::unique_ptr<ReaderBackend> create_reader(const EndpointSpec& spec,
                                                SampleSink* sink) override {
     return visit_type(spec.type, [&](auto tag) -> std::unique_ptr<ReaderBackend> {
       using P = decltype(tag);
-      return std::make_unique<FastReader<P>>(subscriber_, topic<P>(spec.topic), spec, sink);
+      return std::make_unique<FastReader<P>>(subscriber_, topic<P>(spec.topic), spec, sink,
+                                             graves_);
     });
   }
 
@@ -444,6 +515,7 @@ class FastParticipant final : public ParticipantBackend {
   std::mutex mutex_;
   std::map<std::string, dds::Topic*> topics_;
   std::set<std::string> types_;
+  Graveyard graves_;  // freed after delete_participant (the destructor's body) joined its threads
 };
 
 }  // namespace

@@ -16,6 +16,11 @@
 
 namespace digitus::controller {
 
+/// Bounds of a model (validate, the model file): a longer polynomial or delay is no finger
+/// model but a broken file, and every buffer sized from them stays small.
+inline constexpr int kMaxPolyLength = 32;
+inline constexpr int kMaxDelay = 200;
+
 struct CarimaModel {
   Poly a = Poly::Ones(1);  ///< A(z^-1), monic: a[0] == 1
   Poly b = Poly::Ones(1);  ///< B(z^-1) = b0 + b1 z^-1 + ...

@@ -8,24 +8,46 @@
 #include <cstddef>
 #include <cstdint>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 namespace digitus::bus {
 
+/// The producers' short lock, with backoff: a few spins, then yields (another thread of the
+/// same priority runs), then 50 us sleeps, so that under SCHED_FIFO a spinning producer never
+/// keeps the CPU from a holder of lower priority pinned to the same core (which plain
+/// spinning would, forever).
+class ProducerLock {
+ public:
+  void lock() noexcept {
+    for (unsigned n = 0; flag_.test_and_set(std::memory_order_acquire); ++n) {
+      if (n < 64) continue;
+      if (n < 128) {
+        std::this_thread::yield();
+      } else {
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
+    }
+  }
+  void unlock() noexcept { flag_.clear(std::memory_order_release); }
+
+ private:
+  std::atomic_flag flag_ = ATOMIC_FLAG_INIT;
+};
+
 /// Latest-value triple buffer: the producer never waits for the consumer and the consumer
 /// never waits for the producer; the consumer always sees a whole sample. Concurrent
-/// producers serialise on a short spin flag (vendors may deliver from several threads).
+/// producers serialise on a short ProducerLock (vendors may deliver from several threads).
 template <class T>
 class LatestValue {
  public:
   void publish(const T& v) noexcept {
-    while (producer_busy_.test_and_set(std::memory_order_acquire)) {
-    }
+    producer_busy_.lock();
     buf_[back_] = v;
     const std::uint8_t old =
         middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = static_cast<std::uint8_t>(old & kIndexMask);
-    producer_busy_.clear(std::memory_order_release);
+    producer_busy_.unlock();
   }
   /// Copies the newest sample if one arrived since the last call; consumer thread only.
   [[nodiscard]] bool take_new(T& out) noexcept {
@@ -52,7 +74,7 @@ class LatestValue {
   std::uint8_t back_ = 0;   // producer's
   std::uint8_t front_ = 2;  // consumer's
   bool has_value_ = false;
-  std::atomic_flag producer_busy_ = ATOMIC_FLAG_INIT;
+  ProducerLock producer_busy_;
 };
 
 /// Bounded single-consumer FIFO, capacity fixed at construction (configure time). A full
@@ -63,8 +85,7 @@ class SampleQueue {
   explicit SampleQueue(std::size_t capacity) : slots_(capacity + 1) {}
   std::size_t capacity() const { return slots_.size() - 1; }
   bool push(const T& v) noexcept {
-    while (producer_busy_.test_and_set(std::memory_order_acquire)) {
-    }
+    producer_busy_.lock();
     const std::size_t head = head_.load(std::memory_order_relaxed);
     const std::size_t next = (head + 1) % slots_.size();
     bool ok = false;
@@ -75,7 +96,7 @@ class SampleQueue {
     } else {
       dropped_.fetch_add(1, std::memory_order_relaxed);
     }
-    producer_busy_.clear(std::memory_order_release);
+    producer_busy_.unlock();
     return ok;
   }
   [[nodiscard]] bool pop(T& out) noexcept {
@@ -92,7 +113,7 @@ class SampleQueue {
   std::atomic<std::size_t> head_{0};
   std::atomic<std::size_t> tail_{0};
   std::atomic<std::uint64_t> dropped_{0};
-  std::atomic_flag producer_busy_ = ATOMIC_FLAG_INIT;
+  ProducerLock producer_busy_;
 };
 
 /// What a node's loop sleeps on: readers attached to a Trigger notify it on every sample, the
