@@ -2,6 +2,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/DigitusTesting.cmake)
 
 add_subdirectory(support)
 
+add_subdirectory(common)
 add_subdirectory(controller)
 add_subdirectory(plant_sim)
 add_subdirectory(trajectory)
@@ -14,6 +15,7 @@ add_subdirectory(nodes_intent)
 add_subdirectory(stack)
 add_subdirectory(launch)
 add_subdirectory(runtime)
+add_subdirectory(fuzz)
 
 # A Catch2 test name with ';' is split by CMake's list handling in catch_discover_tests: each
 # half matches no test case and "passes" without running anything (ten such tests never ran

@@ -1,30 +1,16 @@
 #include "digitus/ident/dataset.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 
+#include "digitus/common/csv.hpp"
 #include "digitus/common/error.hpp"
 
 namespace digitus::ident {
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n\"");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\n\"");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream in(line);
-  while (std::getline(in, cur, ',')) out.push_back(trim(cur));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 std::string fmt(double v) {
   std::ostringstream os;
@@ -79,72 +65,28 @@ void Dataset::validate(Eigen::Index min_samples) const {
 }
 
 Dataset read_csv(const std::string& path, const CsvColumns& cols, double ts_tolerance) {
-  std::ifstream in(path);
-  if (!in) throw FileError("cannot open data file " + path);
-  std::string line;
-  int line_no = 0;
-  // Header: the first non-empty line.
-  std::vector<std::string> header;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!trim(line).empty()) {
-      header = split_fields(line);
-      break;
-    }
-  }
-  if (header.empty()) throw DataError(path + ": empty file (a header row such as t,u,y is needed)");
-  auto find_col = [&](const std::string& name, const char* role) {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return i;
-    }
-    std::string have;
-    for (const auto& h : header) have += (have.empty() ? "" : ",") + h;
-    throw DataError(path + ":" + std::to_string(line_no) + ": header has no column '" + name +
-                    "' (" + role + "); columns found: " + have);
-  };
-  const std::size_t it = find_col(cols.time, "time"), iu = find_col(cols.input, "input"),
-                    iy = find_col(cols.output, "output");
+  const csv::Table tab = csv::read_file(path, {}, "data file");
+  const std::size_t it = tab.column(cols.time, "time"), iu = tab.column(cols.input, "input"),
+                    iy = tab.column(cols.output, "output");
   const std::size_t need = std::max({it, iu, iy}) + 1;
-
   std::vector<double> t, u, y;
   double first_dt = 0.0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (trim(line).empty()) continue;
-    const auto f = split_fields(line);
-    const std::string at = path + ":" + std::to_string(line_no) + ": ";
-    if (f.size() < need) {
-      throw DataError(at + "row has " + std::to_string(f.size()) + " fields, the header has " +
-                      std::to_string(header.size()) + " (missing field for column '" +
-                      header[f.size()] + "')");
-    }
-    auto num = [&](std::size_t idx) {
-      const std::string& s = f[idx];
-      const std::string col = "column '" + header[idx] + "' (field " + std::to_string(idx + 1) + ")";
-      if (s.empty()) throw DataError(at + col + " is empty; a number is required");
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (end == s.c_str() || *end != '\0') {
-        throw DataError(at + col + ": '" + s + "' is not a number");
-      }
-      if (std::isnan(v)) throw DataError(at + col + " is NaN; every sample must be finite");
-      if (!std::isfinite(v)) throw DataError(at + col + " is infinite; every sample must be finite");
-      return v;
-    };
-    const double tv = num(it), uv = num(iu), yv = num(iy);
+  for (const csv::Row& r : tab.rows) {
+    tab.require_cells(r, need, true);
+    const double tv = tab.number(r, it), uv = tab.number(r, iu), yv = tab.number(r, iy);
     if (!t.empty()) {
       const double dt = tv - t.back();
       if (!(dt > 0.0)) {
-        throw DataError(at + "column '" + cols.time + "': time " + fmt(tv) +
-                        " is not greater than the previous row's " + fmt(t.back()) +
-                        " (time must increase)");
+        tab.fail(r, it, "column '" + cols.time + "': time " + fmt(tv) +
+                            " is not greater than the previous row's " + fmt(t.back()) +
+                            " (time must increase)");
       }
       if (t.size() == 1) {
         first_dt = dt;
       } else if (std::abs(dt - first_dt) > ts_tolerance * first_dt) {
-        throw DataError(at + "column '" + cols.time + "': step " + fmt(dt) +
-                        " s differs from the sample time " + fmt(first_dt) +
-                        " s of the first rows (uneven sampling; resample the log first)");
+        tab.fail(r, it, "column '" + cols.time + "': step " + fmt(dt) +
+                            " s differs from the sample time " + fmt(first_dt) +
+                            " s of the first rows (uneven sampling; resample the log first)");
       }
     }
     t.push_back(tv);

@@ -8,81 +8,46 @@
 #include <set>
 #include <sstream>
 
+#include "digitus/common/csv.hpp"
 #include "digitus/common/error.hpp"
 
 namespace digitus::intent {
 namespace {
 
-std::vector<std::string> split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char ch : line) {
-    if (ch == sep) {
-      out.push_back(cur);
-      cur.clear();
-    } else if (ch != '\r') {
-      cur += ch;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-double parse_number(const std::string& s, const std::string& where, const std::string& field) {
-  const char* b = s.c_str();
-  char* e = nullptr;
-  errno = 0;
-  const double v = std::strtod(b, &e);
-  while (e && (*e == ' ' || *e == '\t')) ++e;
-  // ERANGE with a finite result is an underflow (a subnormal or 0): still a number.
-  if (s.empty() || e == b || *e != '\0' || (errno == ERANGE && std::isinf(v))) {
-    throw DataError(where + ": field " + field + " is not a number: \"" + s + "\"");
-  }
-  if (!std::isfinite(v)) throw DataError(where + ": field " + field + " is not finite (" + s + ")");
-  return v;
-}
-
-// Shared reader: header check, `time, ch1..chN, class` per line.
+// Shared reader: header check, `time, ch1..chN, class` per row (csv::parse: RFC 4180, CRLF,
+// a UTF-8 BOM; the UCI files are tab-separated).
 Recording read_table(const std::string& path, char sep, int channels, bool uci) {
   if (channels < 1) throw ConfigError("channels must be >= 1");
-  std::ifstream in(path);
-  if (!in) throw FileError("cannot open EMG recording \"" + path + "\"");
-  std::string line;
-  if (!std::getline(in, line)) throw DataError(path + ": empty file (no header)");
-  const auto header = split(line, sep);
+  csv::Options opt;
+  opt.separator = sep;
+  const csv::Table tab = csv::read_file(path, opt, "EMG recording");
+  const auto& header = tab.header;
   const std::size_t fields = static_cast<std::size_t>(channels) + 2;
   if (header.size() != fields) {
-    throw DataError(path + ":1: header has " + std::to_string(header.size()) +
-                    " columns, expected " + std::to_string(fields) + " (time, " +
-                    std::to_string(channels) + " channels, class)" +
+    throw DataError(tab.at(tab.header_row.line, 0) + "header has " +
+                    std::to_string(header.size()) + " columns, expected " +
+                    std::to_string(fields) + " (time, " + std::to_string(channels) +
+                    " channels, class)" +
                     (uci ? "; the UCI format is `time channel1..channel8 class`" : ""));
   }
-  if (uci) {
-    if (header.front() != "time" || header.back() != "class") {
-      throw DataError(path + ":1: header must start with \"time\" and end with \"class\"");
-    }
+  if (uci && (header.front() != "time" || header.back() != "class")) {
+    throw DataError(tab.at(tab.header_row.line, 0) +
+                    "header must start with \"time\" and end with \"class\"");
   }
   std::vector<double> t, data;
   std::vector<int> labels;
-  long lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line == "\r") continue;
-    const auto f = split(line, sep);
-    const std::string where = path + ":" + std::to_string(lineno);
-    if (f.size() != fields) {
-      throw DataError(where + ": " + std::to_string(f.size()) + " fields, expected " +
+  for (const csv::Row& r : tab.rows) {
+    if (r.cells.size() != fields) {
+      throw DataError(tab.at(r.line, 0) + std::to_string(r.cells.size()) + " fields, expected " +
                       std::to_string(fields) + " (truncated line or wrong channel count)");
     }
-    t.push_back(parse_number(f[0], where, "time"));
-    for (int c = 0; c < channels; ++c) {
-      data.push_back(parse_number(f[static_cast<std::size_t>(c) + 1], where,
-                                  "channel" + std::to_string(c + 1)));
-    }
-    const double lab = parse_number(f.back(), where, "class");
+    t.push_back(tab.number(r, 0));
+    for (std::size_t c = 1; c + 1 < fields; ++c) data.push_back(tab.number(r, c));
+    const double lab = tab.number(r, fields - 1);
     if (lab != std::floor(lab) || lab < 0 || (uci && lab > 7) || lab > 1e6) {
-      throw DataError(where + ": class label " + f.back() + " is not allowed (" +
-                      (uci ? "UCI labels are integers 0..7" : "labels are integers >= 0") + ")");
+      tab.fail(r, fields - 1,
+               "class label " + r.cells.back() + " is not allowed (" +
+                   (uci ? "UCI labels are integers 0..7" : "labels are integers >= 0") + ")");
     }
     labels.push_back(static_cast<int>(lab));
   }

@@ -24,7 +24,7 @@ if(TARGET digitus-train)
   add_test(NAME test_intent_cli:missing_file
            COMMAND digitus-train --train no_such_file.txt)
   set_tests_properties(test_intent_cli:missing_file PROPERTIES
-    PASS_REGULAR_EXPRESSION "cannot open EMG recording \"no_such_file.txt\"" LABELS unit)
+    PASS_REGULAR_EXPRESSION "cannot open EMG recording 'no_such_file.txt'" LABELS unit)
   add_test(NAME test_intent_cli:wrong_channels
            COMMAND sh -c "${_mk} cli_wc.csv && ${_t} --train cli_wc.csv --format csv --channels 6")
   set_tests_properties(test_intent_cli:wrong_channels PROPERTIES
@@ -32,7 +32,7 @@ if(TARGET digitus-train)
   add_test(NAME test_intent_cli:nan_sample
            COMMAND sh -c "${_mk} cli_nan0.csv && sed '5s/^\\([^,]*\\),[^,]*/\\1,nan/' cli_nan0.csv > cli_nan.csv && ${_t} --train cli_nan.csv --format csv")
   set_tests_properties(test_intent_cli:nan_sample PROPERTIES
-    PASS_REGULAR_EXPRESSION "cli_nan.csv:5: field channel1 is not finite" LABELS unit)
+    PASS_REGULAR_EXPRESSION "cli_nan.csv:5:[0-9]+: column 'ch1' \\(field 2\\): 'nan' is NaN" LABELS unit)
   # Train with htd, then load the model asking for tdar: refused.
   add_test(NAME test_intent_cli:train_then_wrong_features
            COMMAND sh -c "${_mk} cli_feat.csv && ${_t} --train cli_feat.csv --format csv --classifier lda --model cli_lda.json >/dev/null 2>&1 && ${_t} --load cli_lda.json --test cli_feat.csv --format csv --features tdar")

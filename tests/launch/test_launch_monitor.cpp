@@ -277,7 +277,8 @@ TEST_CASE("monitor + plant log: energy from the log, tracking from it when the b
   std::ofstream(dir + "/bad.csv")
       << "t,finger,setpoint,position,duty,current,energy\n0,ring,1,x,0,0,0\n";
   CHECK_THROWS_WITH(launch::read_plant_log(dir + "/bad.csv"),
-                    Catch::Contains("bad.csv:2") && Catch::Contains("'position' = 'x'"));
+                    Catch::Contains("bad.csv:2:") && Catch::Contains("column 'position'") &&
+                        Catch::Contains("'x' is not a number"));
   std::ofstream(dir + "/hdr.csv") << "t,finger,position\n";
   CHECK_THROWS_WITH(launch::read_plant_log(dir + "/hdr.csv"), Catch::Contains("column 'setpoint'"));
   // A duty decayed to a subnormal (seen in a 60 s run) is a number; an overflow is not.
@@ -289,7 +290,7 @@ TEST_CASE("monitor + plant log: energy from the log, tracking from it when the b
   CHECK(tiny.at("ring").duty[0] < 1e-300);
   std::ofstream(dir + "/huge.csv") << "t,finger,setpoint,position,duty,current,energy\n"
                                       "0,ring,1,2,1e999,0,0\n";
-  CHECK_THROWS_WITH(launch::read_plant_log(dir + "/huge.csv"), Catch::Contains("'duty' = '1e999'"));
+  CHECK_THROWS_WITH(launch::read_plant_log(dir + "/huge.csv"), Catch::Contains("huge.csv:2:") && Catch::Contains("column 'duty'") && Catch::Contains("'1e999' is infinite"));
 }
 
 TEST_CASE("monitor: misses a machine stall explains and start-up misses are counted apart") {

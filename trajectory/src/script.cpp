@@ -8,19 +8,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "digitus/common/csv.hpp"
 #include "digitus/common/error.hpp"
 
 namespace digitus::trajectory {
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) {
-    return {};
-  }
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
 
 bool parse_time(const std::string& s, double& t) {
   char* end = nullptr;
@@ -48,35 +40,37 @@ void add_event(std::vector<ScriptEvent>& events, const std::string& loc, double 
 std::vector<ScriptEvent> parse_csv(const std::string& text, const GraspLibrary& library,
                                    const std::string& where) {
   std::vector<ScriptEvent> events;
-  std::istringstream in(text);
-  std::string raw;
-  int line = 0;
+  csv::Options opt;
+  opt.comments = true;
+  opt.header = false;  // optional: "time_s,grasp" (or t, time) as the first row
+  csv::Table tab;
+  try {
+    tab = csv::parse(text, where, opt);
+  } catch (const DataError& e) {
+    throw ConfigError(e.what());  // a script is configuration: one error type for it
+  }
   bool first_content = true;
-  while (std::getline(in, raw)) {
-    ++line;
-    const auto hash = raw.find('#');
-    const std::string s = trim(hash == std::string::npos ? raw : raw.substr(0, hash));
-    if (s.empty()) {
-      continue;
+  for (const csv::Row& r : tab.rows) {
+    const std::string loc = where + ":" + std::to_string(r.line);
+    if (r.cells.size() != 2) {
+      std::string got;
+      for (const auto& c : r.cells) got += (got.empty() ? "" : ",") + csv::visible(c);
+      throw ConfigError(loc + ": expected 'time_s,grasp' (two comma-separated fields), got '" +
+                        got + "'");
     }
-    const std::string loc = where + ":" + std::to_string(line);
-    const auto comma = s.find(',');
-    if (comma == std::string::npos || s.find(',', comma + 1) != std::string::npos) {
-      throw ConfigError(loc + ": expected 'time_s,grasp' (two comma-separated fields), got '" + s +
-                        "'");
-    }
-    const std::string ts = trim(s.substr(0, comma));
-    const std::string grasp = trim(s.substr(comma + 1));
+    const std::string& ts = r.cells[0];
+    const std::string& grasp = r.cells[1];
     double t = 0.0;
     if (!parse_time(ts, t)) {
       if (first_content && (ts == "time_s" || ts == "t" || ts == "time")) {
         first_content = false;  // header line
         continue;
       }
-      throw ConfigError(loc + ": time '" + ts + "' is not a number (seconds)");
+      throw ConfigError(tab.at(r.line, r.columns[0]) + "time '" + csv::visible(ts) +
+                        "' is not a number (seconds)");
     }
     first_content = false;
-    add_event(events, loc, t, grasp, line, library);
+    add_event(events, loc, t, grasp, static_cast<int>(r.line), library);
   }
   return events;
 }

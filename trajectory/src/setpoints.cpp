@@ -6,26 +6,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "digitus/common/csv.hpp"
 #include "digitus/common/error.hpp"
 
 namespace digitus::trajectory {
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) out.push_back(trim(cell));
-  if (!s.empty() && s.back() == ',') out.emplace_back();
-  return out;
-}
 
 bool parse_number(const std::string& s, double& v) {
   char* end = nullptr;
@@ -57,50 +42,50 @@ bool SetpointProfile::empty() const noexcept {
 SetpointProfile parse_setpoints(const std::string& text, const std::string& where) {
   SetpointProfile p;
   std::vector<std::size_t> columns;  // finger id per value column
-  std::istringstream in(text);
-  std::string raw;
-  int line = 0;
+  csv::Options opt;
+  opt.comments = true;
+  csv::Table tab;
+  try {
+    tab = csv::parse(text, where, opt);
+  } catch (const DataError& e) {
+    throw ConfigError(e.what());  // set points are configuration: one error type for them
+  }
+  const auto& header = tab.header;
+  const std::string hloc = tab.at(tab.header_row.line, 0);
+  if (header.size() < 2 || header[0] != "time_s")
+    throw ConfigError(hloc + "the header must be \"time_s,<finger>[,<finger>...]\"");
+  for (std::size_t c = 1; c < header.size(); ++c) {
+    const auto id = finger_index(header[c]);
+    if (!id)
+      throw ConfigError(tab.at(tab.header_row.line, tab.header_row.columns[c]) + "column " +
+                        std::to_string(c + 1) + ": unknown finger '" + csv::visible(header[c]) +
+                        "'; allowed: " + finger_name_list());
+    if (p.fingers[*id])
+      throw ConfigError(hloc + "finger '" + header[c] + "' named twice in the header");
+    p.fingers[*id] = Breakpoints{};
+    columns.push_back(*id);
+  }
   double last_t = -1.0;
-  while (std::getline(in, raw)) {
-    ++line;
-    const auto hash = raw.find('#');
-    const std::string s = trim(hash == std::string::npos ? raw : raw.substr(0, hash));
-    if (s.empty()) continue;
-    const std::string loc = where + ":" + std::to_string(line);
-    const std::vector<std::string> cells = split(s);
-    if (columns.empty()) {  // the header
-      if (cells.size() < 2 || cells[0] != "time_s")
-        throw ConfigError(loc + ": the header must be \"time_s,<finger>[,<finger>...]\"; got \"" +
-                          s + "\"");
-      for (std::size_t c = 1; c < cells.size(); ++c) {
-        const auto id = finger_index(cells[c]);
-        if (!id)
-          throw ConfigError(loc + ": column " + std::to_string(c + 1) + ": unknown finger '" +
-                            cells[c] + "'; allowed: " + finger_name_list());
-        if (p.fingers[*id])
-          throw ConfigError(loc + ": finger '" + cells[c] + "' named twice in the header");
-        p.fingers[*id] = Breakpoints{};
-        columns.push_back(*id);
-      }
-      continue;
-    }
-    if (cells.size() != columns.size() + 1)
-      throw ConfigError(loc + ": " + std::to_string(cells.size()) + " values; the header names " +
+  for (const csv::Row& r : tab.rows) {
+    const std::string loc = tab.at(r.line, 0);
+    if (r.cells.size() != columns.size() + 1)
+      throw ConfigError(loc + std::to_string(r.cells.size()) + " values; the header names " +
                         std::to_string(columns.size() + 1) + " columns");
+    auto col = [&](std::size_t c) { return tab.at(r.line, r.columns[c]); };
     double t = 0.0;
-    if (!parse_number(cells[0], t) || t < 0.0)
-      throw ConfigError(loc + ": column 1 (time_s): '" + cells[0] +
+    if (!parse_number(r.cells[0], t) || t < 0.0)
+      throw ConfigError(col(0) + "column 1 (time_s): '" + csv::visible(r.cells[0]) +
                         "' is not a finite time >= 0 s");
     if (!(t > last_t))
-      throw ConfigError(loc + ": time " + cells[0] +
+      throw ConfigError(col(0) + "time " + r.cells[0] +
                         " s is not after the previous row's; times must strictly increase");
     last_t = t;
     for (std::size_t c = 0; c < columns.size(); ++c) {
       double v = 0.0;
-      if (!parse_number(cells[c + 1], v))
-        throw ConfigError(loc + ": column " + std::to_string(c + 2) + " (" +
-                          std::string(kFingerNames[columns[c]]) + "): '" + cells[c + 1] +
-                          "' is not a finite angle in deg");
+      if (!parse_number(r.cells[c + 1], v))
+        throw ConfigError(col(c + 1) + "column " + std::to_string(c + 2) + " (" +
+                          std::string(kFingerNames[columns[c]]) + "): '" +
+                          csv::visible(r.cells[c + 1]) + "' is not a finite angle in deg");
       p.fingers[columns[c]]->points.emplace_back(t, v);
     }
   }

@@ -7,69 +7,33 @@
 #include <sstream>
 
 #include "digitus/bus/messages.hpp"
+#include "digitus/common/csv.hpp"
 #include "digitus/common/error.hpp"
 #include "digitus/plot/plot.hpp"
 
 namespace digitus::launch {
 
-namespace {
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string f;
-  while (std::getline(ss, f, ',')) out.push_back(f);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-}  // namespace
-
 std::map<std::string, FingerTrace> read_plant_log(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw FileError("plant log '" + path + "' cannot be opened");
-  std::string line;
-  if (!std::getline(in, line)) throw DataError(path + ":1: empty file, wanted a CSV header");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = split(line);
-  const std::vector<std::string> want = {"t",    "finger",  "setpoint", "position",
-                                         "duty", "current", "energy"};
+  const csv::Table tab = csv::read_file(path, {}, "plant log");
   std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
-  for (const auto& w : want) {
-    if (!col.count(w)) {
-      throw DataError(path + ":1: column '" + w + "' missing (header must have " +
-                      "t,finger,setpoint,position,duty,current,energy)");
-    }
-  }
+  for (const char* w : {"t", "finger", "setpoint", "position", "duty", "current", "energy"})
+    col[w] = tab.column(w, "a plant log has t,finger,setpoint,position,duty,current,energy");
   std::map<std::string, FingerTrace> out;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::vector<std::string> f = split(line);
-    if (f.size() < header.size()) {
-      throw DataError(path + ":" + std::to_string(lineno) + ": " + std::to_string(f.size()) +
-                      " fields, the header has " + std::to_string(header.size()));
-    }
-    auto num = [&](const std::string& name, bool allow_empty) {
-      const std::string& s = f[col[name]];
-      if (s.empty() || s == "nan" || s == "NaN") {
-        if (allow_empty) return std::nan("");
-        throw DataError(path + ":" + std::to_string(lineno) + ": column '" + name +
-                        "' is empty (a number is required)");
-      }
-      // strtod, not stod: a subnormal value (a duty decaying towards 0) sets ERANGE but is a
-      // perfectly good number; only text that is not a number, or overflows, is refused.
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (end != s.c_str() + s.size() || std::isinf(v))
-        throw DataError(path + ":" + std::to_string(lineno) + ": column '" + name + "' = '" + s +
-                        "' is not a number");
-      return v;
+  for (const csv::Row& r : tab.rows) {
+    tab.require_cells(r, tab.header.size(), true);
+    // Set point, current and energy may be unknown (empty or nan); the others are numbers.
+    auto num = [&](const char* name, bool allow_unknown) {
+      const std::size_t i = col[name];
+      const std::string& s = r.cells[i];
+      if (allow_unknown && (s.empty() || s == "nan" || s == "NaN")) return std::nan("");
+      return tab.number(r, i);
     };
-    std::string finger = f[col["finger"]];
+    std::string finger = r.cells[col["finger"]];
     if (!finger.empty() && std::isdigit(static_cast<unsigned char>(finger[0]))) {
-      finger = std::string(bus::finger_name(static_cast<std::uint8_t>(std::stoi(finger))));
+      const double id = tab.number(r, col["finger"]);
+      if (id != std::floor(id) || id < 0 || id >= static_cast<double>(bus::kFingerCount))
+        tab.fail(r, col["finger"], "finger id " + finger + " is not 0..5");
+      finger = std::string(bus::finger_name(static_cast<std::uint8_t>(id)));
     }
     FingerTrace& tr = out[finger];
     tr.t.push_back(num("t", false));
