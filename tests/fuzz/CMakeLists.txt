@@ -39,3 +39,5 @@ digitus_fuzz_target(manifest SOURCES fuzz_manifest.cpp LIBS digitus::launch)
 digitus_fuzz_target(config_yaml SOURCES fuzz_config_yaml.cpp
   LIBS digitus::gateway digitus::plant_node digitus::finger digitus::plant_sim
        digitus::trajectory yaml-cpp)
+# The CSV reader is header-only (digitus/common/csv.hpp).
+digitus_fuzz_target(csv SOURCES fuzz_csv.cpp LIBS digitus::common)

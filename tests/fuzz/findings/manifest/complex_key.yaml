@@ -1,0 +1,4 @@
+nodes:
+  - {name: a, executable: b}
+? [description]
+: x
