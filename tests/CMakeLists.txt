@@ -2,6 +2,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/DigitusTesting.cmake)
 
 add_subdirectory(support)
 
+add_subdirectory(cli)
 add_subdirectory(common)
 add_subdirectory(controller)
 add_subdirectory(plant_sim)

@@ -28,6 +28,7 @@
 #include "digitus/bench/harness.hpp"
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 
 extern char** environ;
 namespace bus = digitus::bus;
@@ -287,7 +288,7 @@ int main(int argc, char** argv) {
   app.add_option("--msg", o.msg, "(internal) finger_state | trajectory_window");
   app.add_option("--domain", o.domain, "(internal) domain of the echo side");
   app.add_option("--udp-pong", o.udp_port, "(internal) run the UDP echo on this port");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-bench-bus"); rc >= 0) return rc;
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   signal(SIGPIPE, SIG_IGN);

@@ -14,6 +14,7 @@
 #include "digitus/plant_sim/finger.hpp"
 #include "digitus/plant_sim/params.hpp"
 #include "digitus/sim/closed_loop.hpp"
+#include "digitus/common/exit_code.hpp"
 
 using namespace digitus;
 
@@ -69,7 +70,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print the figures as JSON");
   app.add_option("--repeats", repeats, "replays of the 16 s seed ramp (1601 steps each)")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-bench-control"); rc >= 0) return rc;
 
   const plant_sim::FingerParams fp = plant_sim::default_hand_params().fingers[1];
   const controller::CarimaModel model =

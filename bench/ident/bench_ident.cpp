@@ -11,6 +11,7 @@
 #include "digitus/bench/harness.hpp"
 #include "digitus/controller/poly.hpp"
 #include "digitus/ident/methods.hpp"
+#include "digitus/common/exit_code.hpp"
 
 namespace {
 
@@ -72,7 +73,7 @@ int main(int argc, char** argv) {
                "keep freed memory in the process (glibc M_TRIM_THRESHOLD / M_MMAP_THRESHOLD): "
                "removes the page-fault cost of the methods' large temporaries, which dominates "
                "on virtual machines with expensive page faults");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-bench-ident"); rc >= 0) return rc;
   if (tune_malloc) {
     mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
     mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);

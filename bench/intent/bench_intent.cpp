@@ -13,6 +13,7 @@
 #include "bus_latency.hpp"
 #include "digitus/bench/harness.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/intent/pipeline.hpp"
 #include "digitus/intent/synthetic.hpp"
 #include "digitus/intent/training.hpp"
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
                  "(fastdds|cyclonedds; run inside unshare -n for isolation)");
   app.add_option("--domain", bus_domain, "DDS domain of the bus measurement");
   app.add_option("--bus-seconds", bus_seconds, "Measured seconds per classifier on the bus");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-bench-intent"); rc >= 0) return rc;
   try {
     std::vector<di::Recording> train;
     if (!train_file.empty()) {

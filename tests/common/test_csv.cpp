@@ -49,8 +49,9 @@ TEST_CASE("csv - CRLF, a UTF-8 BOM, blank lines, comments, no final newline") {
 TEST_CASE("csv - another separator (the UCI EMG files are tab-separated)") {
   csv::Options o;
   o.separator = '\t';
-  const csv::Table t = csv::parse("time\tch1\tclass\n1\t-0.5\t3\n", "u.txt", o);
+  const csv::Table t = csv::parse("time\tch1\tclass\n1\t-0.5\t3\n\"q\"\t\"r\"\t4\n", "u.txt", o);
   CHECK(t.rows[0].cells == std::vector<std::string>{"1", "-0.5", "3"});
+  CHECK(t.rows[1].cells == std::vector<std::string>{"q", "r", "4"});  // a tab after a quote
 }
 
 TEST_CASE("csv - errors name file, line and column, with invisible characters shown") {

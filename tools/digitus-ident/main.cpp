@@ -1,5 +1,6 @@
 // digitus-ident: identification of a SISO plant (a finger) from logged experiments; prints the
 // paper's Table-1 analogue, writes REPORT.json and the CARIMA model file the GPC loads.
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/ident/identify.hpp"
 #include "plot.hpp"
 
@@ -65,7 +67,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "write the report {\"models\": [...]} here");
   app.add_option("--model", model_path, "write the selected CARIMA model file here");
   app.add_option("--plot", plot_dir, "write validation.png and residuals.png here (gnuplot)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-ident"); rc >= 0) return rc;
 
   try {
     opt.methods = parse_methods(method);
@@ -90,6 +92,20 @@ int main(int argc, char** argv) {
     for (const auto& m : rep.models) {
       for (const auto& w : m.estimate.warnings) std::cerr << "warning: " << w << "\n";
     }
+    // A result that is not finite is an error naming what diverged (e.g. N4SID on an input
+    // that does not excite the plant), never a table with exit 0.
+    std::string diverged;
+    for (const auto& m : rep.models) {
+      for (const auto& [name, v] :
+           {std::pair<const char*, double>{"fit_id", m.fit_id}, {"fit_val", m.fit_val},
+            {"fit_val_one_step", m.fit_val_one_step}, {"dc_gain", m.dc_gain}})
+        if (!std::isfinite(v))
+          diverged += (diverged.empty() ? "" : "; ") + m.method + " " + name + " = " +
+                      std::to_string(v);
+    }
+    if (!diverged.empty())
+      throw digitus::RunTimeError("identification gave non-finite results (" + diverged +
+                                  "); is the input exciting the plant (a PRBS, not a constant)?");
     if (!json_path.empty()) {
       std::ofstream out(json_path);
       if (!out) throw digitus::FileError("cannot write report " + json_path);
@@ -101,9 +117,9 @@ int main(int argc, char** argv) {
                 << "\n";
     }
     if (!plot_dir.empty()) digitus::tools::plot_report(rep, plot_dir);
-  } catch (const digitus::Error& e) {
-    std::cerr << "digitus-ident: " << e.what() << "\n";
-    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "digitus-ident: error: " << e.what() << "\n";
+    return digitus::exit_code_of(e);
   }
   return 0;
 }

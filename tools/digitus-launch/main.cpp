@@ -9,11 +9,14 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/launch/incidents.hpp"
 #include "digitus/launch/manifest.hpp"
 #include "digitus/launch/monitor.hpp"
@@ -57,16 +60,17 @@ int main(int argc, char** argv) {
                  "vendor of the monitor (default: --dds or manifest's)");
   app.add_option("--set", sets, "manifest variable NAME=VALUE (repeatable), e.g. --set TS=0.001");
   app.add_flag("--no-monitor", no_monitor, "do not join the bus (no report metrics)");
+  std::string critical = "all";
+  app.add_option("--critical-fingers", critical,
+                 "fingers that must become ACTIVE and not end SAFE, else exit 1: a,b | all (every "
+                 "finger with states) | none")
+      ->capture_default_str();
   app.add_flag("--no-stall-watch", no_stall_watch,
                "do not watch for machine stalls (a SCHED_FIFO 99 thread per CPU waking every "
                "1 ms; docs/realtime.md)");
   app.add_flag("--dry-run", dry_run, "print the command lines in start order and exit");
   app.add_flag("--quiet", quiet, "do not echo node output (log files only)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-launch"); rc >= 0) return rc;
   try {
     namespace fs = std::filesystem;
     const fs::path mp = fs::absolute(manifest_path);
@@ -178,7 +182,21 @@ int main(int argc, char** argv) {
     report.update(incidents.incidents_report());  // incidents, incident_count, flight
     report["machine"] = stall_watch ? stall_watch->report(run_start_ns) : nlohmann::json();
     report["manifest"] = manifest.path;
-    report["exit_code"] = rc;
+    // A critical finger that never became ACTIVE, or ended SAFE, fails the run (exit 1) even
+    // when every process exited cleanly.
+    int run_rc = rc;
+    if (!no_monitor && critical != "none") {
+      std::vector<std::string> names;
+      if (critical != "all") {
+        std::stringstream ss(critical);
+        for (std::string n; std::getline(ss, n, ',');) names.push_back(n);
+      }
+      const auto failed = digitus::launch::critical_failures(report, names);
+      report["critical_failures"] = failed;
+      for (const auto& f : failed) std::cout << "[launch] FAIL: critical finger " << f << '\n';
+      if (!failed.empty() && run_rc == 0) run_rc = digitus::kExitRunTime;
+    }
+    report["exit_code"] = run_rc;
     std::cout << digitus::launch::format_table(report);
     if (!report_path.empty()) {
       std::ofstream out(report_path);
@@ -191,9 +209,9 @@ int main(int argc, char** argv) {
         std::cout << "[launch] plot " << f << '\n';
       }
     }
-    return rc;
+    return run_rc;
   } catch (const std::exception& e) {
     std::cerr << "digitus-launch: error: " << e.what() << '\n';
-    return 2;
+    return digitus::exit_code_of(e);
   }
 }

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "digitus/launch/plant_log.hpp"
+#include "digitus/common/exit_code.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app("digitus-plot-run: per-finger set point/position/duty PNGs from a plant log");
@@ -12,7 +13,7 @@ int main(int argc, char** argv) {
   app.add_option("plant_csv", csv, "plant log (t,finger,setpoint,position,duty,current,energy)")
       ->required();
   app.add_option("--out", out, "output folder (default: plots)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-plot-run"); rc >= 0) return rc;
   try {
     for (const auto& f : digitus::launch::plot_plant_log(digitus::launch::read_plant_log(csv), out)) {
       std::cout << f << '\n';

@@ -1,4 +1,5 @@
 // digitus-sim: the paper's closed-loop experiments offline, on the simulated finger.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/common/fp.hpp"
 #include "digitus/plant_sim/params.hpp"
 #include "digitus/plot/plot.hpp"
@@ -173,6 +175,16 @@ int run(const Options& o) {
   std::cout << "scenario " << sc.name << " (" << sc.description << "), finger " << o.finger
             << ", Ts " << sc.ts << " s, model " << model.source.value("method", "file") << "\n";
   print_table(runs, std::cout);
+  // A result that is not finite is an error, named, never a table row with exit 0.
+  for (const auto& r : runs) {
+    const auto& m = r.metrics;
+    for (const auto& [name, v] : {std::pair<const char*, double>{"IAE", m.iae}, {"ISE", m.ise},
+                                  {"RMSE", m.rmse}, {"max|e|", m.max_abs_error},
+                                  {"energy_J", m.energy_j}, {"effort_u2", m.effort_u2}})
+      if (!std::isfinite(v))
+        throw RunTimeError("the " + r.controller + " run diverged: " + name + " is " +
+                           std::to_string(v) + " (scenario " + sc.name + ")");
+  }
 
   nlohmann::json j;
   j["scenario"] = sc.name;
@@ -252,12 +264,12 @@ int main(int argc, char** argv) {
   app.add_option("--json", o.json_path, "write the metrics as JSON");
   app.add_option("--csv", o.csv_dir, "write <scenario>.csv (t, w, y and u per controller) here");
   app.add_option("--plot", o.plot_dir, "write PNG figures here (paper figs. 6, 7, 8)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-sim"); rc >= 0) return rc;
   flush_subnormals_to_zero();  // as the nodes do (digitus/common/fp.hpp)
   try {
     return run(o);
   } catch (const std::exception& e) {
     std::cerr << "digitus-sim: error: " << e.what() << "\n";
-    return 2;
+    return digitus::exit_code_of(e);
   }
 }

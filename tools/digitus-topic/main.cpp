@@ -14,6 +14,7 @@
 #include "digitus/bus/json.hpp"
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 
 namespace bus = digitus::bus;
 using Clock = std::chrono::steady_clock;
@@ -102,9 +103,13 @@ int cmd_hz(bus::Participant& p, bus::TypeId t, double window_s, int windows, dou
     while (!g_stop && (windows <= 0 || printed < windows) && Clock::now() < end) {
       std::this_thread::sleep_for(seconds(window_s));
       std::lock_guard<std::mutex> lock(mutex);
-      if (n < 2) {
+      if (n < 2) {  // rate undefined: say so, every window
+        std::printf("%s: %llu samples in %.1f s (no rate)\n",
+                    std::string(bus::topic_info(t).name).c_str(),
+                    static_cast<unsigned long long>(n), window_s);
+        std::fflush(stdout);
         n = 0;
-        continue;  // nothing (yet): rate undefined
+        continue;
       }
       std::printf("%s: %.1f Hz  (%llu samples in %.1f s, gap min %.2f ms max %.2f ms)\n",
                   std::string(bus::topic_info(t).name).c_str(), static_cast<double>(n) / window_s,
@@ -115,6 +120,11 @@ int cmd_hz(bus::Participant& p, bus::TypeId t, double window_s, int windows, dou
       max_gap = 0;
       ++printed;
     }
+    if (printed == 0 && !g_stop) {
+      std::fprintf(stderr, "digitus-topic: no rate measured on %s before the timeout\n",
+                   std::string(bus::topic_info(t).name).c_str());
+      return 1;
+    }
     return windows > 0 && printed < windows ? 1 : 0;
   });
 }
@@ -123,7 +133,7 @@ int cmd_pub(bus::Participant& p, bus::TypeId t, const std::string& text, double 
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax, and numbers like 1e999
     throw digitus::DataError(std::string("pub: the message is not valid JSON: ") + e.what());
   }
   return bus::visit_type(t, [&](auto tag) {
@@ -162,6 +172,7 @@ int main(int argc, char** argv) {
   bus::BusCli bus_cli;
   bus::add_bus_options(app, bus_cli);
   app.require_subcommand(1);
+  app.fallthrough();  // the bus flags work before or after the subcommand
   auto* list = app.add_subcommand("list", "the topic table: names, types, keys, default QoS");
   std::string topic, message;
   int count = 0, windows = 0;
@@ -169,12 +180,14 @@ int main(int argc, char** argv) {
   auto* echo = app.add_subcommand("echo", "print every sample of TOPIC as JSON, one per line");
   echo->add_option("topic", topic, "topic name (see list)")->required();
   echo->add_option("--count", count, "exit after N samples (0: run until Ctrl-C)");
-  echo->add_option("--timeout-s", timeout_s, "give up after S seconds (0: never)");
+  echo->add_option("--timeout,--timeout-s", timeout_s, "give up after S seconds (0: never)")
+      ->check(CLI::NonNegativeNumber);
   auto* hz = app.add_subcommand("hz", "print the receive rate of TOPIC");
   hz->add_option("topic", topic)->required();
   hz->add_option("--window-s", window_s, "averaging window")->check(CLI::PositiveNumber);
   hz->add_option("--count", windows, "exit after N windows (0: run until Ctrl-C)");
-  hz->add_option("--timeout-s", timeout_s, "give up after S seconds (0: never)");
+  hz->add_option("--timeout,--timeout-s", timeout_s, "give up after S seconds (0: never)")
+      ->check(CLI::NonNegativeNumber);
   auto* pub = app.add_subcommand("pub", "publish a JSON message on TOPIC");
   pub->add_option("topic", topic)->required();
   pub->add_option("json", message,
@@ -184,7 +197,7 @@ int main(int argc, char** argv) {
   pub->add_option("--rate", rate, "messages per second")->check(CLI::PositiveNumber);
   pub->add_option("--count", count, "number of messages (0: until Ctrl-C)");
   count = 1;
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-topic"); rc >= 0) return rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
@@ -197,8 +210,8 @@ int main(int argc, char** argv) {
     if (echo->parsed()) return cmd_echo(p, t, echo->count("--count") ? count : 0, timeout_s);
     if (hz->parsed()) return cmd_hz(p, t, window_s, windows, timeout_s);
     return cmd_pub(p, t, message, rate, count);
-  } catch (const digitus::Error& e) {
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "digitus-topic: error: %s\n", e.what());
-    return 2;
+    return digitus::exit_code_of(e);
   }
 }

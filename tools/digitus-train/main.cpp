@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/intent/evaluation.hpp"
 #include "digitus/intent/synthetic.hpp"
 #include "digitus/intent/training.hpp"
@@ -234,11 +235,11 @@ int main(int argc, char** argv) {
   app.add_option("--synthetic-reps", a.synthetic_reps, "Repetitions of each class (2 s each)");
   app.add_option("--electrode-shift", a.electrode_shift,
                  "Rotate the synthetic patterns by this many channel spacings");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-train"); rc >= 0) return rc;
   try {
     return run(a);
-  } catch (const digitus::Error& e) {
+  } catch (const std::exception& e) {
     std::cerr << "digitus-train: error: " << e.what() << "\n";
-    return 2;
+    return digitus::exit_code_of(e);
   }
 }

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/plot/plot.hpp"
 #include "digitus/trajectory/generator.hpp"
 
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--window-at", window_at, "print the window of every finger at this time, s");
   app.add_option("--out", out, "CSV output");
   app.add_option("--png", png, "also plot to this PNG (gnuplot)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-traj-demo"); rc >= 0) return rc;
   try {
     const GraspLibrary lib =
         grasps_path.empty() ? GraspLibrary::defaults() : GraspLibrary::load_file(grasps_path);
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
     }
   } catch (const std::exception& e) {  // digitus::Error and I/O failures alike
     std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return digitus::exit_code_of(e);
   }
   return 0;
 }

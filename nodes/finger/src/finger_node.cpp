@@ -299,6 +299,17 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   fr.mark(k, node::Hop::kStepStart, now);
   const ChannelStep r = s.ch->on_state(s.pending, s.have_window ? &s.window : nullptr);
   if (r.skipped) return false;
+  if (r.hold == HoldReason::kInvalidWindow && s.have_window && !s.dt_reported &&
+      std::fabs(s.window.dt - config_.channel.ts) > 1e-9 * config_.channel.ts) {
+    // Once per channel: the stack runs at another rate than this controller (e.g. a model
+    // identified at 1 ms in a 10 ms stack); every tick holds until that is fixed.
+    s.dt_reported = true;
+    std::fprintf(stderr,
+                 "%s: %s holds: trajectory windows come every %g s, this controller runs at "
+                 "ts %g s; set ts (or --ts) to the stack's and use a model of that rate\n",
+                 config_.node_name.c_str(), bus::finger_name(s.ch->finger()).data(),
+                 s.window.dt, config_.channel.ts);
+  }
   bus::MotorCommand cmd;
   cmd.finger = s.ch->finger();
   cmd.tick = s.pending.tick;

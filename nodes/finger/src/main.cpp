@@ -1,5 +1,6 @@
 // digitus-finger: the per-finger controller node (docs/finger-node.md).
 #include <iostream>
+#include <optional>
 
 #include "digitus/common/error.hpp"
 #include "digitus/finger/finger_node.hpp"
@@ -7,6 +8,7 @@
 namespace {
 struct Flags {
   std::string finger, fingers, model, controller;
+  std::optional<double> ts;
   bool lockstep = false;
 };
 
@@ -19,6 +21,7 @@ digitus::finger::FingerNodeConfig effective(const Flags& fl, const std::string& 
   if (!fl.fingers.empty()) c.fingers = finger::parse_fingers(fl.fingers);
   if (!fl.controller.empty()) c.kind = controller::parse_controller_kind(fl.controller);
   if (fl.lockstep) c.lockstep = true;
+  node::override_field("--ts", fl.ts, c.channel.ts, [&] { c.validate(); });
   return c;
 }
 }  // namespace
@@ -31,6 +34,8 @@ int main(int argc, char** argv) {
   cli.app().add_option("--fingers", fl.fingers, "several fingers: a,b,c or all");
   cli.app().add_option("--model", fl.model, "CARIMA model file (docs/model-file.md)");
   cli.app().add_option("--controller", fl.controller, "gpc_preview | gpc | pid | pi");
+  cli.app().add_option("--ts", fl.ts,
+                       "sample time in s (overrides the config's ts; default: the model's)");
   cli.app().add_flag("--lockstep", fl.lockstep,
                      "wait for the window of each tick (lockstep plant)");
   cli.set_config_printer(
@@ -39,12 +44,15 @@ int main(int argc, char** argv) {
     finger::FingerNodeConfig c = effective(fl, ctx.config_path);
     if (fl.model.empty()) throw ConfigError("--model MODEL.json is required");
     const controller::CarimaModel model = controller::load_model(fl.model);
-    // The model's sample time unless the config file sets ts (then the node checks they agree).
-    if (!node::load_yaml(ctx.config_path)["ts"].IsDefined()) c.channel.ts = model.ts;
+    // The model's sample time unless the config file or --ts sets it (then the node checks
+    // they agree); said in the start line, never silently.
+    const bool ts_given = fl.ts || node::load_yaml(ctx.config_path)["ts"].IsDefined();
+    if (!ts_given) c.channel.ts = model.ts;
     bus::Participant p(ctx.participant_config(c.channel.ts));
     finger::FingerNode node(p, model, c, ctx.dispatch);
     std::cerr << "digitus-finger: " << node.config().node_name << " up ("
-              << controller::to_string(c.kind) << ", ts " << c.channel.ts << " s, domain "
+              << controller::to_string(c.kind) << ", ts " << c.channel.ts << " s"
+              << (ts_given ? "" : " (the model's: set ts or --ts to the stack's)") << ", domain "
               << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
     return node.run(ctx.stop);
   });

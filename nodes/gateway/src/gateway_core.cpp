@@ -41,31 +41,8 @@ const char* to_string(SafeCause c) {
 }
 
 const char* to_string(Verdict v) {
-  switch (v) {
-    case Verdict::kAccepted:
-      return "accepted";
-    case Verdict::kAcceptedSafe:
-      return "accepted_safe";
-    case Verdict::kUnknownFinger:
-      return "unknown_finger";
-    case Verdict::kNotFinite:
-      return "not_finite";
-    case Verdict::kOutOfRange:
-      return "out_of_range";
-    case Verdict::kStale:
-      return "stale";
-    case Verdict::kFuture:
-      return "future";
-    case Verdict::kOutOfSequence:
-      return "out_of_sequence";
-    case Verdict::kWrongOwner:
-      return "wrong_owner";
-    case Verdict::kNoState:
-      return "no_state";
-    case Verdict::kCount:
-      break;
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(v);
+  return i < bus::kGatewayVerdictNames.size() ? bus::kGatewayVerdictNames[i] : "?";
 }
 
 GatewayConfig::GatewayConfig() {
@@ -324,8 +301,13 @@ void GatewayCore::status(bus::GatewayStatus& out) const noexcept {
   out.deadline_misses = 0;
   out.liveliness_losses = 0;
   out.clamped_commands = 0;
+  out.verdicts.fill(0);
+  out.verdicts[static_cast<std::size_t>(Verdict::kUnknownFinger)] = invalid_unknown_finger_;
   for (std::size_t f = 0; f < kFingers; ++f) {
     const FingerSlot& s = fingers_[f];
+    out.safe_transitions[f] = s.n.safe_transitions;
+    out.rejected[f] = s.n.invalid + s.n.stale;
+    for (std::size_t v = 0; v < kVerdictCount; ++v) out.verdicts[v] += s.n.verdicts[v];
     out.mode[f] = static_cast<std::uint8_t>(config_.active[f] ? s.fsm.mode() : FingerMode::kOff);
     out.stale_commands += s.n.stale;
     out.invalid_commands += s.n.invalid;

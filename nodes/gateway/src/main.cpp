@@ -1,5 +1,6 @@
 // digitus-gateway: the only writer of actuation (docs/gateway.md).
 #include <iostream>
+#include <optional>
 
 #include "digitus/common/error.hpp"
 #include "digitus/gateway/gateway_node.hpp"
@@ -10,7 +11,7 @@ int main(int argc, char** argv) {
                     "Motor gateway: validates finger commands, goes SAFE on faults, the only "
                     "writer of plant/actuation; publishes FingerState and GatewayStatus.");
   std::string mode, fingers;
-  double ts = 0.0;
+  std::optional<double> ts;
   cli.app().add_option("--mode", mode, "wall | lockstep (overrides the config)");
   cli.app().add_option("--ts", ts, "sample time in s (overrides the config)");
   cli.app().add_option("--fingers", fingers, "active fingers, comma separated (overrides the config)");
@@ -18,7 +19,7 @@ int main(int argc, char** argv) {
                        gateway::GatewayNodeOptions& o) {
     gateway::load_gateway_config(path, c, o);
     if (!mode.empty()) c.mode = gateway::parse_clock_mode(mode);
-    if (ts > 0.0) c.ts_s = ts;
+    node::override_field("--ts", ts, c.ts_s, [&] { c.validate(); });
     if (!fingers.empty()) {
       c.active.fill(false);
       std::size_t pos = 0;

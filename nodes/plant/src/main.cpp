@@ -1,7 +1,9 @@
 // digitus-plant: the simulated six-DoF hand on the bus (docs/plant-node.md).
 #include <iostream>
+#include <optional>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/plant/plant_node.hpp"
 
 int main(int argc, char** argv) {
@@ -10,17 +12,19 @@ int main(int argc, char** argv) {
                     "Simulated six-DoF hand: publishes sim/clock and plant/encoder every tick, "
                     "applies plant/actuation (zero-order hold), wall or lockstep clock, CSV log.");
   std::string mode, log, hand;
-  double ts = 0.0, duration = -1.0, initial = 0.0;
-  long long ticks = -1;
-  long long seed = -1;
+  double initial = 0.0;
+  std::optional<double> ts, duration;
+  std::optional<std::uint64_t> ticks, seed;
   bool has_initial = false;
   cli.app().add_option("--mode", mode, "wall | lockstep (overrides the config)");
   cli.app().add_option("--ts", ts, "sample time in s");
-  cli.app().add_option("--ticks", ticks, "stop after N ticks");
+  cli.app().add_option("--ticks", ticks, "stop after N ticks (0: no limit)")
+      ->check(non_negative());
   cli.app().add_option("--duration", duration, "stop after S seconds of simulated time");
   cli.app().add_option("--log", log, "CSV log: t,finger,setpoint,position,duty,current,energy");
   cli.app().add_option("--hand", hand, "plant_sim hand parameters YAML");
-  cli.app().add_option("--seed", seed, "noise seed (finger i uses seed + i)");
+  cli.app().add_option("--seed", seed, "noise seed (finger i uses seed + i)")
+      ->check(non_negative());
   auto* init_opt = cli.app().add_option("--initial-deg", initial, "initial angle of every finger");
   auto configure = [&](const std::string& path) {
     plant::PlantConfig c = plant::load_plant_config(path);
@@ -29,12 +33,13 @@ int main(int argc, char** argv) {
         throw ConfigError("--mode '" + mode + "' unknown; allowed: wall, lockstep");
       c.mode = mode == "wall" ? plant::ClockMode::kWall : plant::ClockMode::kLockstep;
     }
-    if (ts > 0.0) c.ts_s = ts;
-    if (ticks >= 0) c.ticks = static_cast<std::uint64_t>(ticks);
-    if (duration >= 0.0) c.duration_s = duration;
+    const auto check = [&] { c.validate(); };
+    node::override_field("--ts", ts, c.ts_s, check);
+    node::override_field("--ticks", ticks, c.ticks, check);
+    node::override_field("--duration", duration, c.duration_s, check);
     if (!log.empty()) c.log_path = log;
     if (!hand.empty()) c.hand_file = hand;
-    if (seed >= 0) c.seed = static_cast<std::uint64_t>(seed);
+    node::override_field("--seed", seed, c.seed, check);
     has_initial = init_opt->count() > 0;
     if (has_initial) c.initial_deg.fill(initial);
     c.validate();

@@ -154,6 +154,9 @@ RealtimeConfig realtime_from_yaml(const YAML::Node& n, const std::string& where)
     throw ConfigError(line_of(n, where) +
                       ": 'realtime' must be a mapping {policy, priority, cpus, lock_memory}");
   for (const auto& kv : n) {
+    if (!kv.first.IsScalar())
+      throw ConfigError(line_of(kv.first, where) +
+                        ": a key of 'realtime' must be a plain name, not a list or a mapping");
     const auto key = kv.first.as<std::string>();
     const std::string at = line_of(kv.first, where);
     try {

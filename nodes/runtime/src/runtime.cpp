@@ -1,11 +1,13 @@
 #include "digitus/node/runtime.hpp"
 
+
 #include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
 
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "digitus/common/fp.hpp"
 
 namespace digitus::node {
@@ -67,11 +69,7 @@ Dispatch NodeCli::effective_dispatch(const YAML::Node& config) const {
 
 int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContext&)>& body) {
   flush_subnormals_to_zero();  // before any DDS thread exists: they inherit it
-  try {
-    app_.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app_.exit(e);
-  }
+  if (const int rc = parse_command_line(app_, argc, argv, name_.c_str()); rc >= 0) return rc;
   try {
     const YAML::Node config = load_yaml(config_path_);  // read once for the runtime's keys
     const RealtimeConfig rt = effective_realtime(config);
@@ -89,7 +87,7 @@ int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContex
     return body(ctx);
   } catch (const std::exception& e) {
     std::cerr << name_ << ": error: " << e.what() << "\n";
-    return 2;
+    return exit_code_of(e);  // 2 bad input, 1 failure at run time (exit_code.hpp)
   }
 }
 
@@ -149,6 +147,9 @@ void check_keys(const YAML::Node& n, const std::vector<const char*>& allowed,
   if (!n || n.IsNull()) return;
   if (!n.IsMap()) throw ConfigError(where + ": expected a mapping of settings");
   for (const auto& kv : n) {
+    if (!kv.first.IsScalar())  // "? [a]: x": a list or map as a key names no field
+      throw ConfigError(where + ":" + std::to_string(kv.first.Mark().line + 1) +
+                        ": a key must be a plain name, not a list or a mapping");
     const auto key = kv.first.as<std::string>();
     bool ok = false;
     std::string list;

@@ -1,5 +1,6 @@
 // digitus-trajectory: set-point windows with lookahead for every finger (docs/trajectory-node.md).
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "digitus/common/error.hpp"
@@ -9,7 +10,7 @@ int main(int argc, char** argv) {
   using namespace digitus;
   node::NodeCli cli("digitus-trajectory", "grasp trajectories with lookahead, per finger");
   std::string library_path, script_path, setpoints_path, fingers;
-  double status_period = 0.5, ts = 0.0;
+  std::optional<double> status_period, ts;
   cli.app().add_option("--library", library_path, "grasp library YAML (default: embedded)");
   cli.app().add_option("--script", script_path, "scripted grasp sequence (.csv or .yaml)");
   cli.app().add_option("--setpoints", setpoints_path,
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
   auto generator_config = [&](const trajectory::GraspLibrary& lib, const std::string& path) {
     trajectory::GeneratorConfig g = path.empty() ? trajectory::make_generator_config(lib)
                                                  : trajectory::load_generator_config(path, lib);
-    if (ts != 0.0) g.ts = ts;
+    node::override_field("--ts", ts, g.ts, [&] { g.validate(); });
     g.validate();
     return g;
   };
@@ -46,7 +47,8 @@ int main(int argc, char** argv) {
     trajectory::SetpointProfile setpoints;
     if (!setpoints_path.empty()) setpoints = trajectory::load_setpoints(setpoints_path);
     trajectory_node::TrajectoryNodeConfig c;
-    c.status_period_s = status_period;
+    node::override_field("--status-period", status_period, c.status_period_s,
+                         [&] { c.validate(); });
     if (!fingers.empty()) {
       c.fingers.clear();
       std::stringstream ss(fingers);

@@ -27,6 +27,7 @@
 #include "digitus/bus/json.hpp"
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 #include "samples.hpp"
 
 namespace bus = digitus::bus;
@@ -423,7 +424,7 @@ int main(int argc, char** argv) {
   app.add_option("--strong", a.strong);
   app.add_option("--weak", a.weak);
   app.add_option("--expect-policy", a.expect_policy);
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-bus-probe"); rc >= 0) return rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {

@@ -64,11 +64,18 @@ struct Ctx {
   }
 };
 
+// A mapping's key as a name; a list or map as a key ("? [a]: x") is refused.
+std::string key_name(const Ctx& c, const YAML::Node& k) {
+  if (!k.IsScalar())
+    throw ConfigError(c.at(k) + ": a key must be a plain name, not a list or a mapping");
+  return k.as<std::string>();
+}
+
 void check_keys(const Ctx& c, const YAML::Node& map, const std::string& what,
                 const std::set<std::string>& allowed) {
   if (!map.IsMap()) throw ConfigError(c.at(map) + ": " + what + " must be a mapping");
   for (const auto& kv : map) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = key_name(c, kv.first);
     if (!allowed.count(k)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -115,7 +122,7 @@ std::map<std::string, std::string> str_map(const Ctx& c, const YAML::Node& n,
                                            const std::string& field) {
   if (!n.IsMap()) throw ConfigError(c.at(n) + ": field '" + field + "' must be a mapping");
   std::map<std::string, std::string> out;
-  for (const auto& kv : n) out[kv.first.as<std::string>()] = str(c, kv.second, field);
+  for (const auto& kv : n) out[key_name(c, kv.first)] = str(c, kv.second, field);
   return out;
 }
 
@@ -233,13 +240,13 @@ Manifest parse_manifest(const std::string& yaml_text, const std::string& origin,
     const YAML::Node b = root["boards"];
     if (!b.IsMap()) throw ConfigError(c.at(b) + ": field 'boards' must be a mapping");
     for (const auto& kv : b) {
-      check_keys(c, kv.second, "board '" + kv.first.as<std::string>() + "'",
+      check_keys(c, kv.second, "board '" + key_name(c, kv.first) + "'",
                  {"dds", "dds_profile", "env"});
       BoardSpec bs;
       if (kv.second["dds"]) bs.dds = str(c, kv.second["dds"], "dds");
       if (kv.second["dds_profile"]) bs.dds_profile = str(c, kv.second["dds_profile"], "dds_profile");
       if (kv.second["env"]) bs.env = str_map(c, kv.second["env"], "env");
-      m.boards[kv.first.as<std::string>()] = bs;
+      m.boards[key_name(c, kv.first)] = bs;
     }
   }
   const YAML::Node nodes = root["nodes"];

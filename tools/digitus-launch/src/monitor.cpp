@@ -54,6 +54,8 @@ struct FingerStore {
   bool motion_replanned = false;
   int motion_dir = 0;
   std::uint8_t gw_mode = 0;
+  bool ever_active = false;               // the gateway reported it ACTIVE at least once
+  std::uint8_t mode_at_last_state = 0;    // the gateway's mode when its last state arrived
   std::vector<std::uint64_t> safe_rx;  // receive times of transitions into SAFE
   double dt = 0;
 };
@@ -123,6 +125,7 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
       // ACTIVE (1) -> SAFE (2): OFF -> SAFE at start-up (no command yet) is not a fault.
       if (m.mode[f] == 2 && fs.gw_mode == 1) fs.safe_rx.push_back(rx);
       fs.gw_mode = m.mode[f];
+      fs.ever_active = fs.ever_active || m.mode[f] == 1;
     }
   });
   const double thr = options_.motion_threshold_deg;
@@ -137,6 +140,7 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     auto [it, fresh] = s.state_time.emplace(m.tick, std::make_pair(m.stamp_ns, rx));
     if (!fresh) it->second = std::min(it->second, std::make_pair(m.stamp_ns, rx));
     FingerStore& fs = s.fingers[m.finger];
+    fs.mode_at_last_state = fs.gw_mode;
     if (std::isnan(fs.last_y) || m.tick >= fs.last_y_tick) {
       fs.last_y = m.position_deg;
       fs.last_y_tick = m.tick;
@@ -359,6 +363,17 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
                            0, 0, ts_ns))
           ++safe_in_stalls;
     f["safe_transitions_in_stalls"] = safe_in_stalls;
+    // What the gateway itself counted (GatewayStatus, exact; the transitions above are its
+    // modes sampled every status period, with times for the stall attribution).
+    static const char* const kModes[] = {"off", "active", "safe"};
+    f["mode_at_end"] = fs.mode_at_last_state < 3 ? kModes[fs.mode_at_last_state] : "?";
+    f["ever_active"] = fs.ever_active;
+    if (s.have_gateway) {
+      f["safe_episodes"] = s.gateway.safe_transitions[id];
+      f["rejected_commands"] = s.gateway.rejected[id];
+    } else {
+      f["safe_episodes"] = f["rejected_commands"] = nullptr;
+    }
     f["source"] = "bus";
     if (!w.empty()) {
       const controller::RunMetrics m = controller::compute_metrics(w, y, u, ts, 0.0);
@@ -453,8 +468,37 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
                       {"deadline_misses", s.gateway.deadline_misses},
                       {"liveliness_losses", s.gateway.liveliness_losses},
                       {"clamped_commands", s.gateway.clamped_commands}};
+    json by = json::object();
+    for (std::size_t v = 0; v < bus::kGatewayVerdicts; ++v)
+      by[bus::kGatewayVerdictNames[v]] = s.gateway.verdicts[v];
+    rep["gateway"]["verdicts"] = by;
   }
   return rep;
+}
+
+std::vector<std::string> critical_failures(const json& report,
+                                           const std::vector<std::string>& critical) {
+  std::vector<std::string> out;
+  const json& fingers = report.at("fingers");
+  auto check = [&](const std::string& name) {
+    if (!fingers.contains(name)) {
+      out.push_back(name + ": no state of it was seen on the bus");
+      return;
+    }
+    const json& f = fingers.at(name);
+    if (!f.value("ever_active", false)) {
+      out.push_back(name + ": never became ACTIVE");
+    } else if (f.value("mode_at_end", std::string()) == "safe") {
+      out.push_back(name + ": ended SAFE");
+    }
+  };
+  if (critical.empty()) {  // every finger the run controlled
+    for (const auto& [name, f] : fingers.items())
+      if (f.value("states", 0) > 0) check(name);
+  } else {
+    for (const auto& name : critical) check(name);
+  }
+  return out;
 }
 
 namespace {
@@ -477,18 +521,25 @@ std::string format_table(const json& r) {
   char line[256];
   out << "fingers\n";
   // misses / safe: all of them, and (after the slash) those a machine stall explains.
-  std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %10s %8s\n", "finger", "iae",
-                "rmse", "max_err", "energy_j", "misses/st", "safe/st");
+  std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %10s %8s %8s %8s\n", "finger",
+                "iae", "rmse", "max_err", "energy_j", "misses/st", "safe/st", "end", "rejected");
   out << line;
   for (const auto& [name, f] : r.at("fingers").items()) {
     const std::string m = field(f, "deadline_misses") + "/" + field(f, "deadline_misses_in_stalls");
     const std::string sf =
         field(f, "safe_transitions") + "/" + field(f, "safe_transitions_in_stalls");
-    std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %10s %8s\n", name.c_str(),
-                  field(f, "iae").c_str(), field(f, "rmse").c_str(),
+    std::snprintf(line, sizeof line, "  %-16s %10s %10s %10s %10s %10s %8s %8s %8s\n",
+                  name.c_str(), field(f, "iae").c_str(), field(f, "rmse").c_str(),
                   field(f, "max_abs_error").c_str(), field(f, "energy_j").c_str(), m.c_str(),
-                  sf.c_str());
+                  sf.c_str(), f.value("mode_at_end", std::string("-")).c_str(),
+                  field(f, "rejected_commands").c_str());
     out << line;
+  }
+  if (r.contains("gateway") && r["gateway"].contains("verdicts")) {
+    std::string v;
+    for (const auto& [k, n] : r["gateway"]["verdicts"].items())
+      if (k != "accepted" && n.get<std::uint64_t>() > 0) v += " " + k + " " + num(n);
+    out << "gateway rejections:" << (v.empty() ? " none" : v) << "\n";
   }
   if (r.contains("machine") && r["machine"].is_object()) {
     const json& mc = r["machine"];

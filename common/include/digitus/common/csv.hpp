@@ -169,7 +169,7 @@ inline Table parse(std::string_view text, const std::string& where, const Option
           cell += text[i++];
         }
         // After the closing quote: spaces, then a separator or the end of the record.
-        while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+        while (i < text.size() && text[i] != sep && (text[i] == ' ' || text[i] == '\t')) ++i;
         if (i < text.size() && text[i] != sep && text[i] != '\n' && text[i] != '\r' &&
             !(opt.comments && text[i] == '#'))
           throw DataError(t.at(line, i - line_start + 1) + "'" + visible(text.substr(i, 1)) +

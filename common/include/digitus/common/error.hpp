@@ -37,4 +37,12 @@ class DataError : public Error {
   using Error::Error;
 };
 
+/// A failure at run time, not caused by bad input: a result that is not finite, a middleware
+/// or device failure. The tools exit 1 on it (every other Error is bad input: exit 2;
+/// digitus/common/exit_code.hpp).
+class RunTimeError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace digitus

@@ -28,6 +28,13 @@ inline constexpr std::size_t kMaxWindow = 64;
 inline constexpr std::size_t kMaxEmgChannels = 8;
 inline constexpr std::size_t kMaxEmgSamples = 64;
 inline constexpr std::size_t kMaxEmgValues = kMaxEmgChannels * kMaxEmgSamples;
+/// Verdicts the gateway counts (GatewayStatus::verdicts): accepted, accepted_safe,
+/// unknown_finger, not_finite, out_of_range, stale, future, out_of_sequence, wrong_owner,
+/// no_state.
+inline constexpr std::size_t kGatewayVerdicts = 10;
+inline constexpr std::array<const char*, kGatewayVerdicts> kGatewayVerdictNames = {
+    "accepted", "accepted_safe", "unknown_finger", "not_finite",      "out_of_range",
+    "stale",    "future",        "out_of_sequence", "wrong_owner", "no_state"};
 
 /// Name of a finger ("thumb", ..., "thumb_abduction"); "?" when out of range.
 using digitus::finger_name;
@@ -184,6 +191,10 @@ struct GatewayStatus {
   std::uint64_t deadline_misses = 0;
   std::uint64_t liveliness_losses = 0;
   std::uint64_t clamped_commands = 0;
+  std::array<std::uint64_t, kFingerCount> safe_transitions{};  ///< per finger, exact
+  std::array<std::uint64_t, kFingerCount> rejected{};          ///< per finger
+  /// Commands of all fingers by verdict, indexed by gateway::Verdict (kGatewayVerdicts).
+  std::array<std::uint64_t, kGatewayVerdicts> verdicts{};
 };
 
 /// system/estop: latches every node into its safe state while engaged.
@@ -216,7 +227,7 @@ struct EmergencyStop {
       F(deadline_misses) F(text)
 #define DIGITUS_FIELDS_GatewayStatus(F)                                                  \
   F(stamp_ns) F(seq) F(mode) F(stale_commands) F(invalid_commands) F(deadline_misses) \
-      F(liveliness_losses) F(clamped_commands)
+      F(liveliness_losses) F(clamped_commands) F(safe_transitions) F(rejected) F(verdicts)
 #define DIGITUS_FIELDS_EmergencyStop(F) F(stamp_ns) F(seq) F(engaged) F(source) F(reason)
 /// Every message type, for code generated per type (X(T) for each).
 #define DIGITUS_MESSAGE_TYPES(X)                                                          \

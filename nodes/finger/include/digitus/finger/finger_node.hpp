@@ -99,6 +99,7 @@ class FingerNode {
     std::uint64_t seq = 0;
     std::uint32_t epoch = 0;  // the plant session of the states (FingerState::epoch)
     bool have_epoch = false;
+    bool dt_reported = false;  // a window dt that is not ts was reported
   };
   void collect() noexcept;
   bool ready(const Slot& s, std::uint64_t now) const noexcept;

@@ -44,6 +44,7 @@ enum class [[nodiscard]] Verdict : std::uint8_t {
   kCount
 };
 inline constexpr std::size_t kVerdictCount = static_cast<std::size_t>(Verdict::kCount);
+static_assert(kVerdictCount == bus::kGatewayVerdicts, "GatewayStatus::verdicts follows Verdict");
 const char* to_string(Verdict v);
 inline bool accepted(Verdict v) { return v == Verdict::kAccepted || v == Verdict::kAcceptedSafe; }
 

@@ -20,6 +20,8 @@
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -142,6 +144,23 @@ void yaml_get(const YAML::Node& n, const char* key, T& out, const std::string& w
   } catch (const YAML::Exception&) {
     throw ConfigError(where + ":" + std::to_string(v.Mark().line + 1) + ": field '" + key +
                       "' has the wrong type");
+  }
+}
+
+/// A command-line override of a config field (an empty optional: not given). The value is
+/// set and then checked by the config's own validator, the one its YAML twin goes through, so
+/// `--ts 0` is refused exactly as `ts: 0` is; the message names the flag and its value.
+template <class T, class Validate>
+void override_field(const char* flag, const std::optional<T>& value, T& field,
+                    Validate&& validate) {
+  if (!value) return;
+  field = *value;
+  try {
+    validate();
+  } catch (const ConfigError& e) {
+    std::ostringstream v;
+    v << *value;
+    throw ConfigError(std::string(flag) + " " + v.str() + ": " + e.what());
   }
 }
 

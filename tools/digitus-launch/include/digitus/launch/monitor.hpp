@@ -88,4 +88,10 @@ class Monitor {
 /// The report as a plain-text table (fingers, nodes, latencies).
 std::string format_table(const nlohmann::json& report);
 
+/// The critical fingers (names; empty: every finger with states in the report) that never
+/// became ACTIVE or ended the run SAFE, each as "name: why". digitus-launch exits non-zero
+/// when this is not empty.
+std::vector<std::string> critical_failures(const nlohmann::json& report,
+                                           const std::vector<std::string>& critical);
+
 }  // namespace digitus::launch
