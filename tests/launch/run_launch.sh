@@ -95,7 +95,12 @@ YAML
     --report report.json > out.log 2>&1
   rc=$?
   cat out.log; cat report.json
-  [[ $rc -eq 0 ]] || fail "exit $rc"
+  # No gateway in this run: every finger with states never became ACTIVE, and the critical
+  # fingers (by default all those with states) fail the run with exit 1, each named.
+  [[ $rc -eq 1 ]] || fail "exit $rc, wanted 1 (critical fingers never ACTIVE)"
+  for f in index thumb_abduction; do
+    grep -q "FAIL: critical finger $f: never became ACTIVE" out.log || fail "$f not named"
+  done
   grep -q -- "--dds fastdds --domain $DOMAIN" out.log || fail "bus flags not passed"
   tr -d ' \n' < report.json > flat.json
   grep -Eq '"index":{[^}]*"states":[1-9]' flat.json || fail "no FingerState seen by the monitor"
