@@ -14,6 +14,9 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   # process tools the launcher and multi-process tests use (unshare, ip, pkill)
   util-linux iproute2 procps
+  # fuzzing (preset fuzz, docs/testing.md): clang with libFuzzer and its sanitizer runtimes,
+  # llvm-symbolizer for readable stacks (the gcc sanitizer presets need nothing more)
+  clang libclang-rt-14-dev llvm-14
 )
 
 missing=()

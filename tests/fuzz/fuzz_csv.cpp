@@ -54,11 +54,6 @@ std::string quoted(const std::vector<std::string>& cells, char sep) {
   return out + "\r\n";
 }
 
-// Known finding (docs/testing.md, "Findings"): after a closing quote csv::parse skips blanks
-// including '\t' before looking for the separator, so with separator '\t' a quoted field
-// followed by another field is refused. Until that is fixed, the tab-separated round trip
-// is off (tests/fuzz/findings/csv/ holds the input).
-constexpr bool kTabRoundTrip = false;
 
 void one(std::string_view text, const csv::Options& opt) {
   csv::Table t;
@@ -80,7 +75,6 @@ void one(std::string_view text, const csv::Options& opt) {
     last_line = r.line;
   }
   // Written out again, every cell quoted: the same cells.
-  if (opt.separator == '\t' && !kTabRoundTrip) return;
   std::string again;
   if (opt.header && !t.header.empty()) again += quoted(t.header, opt.separator);
   for (const csv::Row& r : t.rows) again += quoted(r.cells, opt.separator);
