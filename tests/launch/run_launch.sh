@@ -172,7 +172,11 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   M="$DIGITUS_SOURCE_DIR/deploy/manifests/hand-$MODE.yaml"
   [[ $MODE == split ]] && M="$DIGITUS_SOURCE_DIR/deploy/manifests/two-board.yaml"
   FLAGS=(--domain "$DOMAIN" --build-dir "$BUILD_DIR" --report report.json --quiet)
-  [[ $MODE == wall || $MODE == split || $MODE == emg ]] && FLAGS+=(--duration 10)
+  # Wall clock: the run ends at 10 s whatever the fingers are doing, so a SAFE episode in its
+  # last ticks (a machine stall, counted below with its cause) cannot recover before the end;
+  # the launcher's end-of-run rule (--critical-fingers) is for users, the checks below apply
+  # the stall attribution. Lockstep keeps the rule (every finger must end ACTIVE).
+  [[ $MODE == wall || $MODE == split || $MODE == emg ]] && FLAGS+=(--duration 10 --critical-fingers none)
   [[ $VENDOR != mixed ]] && FLAGS+=(--dds "$VENDOR")
   # Real time comes from the manifests' realtime: entries (the launcher itself and its
   # one-shot jobs run at SCHED_OTHER).
