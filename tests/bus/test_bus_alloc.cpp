@@ -28,9 +28,6 @@ TEST_CASE("write, hand-off and take allocate nothing per cycle", "[bus][alloc]")
   Reader<TrajectoryWindow> r(p, o);
   auto msg = testing::make_sample<TrajectoryWindow>(2, 1);
   TrajectoryWindow got;
-  const long probe = digitus::testing::allocations();
-  ::operator delete(::operator new(8));  // the counter itself works (so this test can fail)
-  REQUIRE(digitus::testing::allocations() == probe + 1);
   const long before = digitus::testing::allocations();
   for (std::uint64_t k = 1; k <= 1000; ++k) {
     msg.tick = k;
@@ -40,7 +37,13 @@ TEST_CASE("write, hand-off and take allocate nothing per cycle", "[bus][alloc]")
     REQUIRE(trigger.wait_for(std::chrono::milliseconds(1), [&] { return got.tick == k; }));
   }
   const long after = digitus::testing::allocations();
-  CHECK(after - before == 0);
   CHECK(seen == 1000);
+  if (!digitus::testing::allocation_counting_available()) {
+    WARN("allocation counting is off under AddressSanitizer: only the hand-off runs");
+    return;
+  }
+  ::operator delete(::operator new(8));  // the counter itself works (so this test can fail)
+  CHECK(digitus::testing::allocations() == after + 1);
+  CHECK(after - before == 0);
   CHECK(got.setpoints_deg.size == kMaxWindow);
 }

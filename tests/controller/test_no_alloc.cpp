@@ -38,8 +38,12 @@ TEST_CASE("10,000 controller steps allocate nothing", "[alloc]") {
     acc += u;
   }
   const long after = digitus::testing::allocations();
+  CHECK(std::isfinite(acc));
+  if (!digitus::testing::allocation_counting_available()) {
+    WARN("allocation counting is off under AddressSanitizer: only the steps run");
+    return;
+  }
   digitus::testing::allocate_once();  // the counter sees allocations, so this test can fail
   CHECK(digitus::testing::allocations() - after == 1);
   CHECK(after - before == 0);
-  CHECK(std::isfinite(acc));
 }

@@ -34,9 +34,13 @@ TEST_CASE("push() and classify_window() never allocate", "[pipeline][alloc]") {
     digitus::testing::allocate_once();
     const long probed = digitus::testing::allocations() - after;
     INFO(name);
-    CHECK(after - before == 0);
-    CHECK(probed == 1);
     CHECK(decisions > 0);
     CHECK(c >= 0);
+    if (!digitus::testing::allocation_counting_available()) {
+      WARN("allocation counting is off under AddressSanitizer: only the pipeline runs");
+      continue;
+    }
+    CHECK(after - before == 0);
+    CHECK(probed == 1);
   }
 }

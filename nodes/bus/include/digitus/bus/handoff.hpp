@@ -130,15 +130,25 @@ class Trigger {
     cv_.notify_all();
   }
   /// Waits until pred() is true (checked at once and after every notification) or the
-  /// deadline passes; returns pred()'s last value. pred runs on the waiting thread.
+  /// deadline passes; returns pred()'s last value. pred runs on the waiting thread, outside the
+  /// trigger's mutex: a predicate may take locks that a notifier holds while it notifies (the
+  /// executor's step mutex, a fake bus's delivery lock) without a lock-order inversion. The
+  /// generation is read before pred, so a notification between pred and the wait is not lost.
   template <class Pred>
   [[nodiscard]] bool wait_until(Clock::time_point deadline, Pred pred) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (!pred()) {
-      const std::uint64_t seen = generation_;
-      if (!cv_.wait_until(lock, deadline, [&] { return generation_ != seen; })) return pred();
+    for (;;) {
+      std::uint64_t seen = 0;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        seen = generation_;
+      }
+      if (pred()) return true;
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!cv_.wait_until(lock, deadline, [&] { return generation_ != seen; })) {
+        lock.unlock();
+        return pred();
+      }
     }
-    return true;
   }
   template <class Pred>
   [[nodiscard]] bool wait_for(Clock::duration timeout, Pred pred) {
