@@ -29,6 +29,7 @@ G=$B/nodes/gateway/digitus-gateway P=$B/nodes/plant/digitus-plant
 T=$B/nodes/trajectory/digitus-trajectory F=$B/nodes/finger/digitus-finger
 SIM=$B/tools/digitus-sim/digitus-sim ID=$B/tools/digitus-ident/digitus-ident
 TOPIC=$B/tools/digitus-topic/digitus-topic TRAIN=$B/tools/digitus-train/digitus-train
+EMG=$B/nodes/emg_source/digitus-emg-source INTENT=$B/nodes/intent/digitus-intent
 # Command-line numbers are checked by the same validator as their YAML twins.
 expect 2 "digitus-gateway: error: --ts 0: .*'ts' out of range; allowed: 0.0001..1 s" "$G" --ts 0 --print-config
 expect 2 "--ts -1: .*'ts' out of range" "$G" --ts -1 --print-config
@@ -46,6 +47,13 @@ expect 0 "Usage|usage" "$G" --help
 expect 2 "digitus-sim: error: .*--no-such-flag" "$SIM" --no-such-flag
 expect 2 "digitus-ident: error: " "$ID" --data
 expect 2 "digitus-train: error: .*--bogus" "$TRAIN" --bogus
+expect 2 "digitus-emg-source: error: --duration -5.*>= 0" "$EMG" --duration -5 --print-config
+expect 2 "digitus-emg-source: error: --duration nan" "$EMG" --duration nan --print-config
+expect 2 "digitus-emg-source: error: --seed: must be >= 0, got -1" "$EMG" --seed -1 --print-config
+expect 2 "digitus-emg-source: error: .*rate_hz must be >= 0" "$EMG" --rate nan --print-config
+expect 2 "digitus-emg-source: error: .*electrode_shift must be a finite" "$EMG" --electrode-shift inf --print-config
+expect 2 "digitus-intent: error: .*reject_below must be in \\[0, 1\\], got nan" "$INTENT" --reject-below nan --print-config
+expect 2 "digitus-intent: error: .*strength must be >= 0" "$INTENT" --strength -1 --print-config
 # Model files refuse unknown keys, naming the key and the allowed ones.
 "$SIM" --scenario seed-ramp --controllers gpc --model linear --model-out m.json >/dev/null 2>&1
 sed 's/"integrating"/"integratng"/' m.json > typo.json

@@ -28,6 +28,8 @@ void EmgSourceConfig::validate() const {
   if (!(rate_hz >= 0.0) || !std::isfinite(rate_hz))
     throw ConfigError("emg source: rate_hz must be >= 0 (0 = the recording's rate)");
   if (classes < 2) throw ConfigError("emg source: classes must be >= 2");
+  if (!std::isfinite(electrode_shift))
+    throw ConfigError("emg source: electrode_shift must be a finite number of channel spacings");
 }
 
 EmgSourceConfig load_emg_source_config(const std::string& path) {

@@ -1,5 +1,9 @@
 // digitus-emg-source: EMG frames onto the bus from a recording or the synthetic generator.
+#include <cmath>
 #include <string>
+
+#include "digitus/common/error.hpp"
+#include "digitus/common/exit_code.hpp"
 
 #include "digitus/node/emg_source.hpp"
 #include "digitus/node/runtime.hpp"
@@ -17,7 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("--script", flags.script, "Synthetic gesture script label:seconds,...");
   app.add_option("--classes", flags.classes, "Synthetic classes (labels 1..N, 1 = rest)");
   app.add_option("--electrode-shift", flags.electrode_shift, "Synthetic electrode shift");
-  app.add_option("--seed", flags.seed, "Synthetic generator seed");
+  app.add_option("--seed", flags.seed, "Synthetic generator seed")->check(digitus::non_negative());
   app.add_option("--channels", flags.channels, "EMG channels");
   app.add_option("--rate", flags.rate_hz, "Sample rate, Hz (0 = the recording's)");
   app.add_option("--frame-samples", flags.frame_samples, "Samples per EmgFrame (1..64)");
@@ -36,6 +40,9 @@ int main(int argc, char** argv) {
     if (app.count("--frame-samples")) c.frame_samples = flags.frame_samples;
     if (once) c.loop = false;
     c.validate();
+    if (!(duration_s >= 0.0) || !std::isfinite(duration_s))
+      throw digitus::ConfigError("--duration " + std::to_string(duration_s) +
+                                 ": must be a finite number of seconds >= 0 (0 = never stop)");
     return c;
   };
   cli.set_config_printer(
