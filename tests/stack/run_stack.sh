@@ -99,6 +99,34 @@ stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hyste
   [[ -n "$R" ]] || fail "no duty on index after the recovery"
   echo "index: last command before SIGSTOP tick $L, SAFE (zero duty) from tick $Z, duty again from tick $R"
   echo "ok: SIGSTOP -> SAFE, SIGCONT -> recovered" ;;
+liveliness)  # only liveliness can fire: the plant is stopped (no tick, so no tick deadline),
+  # then one controller is killed: its writer's lease runs out, the gateway puts exactly the
+  # fingers that writer owned SAFE, with cause liveliness; the other finger stays ACTIVE.
+  start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  PL=$LAST
+  start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
+  start a.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers index --id 1 --duty 5
+  A=$LAST
+  start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
+  wait_for_line gw.log "finger index: mode 0 -> 1" 20 || exit 1
+  wait_for_line gw.log "finger middle: mode 0 -> 1" 20 || exit 1
+  sleep 0.3
+  kill -STOP "$PL"
+  sleep 0.2  # the last tick's commands are in: nothing is pending any more
+  before=$(grep -c "finger .*: mode" gw.log)
+  kill -9 "$A"
+  wait_for_line gw.log "finger index: mode 1 -> 2 (cause liveliness)" 5 ||
+    { kill -CONT "$PL"; fail "index did not go SAFE on its writer's liveliness"; }
+  sleep 0.5
+  kill -TERM "$PL"; kill -CONT "$PL"; wait "$PL"  # stops on resuming: no catch-up of ticks
+  grep "finger .*: mode" gw.log
+  # While the plant was stopped, the only mode change is index's liveliness SAFE.
+  changes=$(grep "finger .*: mode" gw.log | sed -n "$((before + 1)),\$p")
+  first=$(head -n 1 <<<"$changes")
+  [[ $first == *"finger index: mode 1 -> 2 (cause liveliness)"* ]] ||
+    fail "the first mode change after the kill was not index's liveliness SAFE: $first"
+  ! grep -q "finger middle: mode 1 -> 2" gw.log || fail "middle went SAFE: its writer is alive"
+  echo "ok: liveliness alone (no tick) put exactly the dead writer's finger SAFE" ;;
 estop)  # system/estop engaged: every finger at zero duty while the controllers keep going
   start plant.log "$PLANT" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
   PL=$LAST
