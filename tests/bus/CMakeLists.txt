@@ -37,6 +37,9 @@ digitus_bus_shell_test(bus_fault_fastdds 21 "integration" fault fastdds fastdds)
 digitus_bus_shell_test(bus_fault_cyclonedds 22 "integration" fault cyclonedds cyclonedds)
 digitus_bus_shell_test(bus_fault_fastdds_to_cyclonedds 23 "integration;interop" fault fastdds cyclonedds)
 digitus_bus_shell_test(bus_fault_cyclonedds_to_fastdds 24 "integration;interop" fault cyclonedds fastdds)
+# A reader destroyed during its own data callback: the destructor waits for it, nothing runs
+# after it (both vendors).
+digitus_bus_shell_test(bus_reader_teardown 25 "integration" teardown fastdds cyclonedds)
 # Exclusive ownership: the next-strongest live writer takes the keyed instance over.
 digitus_bus_shell_test(bus_owner_fastdds 31 "integration" owner fastdds fastdds)
 digitus_bus_shell_test(bus_owner_cyclonedds 32 "integration" owner cyclonedds cyclonedds)

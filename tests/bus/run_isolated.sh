@@ -40,6 +40,9 @@ fault)  # kill -9 the writer; deadline 50 ms, lease 100 ms, slack 150 ms
   sleep 0.5
   kill -9 "$W"
   finish $R reader.log ;;
+teardown)  # a reader destroyed while its callback runs waits for it, in each vendor
+  "$PROBE" --dds "$VA" --role teardown || exit 1
+  "$PROBE" --dds "$VB" --role teardown ;;
 owner)  # exclusive ownership: strong (20) dies, weak (10) takes the instance
   Q=(--topic finger/command --topic-name test/owner --exclusive --lease-ms 100 --only-key 1)
   start reader.log "$PROBE" --dds "$VB" --role owner "${Q[@]}" --slack-ms 500 --timeout-s 25

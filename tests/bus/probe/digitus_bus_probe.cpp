@@ -401,6 +401,60 @@ int run_bad_write(bus::Participant& p, const Args&) {
   return s == bus::WriteStatus::kTooLong ? 0 : 1;
 }
 
+// A reader destroyed while its data callback runs: the destructor returns only after the
+// callback has finished, and no callback runs after it (the Fast DDS adapter's Gate, Cyclone's
+// dds_delete). The writer writes from its own thread, so a vendor that delivers in the
+// writer's thread (intra-process) is covered as well as one with a listener thread.
+int run_teardown(bus::Participant& p, const Args&) {
+  using Clock = std::chrono::steady_clock;
+  bus::Writer<bus::MotorCommand> w(p);
+  std::atomic<int> calls{0};
+  std::atomic<bool> inside{false}, finished{false}, stop_writing{false};
+  bus::ReaderOptions<bus::MotorCommand> o;
+  o.on_sample = [&](const bus::MotorCommand&) {
+    if (calls.fetch_add(1) != 0) return;
+    inside = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    finished = true;
+  };
+  auto r = std::make_unique<bus::Reader<bus::MotorCommand>>(p, o);
+  std::thread writer([&] {
+    bus::MotorCommand c;
+    c.finger = 1;
+    for (std::uint64_t k = 1; !stop_writing.load(); ++k) {
+      c.tick = k;
+      c.seq = k;
+      (void)w.write(c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  const auto t0 = Clock::now();
+  while (!inside.load() && Clock::now() - t0 < std::chrono::seconds(20))
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  int rc = 0;
+  if (!inside.load()) {
+    std::printf("FAIL: no sample reached the reader in 20 s\n");
+    rc = 1;
+  } else {
+    const auto d0 = Clock::now();
+    r.reset();  // the callback is asleep inside
+    const bool done_at_return = finished.load();
+    const double waited_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - d0).count();
+    const int calls_at_return = calls.load();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the writer goes on
+    const int calls_after = calls.load() - calls_at_return;
+    std::printf("%s: reader destroyed during its callback; the destructor waited %.1f ms, "
+                "callback finished before it returned: %s, callbacks after it: %d\n",
+                bus::to_string(p.vendor()), waited_ms, done_at_return ? "yes" : "NO",
+                calls_after);
+    if (!done_at_return || calls_after != 0) rc = 1;
+  }
+  stop_writing = true;
+  writer.join();
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -408,7 +462,7 @@ int main(int argc, char** argv) {
   bus::BusCli bus_cli;
   Args a;
   bus::add_bus_options(app, bus_cli);
-  app.add_option("--role", a.role, "writer|check|fault|owner|incompat|bad-write");
+  app.add_option("--role", a.role, "writer|check|fault|owner|incompat|bad-write|alloc|teardown");
   app.add_option("--topic", a.topic, "topic name from the table, or 'all'");
   app.add_option("--topic-name", a.topic_name, "DDS topic name override");
   app.add_option("--period-ms", a.period_ms);
@@ -436,6 +490,7 @@ int main(int argc, char** argv) {
     if (a.role == "incompat") return run_incompat(p, a);
     if (a.role == "bad-write") return run_bad_write(p, a);
     if (a.role == "alloc") return run_alloc(p, a);
+    if (a.role == "teardown") return run_teardown(p, a);
     throw digitus::ConfigError("unknown --role '" + a.role + "'");
   } catch (const digitus::Error& e) {
     std::fprintf(stderr, "digitus-bus-probe: error: %s\n", e.what());
