@@ -1,12 +1,13 @@
-# digitus_add_catch_test(<name> SOURCES <files...> LIBS <targets...> LABELS <labels...>)
+# digitus_add_catch_test(<name> [SERIAL] SOURCES <files...> LIBS <targets...> LABELS <labels...>)
 # One Catch2 executable; every TEST_CASE becomes a CTest test carrying LABELS
-# (unit | integration | slow | interop ...). The shared real recordings are passed as the
+# (unit | integration | slow | interop ...); SERIAL runs them alone (RUN_SERIAL: tests that
+# take a CPU at SCHED_FIFO, which would delay the wall-clock tests beside them). The shared real recordings are passed as the
 # compile definition DIGITUS_SHARED_DATA.
 find_package(Catch2 REQUIRED)
 include(Catch)
 
 function(digitus_add_catch_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain digitus::warnings ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
@@ -16,7 +17,11 @@ function(digitus_add_catch_test name)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${T_LABELS}")
+  set(_props LABELS "${T_LABELS}")
+  if(T_SERIAL)
+    list(APPEND _props RUN_SERIAL TRUE)
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES ${_props})
   foreach(label IN LISTS T_LABELS)
     digitus_label_needs(${label} ${name})
   endforeach()

@@ -9,6 +9,11 @@ digitus_add_catch_test(test_bus
   LIBS digitus_test_alloc digitus::bus
   LABELS unit)
 target_include_directories(test_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/probe)
+# Takes one CPU at SCHED_FIFO for 20 ms: alone.
+digitus_add_catch_test(test_bus_rt SERIAL
+  SOURCES test_bus_producer_lock.cpp
+  LIBS digitus::bus
+  LABELS unit)
 
 if(NOT (DIGITUS_WITH_FASTDDS AND DIGITUS_WITH_CYCLONEDDS))
   message(STATUS "bus: multi-process DDS tests need both vendors; only unit tests added")
