@@ -169,6 +169,29 @@ TEST_CASE("deadline miss -> SAFE once 2 Ts pass without a valid command") {
   CHECK(r.core.mode(1) == FingerMode::kOff);
 }
 
+TEST_CASE("lockstep - an ACTIVE finger waits lockstep_deadline_s of wall time, not 2 Ts") {
+  GatewayConfig c = lockstep_cfg();
+  c.lockstep_deadline_s = 0.5;
+  c.active = {false, true, false, false, false, false};
+  Rig r(c);
+  r.encoder(0);
+  REQUIRE(r.cmd(1, 0, 10.0) == Verdict::kAccepted);
+  r.now += kTsNs;
+  r.encoder(1);  // tick 1 due
+  const std::uint64_t t1 = r.now;
+  // A loaded machine: 200 ms (20 Ts) without the answer is no miss in lockstep.
+  CHECK(r.core.check_deadlines(t1 + 20 * kTsNs) == 0);
+  CHECK(r.core.mode(1) == FingerMode::kActive);
+  CHECK_FALSE(r.core.ready(t1 + 20 * kTsNs));  // the plant still waits for it
+  CHECK(r.core.check_deadlines(t1 + 500'000'000) == 0);
+  CHECK(r.core.check_deadlines(t1 + 500'000'001) == 1);  // dead: SAFE after 0.5 s
+  CHECK(r.core.mode(1) == FingerMode::kSafe);
+  CHECK(r.core.safe_cause(1) == gateway::SafeCause::kDeadline);
+  GatewayConfig bad = lockstep_cfg();
+  bad.lockstep_deadline_s = 0.0;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("lockstep_deadline_s"));
+}
+
 TEST_CASE("start-up grace - a finger without a controller goes SAFE after the grace") {
   GatewayConfig c = lockstep_cfg();
   c.startup_grace_s = 1.0;

@@ -66,6 +66,7 @@ TEST_CASE("gateway property - 1e6 random streams keep every safety invariant", "
     cfg.duty_limit_pct = pct(rng) < 50 ? 100.0 : 60.0;
     cfg.rate_limit_pct_per_tick = pct(rng) < 50 ? 100.0 : 25.0;
     cfg.startup_grace_s = 0.05;
+    cfg.lockstep_deadline_s = 0.02;  // the streams span well under a second of time
     for (std::size_t f = 0; f < kF; ++f) cfg.active[f] = pct(rng) < 85;
     gateway::GatewayCore core(cfg);
     std::array<Shadow, kF> sh{};

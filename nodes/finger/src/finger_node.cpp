@@ -371,7 +371,6 @@ bool FingerNode::step(const node::StepContext& ctx) noexcept {
   for (auto& s : channels_)
     if (ready(s, now) && handle(s, now)) ++n;
   if (ctx.wake != node::Wake::kInput || n == 0) check_timeouts(node::now_ns());
-  (void)command_writer_.assert_liveliness();
   published_ = n;
   if (n > 0) exec_->end_tick(static_cast<std::uint64_t>(last_tick_));
   return n > 0;

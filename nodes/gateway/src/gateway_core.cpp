@@ -66,6 +66,9 @@ void GatewayConfig::validate() const {
        "1..100 sample periods");
   need(std::isfinite(startup_grace_s) && startup_grace_s >= 0 && startup_grace_s <= 600,
        "startup_grace_s", "0..600 s");
+  need(std::isfinite(lockstep_deadline_s) && lockstep_deadline_s >= 0.001 &&
+           lockstep_deadline_s <= 600,
+       "lockstep_deadline_s", "0.001..600 s");
   need(recover_count >= 1 && recover_count <= 10000, "recover_count", "1..10000");
   for (std::size_t f = 0; f < kFingers; ++f) {
     const std::string name(bus::finger_name(static_cast<std::uint8_t>(f)));
@@ -238,8 +241,10 @@ void GatewayCore::on_estop(bool engaged) noexcept {
 
 int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
   if (!started_) return 0;
-  const auto deadline =
-      static_cast<std::uint64_t>(std::llround(config_.deadline_ts * config_.ts_s * 1e9));
+  const double deadline_s = config_.mode == ClockMode::kLockstep
+                                ? config_.lockstep_deadline_s
+                                : config_.deadline_ts * config_.ts_s;
+  const auto deadline = static_cast<std::uint64_t>(std::llround(deadline_s * 1e9));
   const auto grace = static_cast<std::uint64_t>(std::llround(config_.startup_grace_s * 1e9));
   int n = 0;
   for (std::size_t f = 0; f < kFingers; ++f) {

@@ -53,7 +53,7 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
   node::yaml_check_node_keys(
       root,
       {"mode", "ts", "fingers", "duty_limit_pct", "rate_limit_pct_per_tick", "joint_guard",
-       "deadline_ts", "startup_grace_s", "recover_count", "status_period_s", "name", "calibration"},
+       "deadline_ts", "lockstep_deadline_s", "startup_grace_s", "recover_count", "status_period_s", "name", "calibration"},
       path);
   if (!root || root.IsNull()) return;
   std::string mode;
@@ -71,6 +71,7 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
   node::yaml_get(root, "joint_guard", c.joint_guard, path);
   node::yaml_get(root, "deadline_ts", c.deadline_ts, path);
   node::yaml_get(root, "startup_grace_s", c.startup_grace_s, path);
+  node::yaml_get(root, "lockstep_deadline_s", c.lockstep_deadline_s, path);
   node::yaml_get(root, "recover_count", c.recover_count, path);
   node::yaml_get(root, "status_period_s", o.status_period_s, path);
   node::yaml_get(root, "name", o.name, path);
@@ -120,6 +121,7 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
   s << "]\nduty_limit_pct: " << c.duty_limit_pct
     << "\nrate_limit_pct_per_tick: " << c.rate_limit_pct_per_tick
     << "\njoint_guard: " << (c.joint_guard ? "true" : "false") << "\ndeadline_ts: " << c.deadline_ts
+    << "\nlockstep_deadline_s: " << c.lockstep_deadline_s
     << "\nstartup_grace_s: " << c.startup_grace_s << "\nrecover_count: " << c.recover_count
     << "\nstatus_period_s: " << o.status_period_s << "\ncalibration:\n";
   for (std::size_t f = 0; f < kFingers; ++f)

@@ -30,7 +30,11 @@ struct GatewayConfig {
   bool joint_guard = true;                    ///< zero duty pushing past a joint limit
   std::array<double, kFingers> min_deg{};     ///< joint limits; default 0
   std::array<double, kFingers> max_deg{};     ///< default: the simulated hand's end stops
-  double deadline_ts = 2.0;                   ///< command deadline in sample periods
+  double deadline_ts = 2.0;                   ///< command deadline in sample periods (wall)
+  /// Lockstep: the wall time an ACTIVE finger's controller may take to answer a tick before
+  /// it is taken as dead (SAFE). Simulated time waits for it, so this only detects a dead or
+  /// hung controller; 2 Ts of wall time would make a lockstep run depend on the machine's load.
+  double lockstep_deadline_s = 2.0;
   double startup_grace_s = 10.0;              ///< deadline before a finger's first command
   int recover_count = 5;  ///< valid commands for consecutive ticks to leave SAFE
 
