@@ -1,5 +1,7 @@
 #include "digitus/controller/finger_controller.hpp"
 
+#include <cmath>
+
 #include "digitus/common/error.hpp"
 
 namespace digitus::controller {
@@ -20,6 +22,7 @@ class GpcController final : public FingerController {
     return {{"controller", to_string(kind_)}, {"n1", p.n1}, {"n2", p.n2}, {"nu", p.nu},
             {"alpha", p.alpha}, {"lambda", p.lambda}, {"preview", p.preview},
             {"constrained", p.constrained}, {"u_min", p.u_min}, {"u_max", p.u_max},
+            {"quantization", p.quantization},
             {"t_filter", std::vector<double>(gpc_.model().c.data(),
                                              gpc_.model().c.data() + gpc_.model().c.size())}};
   }
@@ -53,8 +56,15 @@ class PidController final : public FingerController {
   ControllerKind kind() const override { return kind_; }
   nlohmann::json describe() const override {
     const auto& p = pid_.params();
-    return {{"controller", to_string(kind_)}, {"kp", p.kp}, {"ti", p.ti}, {"td", p.td},
-            {"n", p.n}, {"ku", up_.ku}, {"tu", up_.tu}, {"u_min", p.u_min}, {"u_max", p.u_max}};
+    nlohmann::json j = {{"controller", to_string(kind_)}, {"kp", p.kp}, {"ti", p.ti},
+                        {"td", p.td}, {"n", p.n}, {"ku", up_.ku}, {"tu", up_.tu},
+                        {"u_min", p.u_min}, {"u_max", p.u_max},
+                        {"anti_windup", p.conditional_integration
+                                            ? "back-calculation + conditional integration"
+                                            : "back-calculation"}};
+    if (std::isfinite(p.stop_min)) j["stop_min"] = p.stop_min;
+    if (std::isfinite(p.stop_max)) j["stop_max"] = p.stop_max;
+    return j;
   }
 
  private:
@@ -108,6 +118,8 @@ std::unique_ptr<FingerController> make_controller(ControllerKind kind, const Car
                                     model.ts);
       p.u_min = config.u_min;
       p.u_max = config.u_max;
+      p.stop_min = config.stop_min_deg;
+      p.stop_max = config.stop_max_deg;
       return std::make_unique<PidController>(kind, p, up);
     }
   }

@@ -30,6 +30,8 @@ void GpcParams::validate() const {
               std::to_string(u_max));
   require(du_max > 0, "du_max must be > 0, got " + std::to_string(du_max));
   require(qp_max_iterations >= 1, "qp_max_iterations must be >= 1");
+  require(std::isfinite(quantization) && quantization >= 0,
+          "quantization must be >= 0 (0: off), got " + std::to_string(quantization));
 }
 
 Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), params_(params) {
@@ -66,6 +68,8 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
   // output y = T y_f (Clarke & Mohtadi 1989, the T-filter as an observer polynomial).
   const int np = ny_ + nd_;
   f_ = Eigen::MatrixXd::Zero(rows, np);
+  f1_ = Eigen::RowVectorXd::Zero(np);  // the one-step row (t+1), whatever N1 is
+  s1_ = s[1];
   std::vector<double> yf(ny_ + n2 + 1), duf(nd_ + n2 + 1);
   for (int col = 0; col < np; ++col) {
     std::fill(yf.begin(), yf.end(), 0.0);
@@ -95,6 +99,7 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
       for (int i = 0; i <= nt; ++i) v += t_[i] * yf_at(j - i);
       f_(r, col) = v;
     }
+    for (int i = 0; i <= nt; ++i) f1_[col] += t_[i] * yf_at(1 - i);
   }
 
   // Unconstrained gain (first row of the least-squares solution).
@@ -151,6 +156,8 @@ void Gpc::reset(double y, double u) {
   last_filter_mem_ = 0.0;
   if (qp_) x_.setZero();
   n_warm_ = 0;
+  pred_valid_ = false;
+  y_used_ = y;
 }
 
 void Gpc::push_output(double y) {
@@ -184,16 +191,24 @@ void Gpc::fill_reference(const double* window, int n) {
 StepStatus Gpc::step(double y, const double* window, int n, double& u) {
   if (!std::isfinite(y) || window == nullptr || n < 1) {
     u = u_prev_;
+    pred_valid_ = false;
     return StepStatus::kInvalidInput;
   }
   const int last = std::min(n - 1, params_.preview);
   for (int i = 0; i <= last; ++i) {
     if (!std::isfinite(window[i])) {
       u = u_prev_;
+      pred_valid_ = false;
       return StepStatus::kInvalidInput;
     }
   }
-  push_output(y);
+  // Quantization-aware estimate: the prediction, projected onto the reading's cell.
+  y_used_ = y;
+  if (params_.quantization > 0.0 && pred_valid_) {
+    const double h = 0.5 * params_.quantization;
+    y_used_ = std::clamp(pred_next_, y - h, y + h);
+  }
+  push_output(y_used_);
   fill_reference(window, n);
   StepStatus status = StepStatus::kOk;
   double du = 0.0;
@@ -251,6 +266,10 @@ StepStatus Gpc::step(double y, const double* window, int n, double& u) {
   // Containment: a non-finite increment (a diverged law, a NaN that reached the memory)
   // neither leaves nor stays: hold the last output and restart at rest at (y, that output).
   if (!std::isfinite(du) || !std::isfinite(u_prev_ + du)) return diverged(y, u_prev_, u);
+  if (params_.quantization > 0.0) {
+    pred_next_ = f1_.dot(past_) + s1_ * du;  // yhat(t+1|t), before du enters the memory
+    pred_valid_ = std::isfinite(pred_next_);
+  }
   u_before_ = u_prev_;
   u_prev_ += du;
   push_increment(du);
@@ -273,6 +292,7 @@ void Gpc::set_applied_input(double u_applied) {
   // Replace the last increment du(t) by the one actually applied; the filter memory part of
   // du_f(t) is unchanged.
   if (nd_ > 0) past_[ny_] = (u_applied - u_before_) + last_filter_mem_;
+  if (pred_valid_) pred_next_ += s1_ * (u_applied - u_prev_);
   u_prev_ = u_applied;
 }
 

@@ -19,6 +19,9 @@ void PidParams::validate() const {
   if (!(tt >= 0)) bad("tt must be >= 0, got " + std::to_string(tt));
   if (!(ts > 0) || !std::isfinite(ts)) bad("ts must be > 0, got " + std::to_string(ts));
   if (!(u_min < u_max)) bad("u_min < u_max required");
+  if (std::isnan(stop_min) || std::isnan(stop_max) || !(stop_min < stop_max))
+    bad("stop_min < stop_max required (+-inf: no stop), got " + std::to_string(stop_min) +
+        ", " + std::to_string(stop_max));
 }
 
 Pid::Pid(const PidParams& p) : p_(p) {
@@ -54,7 +57,13 @@ StepStatus Pid::step(double w, double y, double& u) {
   }
   d_ = d;
   u_ = std::clamp(v, p_.u_min, p_.u_max);
-  i_ += bi_ * (w - y) + ar_ * (u_ - v);
+  // A stop holds the finger when it is there and the law pushes into it: no duty moves it
+  // further, so for the anti-windup the output acting is 0 (back-calculation tracks 0) and the
+  // error is not integrated (conditional integration).
+  const bool at_stop = (y <= p_.stop_min && v < 0.0) || (y >= p_.stop_max && v > 0.0);
+  const double acting = at_stop ? 0.0 : u_;
+  last_di_ = p_.conditional_integration && at_stop ? 0.0 : bi_ * (w - y);
+  i_ += last_di_ + ar_ * (acting - v);
   if (!std::isfinite(i_)) reset(w, y, u_);
   y_old_ = y;
   u = u_;
@@ -66,17 +75,26 @@ void Pid::track(double w, double y, double u_manual) {
   d_ = ad_ * d_ - bd_ * (y - y_old_);
   u_ = std::clamp(u_manual, p_.u_min, p_.u_max);
   i_ = u_ - pterm - d_;  // so that P + I + D = u when automatic resumes
+  last_di_ = 0.0;
   y_old_ = y;
 }
 
 void Pid::set_applied_output(double u_applied) {
   if (!std::isfinite(u_applied)) return;
+  // The actuator holds the finger (0 applied for a non-zero output: the gateway's joint guard
+  // or a safe hold): the last step's integration is undone when it pushed the same way.
+  if (p_.conditional_integration && u_applied == 0.0 &&
+      ((u_ > 0.0 && last_di_ > 0.0) || (u_ < 0.0 && last_di_ < 0.0))) {
+    i_ -= last_di_;
+    last_di_ = 0.0;
+  }
   i_ += ar_ * (u_applied - u_);
   u_ = u_applied;
 }
 
 void Pid::reset(double w, double y, double u) {
   d_ = 0.0;
+  last_di_ = 0.0;
   y_old_ = y;
   u_ = std::clamp(u, p_.u_min, p_.u_max);
   i_ = u_ - p_.kp * (p_.b * w - y);

@@ -1,6 +1,9 @@
 #include "digitus/sim/closed_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "digitus/common/error.hpp"
 
 namespace digitus::sim {
 
@@ -33,6 +36,7 @@ RunResult run_closed_loop(const Scenario& sc, controller::ControllerKind kind,
   r.u.reserve(n);
   r.current.reserve(n);
   r.y_true.reserve(n);
+  r.energy_tick.reserve(n);
   ctl->reset(plant.measured_deg(), 0.0);
   std::vector<double> window(static_cast<std::size_t>(opt.window) + 1);
   double u_applied = 0.0;  // duty held over the previous tick
@@ -57,14 +61,60 @@ RunResult run_closed_loop(const Scenario& sc, controller::ControllerKind kind,
     r.current.push_back(plant.current_a());
     r.y_true.push_back(plant.true_deg());
     plant.set_load_torque(t >= sc.load_time ? sc.load_nm : 0.0);
+    const double e0 = plant.energy_j();
     (void)plant.step(u, sc.ts);  // zero-order hold of u(k) over [k, k+1)
+    r.energy_tick.push_back(plant.energy_j() - e0);
   }
   r.energy_j = plant.energy_j();
   controller::MetricsOptions mo;
   mo.move_threshold = sc.move_threshold;
   r.metrics = controller::compute_metrics(r.w, r.y, r.u, sc.ts, r.energy_j, mo);
   r.metrics_true = controller::compute_metrics(r.w, r.y_true, r.u, sc.ts, r.energy_j, mo);
+  r.phases = phase_metrics(sc, r);
   return r;
+}
+
+std::vector<PhaseMetrics> phase_metrics(const Scenario& sc, const RunResult& r) {
+  const auto ranges = sc.phase_ticks();
+  const std::size_t n = r.u.size();
+  if (r.w.size() != n || r.y.size() != n || r.energy_tick.size() != n)
+    throw DataError("phase_metrics: the run's w, y, u and energy_tick differ in length");
+  std::vector<PhaseMetrics> out;
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    PhaseMetrics m;
+    m.name = sc.phases[i].name;
+    m.t0 = sc.phases[i].t0;
+    m.t1 = sc.phases[i].t1;
+    const auto first = static_cast<std::size_t>(ranges[i].first);
+    const auto last = std::min(static_cast<std::size_t>(ranges[i].second), n);
+    for (std::size_t k = first; k < last; ++k) {
+      m.iae += std::abs(r.w[k] - r.y[k]) * sc.ts;
+      m.energy_j += r.energy_tick[k];
+      m.mean_abs_du += std::abs(r.u[k] - (k > 0 ? r.u[k - 1] : 0.0));
+      m.u_mean += r.u[k];
+    }
+    m.ticks = static_cast<int>(last > first ? last - first : 0);
+    if (m.ticks > 0) {
+      m.mean_abs_du /= m.ticks;
+      m.u_mean /= m.ticks;
+      for (std::size_t k = first; k < last; ++k)
+        m.u_max_dev = std::max(m.u_max_dev, std::abs(r.u[k] - m.u_mean));
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+nlohmann::json to_json(const PhaseMetrics& m) {
+  return {{"t0", m.t0},           {"t1", m.t1},
+          {"ticks", m.ticks},     {"iae", m.iae},
+          {"energy_j", m.energy_j}, {"mean_abs_du", m.mean_abs_du},
+          {"u_mean", m.u_mean},   {"u_max_dev", m.u_max_dev}};
+}
+
+double encoder_reading(const plant_sim::FingerParams& p, double deg) {
+  // As plant_sim::Finger::update_encoder: counts = floor(deg * cpt / 360 + 0.5).
+  return std::floor(deg * p.counts_per_turn / 360.0 + 0.5) * 360.0 / p.counts_per_turn;
 }
 
 }  // namespace digitus::sim

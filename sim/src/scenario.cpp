@@ -1,5 +1,6 @@
 #include "digitus/sim/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "digitus/common/error.hpp"
@@ -7,6 +8,27 @@
 namespace digitus::sim {
 
 int Scenario::ticks() const { return static_cast<int>(std::lround(duration / ts)) + 1; }
+
+std::vector<std::pair<int, int>> Scenario::phase_ticks() const {
+  std::vector<std::pair<int, int>> out;
+  const int n = ticks();
+  double t_prev = 0.0;
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    const Phase& p = phases[i];
+    if (std::abs(p.t0 - t_prev) > 1e-9 || !(p.t1 > p.t0))
+      throw ConfigError("scenario " + name + ": phase \"" + p.name + "\" spans [" +
+                        std::to_string(p.t0) + ", " + std::to_string(p.t1) +
+                        ") s; phases must be non-empty and follow each other from 0 s");
+    const int first = static_cast<int>(std::lround(p.t0 / ts));
+    const int last = i + 1 == phases.size() ? n : static_cast<int>(std::lround(p.t1 / ts));
+    out.emplace_back(first, std::min(last, n));
+    t_prev = p.t1;
+  }
+  if (!phases.empty() && std::abs(t_prev - duration) > 1e-9)
+    throw ConfigError("scenario " + name + ": the phases end at " + std::to_string(t_prev) +
+                      " s, the scenario at " + std::to_string(duration) + " s");
+  return out;
+}
 
 plant_sim::FingerParams Scenario::plant_params(const plant_sim::FingerParams& base) const {
   plant_sim::FingerParams p = base;
@@ -24,6 +46,11 @@ Scenario seed_ramp() {
   s.name = "seed-ramp";
   s.description = "paper section 4.2: 0->100 deg ramp 2.5-3.5 s, 100->0 ramp 13.4-14.4 s";
   s.reference.points = {{0.0, 0.0}, {2.5, 0.0}, {3.5, 100.0}, {13.4, 100.0}, {14.4, 0.0}};
+  s.phases = {{"rest_start", 0.0, 2.5},
+              {"ramp_up", 2.5, 3.5},
+              {"hold", 3.5, 13.4},
+              {"ramp_down", 13.4, 14.4},
+              {"rest_end", 14.4, 16.0}};
   return s;
 }
 

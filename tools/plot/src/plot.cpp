@@ -51,13 +51,33 @@ void render_png(const std::string& png_path, const std::vector<Panel>& panels, i
       << quote(p.ylabel) << "\n";
     if (p.xmin != 0 || p.xmax != 0) {
       g << "set xrange [" << p.xmin << ":" << p.xmax << "]\n";
+    } else if (p.boxes && !p.xtics.empty()) {
+      g << "set xrange [-0.6:" << static_cast<double>(p.xtics.size()) - 0.4 << "]\n";
     } else {
       g << "set autoscale x\n";
     }
+    g << (p.logy ? "set logscale y\n" : "unset logscale y\n");
+    if (p.boxes) {
+      g << "set boxwidth " << p.box_width << " absolute\nset style fill solid 0.8 border -1\n";
+    } else {
+      g << "set style fill empty\n";
+    }
+    if (!p.xtics.empty()) {
+      g << "set xtics (";
+      for (std::size_t i = 0; i < p.xtics.size(); ++i)
+        g << (i ? ", " : "") << quote(p.xtics[i].second) << " " << p.xtics[i].first;
+      g << ")\n";
+    } else {
+      g << "set xtics autofreq\n";
+    }
     g << "plot ";
     for (std::size_t i = 0; i < p.series.size(); ++i) {
-      g << (i ? ", " : "") << quote(dat) << " index " << block++ << " with "
-        << p.series[i].style << " lw 1.5 title " << quote(p.series[i].label);
+      const Series& s = p.series[i];
+      g << (i ? ", " : "") << quote(dat) << " index " << block++ << " with " << s.style
+        << " lw 1.5";
+      if (!s.color.empty()) g << " lc rgb " << quote(s.color);
+      if (s.dash) g << " dt 2";
+      g << " title " << quote(s.label);
     }
     g << "\n";
   }

@@ -2,6 +2,7 @@
 // One interface over the finger controllers the stack offers, so the offline simulator and the
 // finger node run the same objects: `pid` and `pi` (Ziegler-Nichols from the model), `gpc`
 // (no future information) and `gpc_preview` (future set points from the trajectory window).
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -28,6 +29,12 @@ struct ControllerConfig {
   /// encoder quantizes the finger to 1.44 deg, and with T = 1 that quantization drives the
   /// GPC into +-40..100 % duty chatter at hold (docs/architecture.md, "GPC").
   std::vector<double> t_filter = {1.0, -1.6, 0.64};
+  /// End stops as the finger's encoder reads them, deg, for the PID's anti-windup
+  /// (PidParams::stop_min/max): a finger held at a stop counts as a saturated actuator.
+  /// +-inf: unknown; behind the gateway the joint guard's zero duty reaches the PID through
+  /// set_applied_input instead.
+  double stop_min_deg = -std::numeric_limits<double>::infinity();
+  double stop_max_deg = std::numeric_limits<double>::infinity();
 };
 
 /// A per-finger control law: set points in, duty out. step() never throws nor allocates.

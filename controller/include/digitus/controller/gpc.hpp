@@ -10,6 +10,14 @@
 // f = F p, the unconstrained law du(t) = k'(w - F p) = k' w - (k' F) p is precomputed at
 // design: a step is two short dot products, no allocation.
 //
+// Quantization-aware output estimate (optional, GpcParams::quantization = q > 0): a reading y
+// of a quantizer with step q only says that the output lies in its cell [y - q/2, y + q/2)
+// (Curry, "Estimation and Control with Quantized Measurements", MIT Press 1970). The law then
+// runs on y_est = the GPC's own one-step prediction yhat(t|t-1) = f_1 + g_1 du(t-1) (the first
+// row of the same predictor, T filter included) projected onto that cell, instead of on the
+// cell's centre. Inside a cell the loop follows its model and settles; with q = 0 (default)
+// the law is the paper's eq. 14 on the raw measurement, unchanged.
+//
 // The constrained variant (duty limits and rate limits over the control horizon) solves a
 // small QP every step (DenseQp, warm-started from the previous solution shifted by one). When
 // no constraint is active it returns exactly the unconstrained increment.
@@ -36,6 +44,9 @@ struct GpcParams {
   double du_max = std::numeric_limits<double>::infinity();  ///< |du| per sample (constrained)
   bool constrained = false;  ///< solve the QP with u and du limits every step
   int qp_max_iterations = 50;
+  /// Quantization step of the measured output (e.g. 360 / 250 deg for a 250-count encoder);
+  /// > 0: the law runs on the quantization-aware output estimate (see above); 0: off.
+  double quantization = 0.0;
   /// Throws ConfigError naming the field and its allowed range.
   void validate() const;
 };
@@ -74,6 +85,8 @@ class Gpc {
   /// The optimal increment sequence of the last step (constrained variant only; else empty).
   [[nodiscard]] const Eigen::VectorXd& last_increments() const { return x_; }
   [[nodiscard]] double last_input() const { return u_prev_; }
+  /// The output the last step's law used: y, or with quantization > 0 the estimate y_est.
+  [[nodiscard]] double last_output_estimate() const { return y_used_; }
   /// Steps that returned kDiverged.
   [[nodiscard]] std::uint64_t divergences() const { return diverged_; }
 
@@ -98,6 +111,12 @@ class Gpc {
   double u_prev_ = 0.0;          // u(t), the last input returned (or applied)
   double u_before_ = 0.0;        // u(t-1)
   double last_filter_mem_ = 0.0; // filter-memory part of the last du_f
+  // Quantization-aware estimate: one-step prediction yhat(t+1|t) = f1' p + s1 du(t).
+  Eigen::RowVectorXd f1_;
+  double s1_ = 0.0;
+  double pred_next_ = 0.0;
+  bool pred_valid_ = false;
+  double y_used_ = 0.0;
   std::uint64_t diverged_ = 0;
   // Constrained variant.
   std::unique_ptr<DenseQp> qp_;

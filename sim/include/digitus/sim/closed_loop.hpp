@@ -25,13 +25,28 @@ struct RunOptions {
   std::optional<controller::DutyLimits> gateway_limits;
 };
 
+/// Figures of one phase of a run (Scenario::phases).
+struct PhaseMetrics {
+  std::string name;
+  double t0 = 0, t1 = 0;  ///< s
+  int ticks = 0;
+  double iae = 0;          ///< sum |w - y| Ts over the phase's ticks (measured angle), deg s
+  double energy_j = 0;     ///< energy drawn from the battery while the phase's duties act, J
+  double mean_abs_du = 0;  ///< mean |u(k) - u(k-1)| (u(-1) = 0), % per tick
+  double u_mean = 0;       ///< mean duty, %
+  double u_max_dev = 0;    ///< max |u - u_mean|, %: the amplitude of a limit cycle
+};
+
 struct RunResult {
   std::string controller;
   std::vector<double> t, w, y, u, current;  ///< per tick; y is the measured (encoder) angle
+  /// Energy drawn from the battery over [k Ts, (k+1) Ts), while u(k) acts; sums to energy_j.
+  std::vector<double> energy_tick;
   std::vector<double> y_true;               ///< the true shaft angle (not seen by the controller)
   double energy_j = 0;
   controller::RunMetrics metrics;           ///< on the measured angle, as a lab would measure
   controller::RunMetrics metrics_true;      ///< on the true angle
+  std::vector<PhaseMetrics> phases;         ///< per Scenario::phases, on the measured angle
   nlohmann::json design;  ///< the controller's describe()
 };
 
@@ -40,6 +55,14 @@ RunResult run_closed_loop(const Scenario& sc, controller::ControllerKind kind,
                           const controller::CarimaModel& model,
                           const controller::ControllerConfig& config,
                           const plant_sim::FingerParams& base, const RunOptions& opt = {});
+
+/// The per-phase figures of a run of `sc` (what run_closed_loop stores in RunResult::phases).
+std::vector<PhaseMetrics> phase_metrics(const Scenario& sc, const RunResult& r);
+nlohmann::json to_json(const PhaseMetrics& m);
+
+/// What the finger's encoder reads at shaft angle `deg` (its quantization, no noise): e.g.
+/// where a controller sees an end stop.
+double encoder_reading(const plant_sim::FingerParams& p, double deg);
 
 /// The linear model the plant's physics gives (integrator + lag, ZOH at ts), for GPC design
 /// before identification: plant_sim::Finger::linear_approx() discretised.
