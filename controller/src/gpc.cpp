@@ -68,8 +68,6 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
   // output y = T y_f (Clarke & Mohtadi 1989, the T-filter as an observer polynomial).
   const int np = ny_ + nd_;
   f_ = Eigen::MatrixXd::Zero(rows, np);
-  f1_ = Eigen::RowVectorXd::Zero(np);  // the one-step row (t+1), whatever N1 is
-  s1_ = s[1];
   std::vector<double> yf(ny_ + n2 + 1), duf(nd_ + n2 + 1);
   for (int col = 0; col < np; ++col) {
     std::fill(yf.begin(), yf.end(), 0.0);
@@ -99,7 +97,6 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
       for (int i = 0; i <= nt; ++i) v += t_[i] * yf_at(j - i);
       f_(r, col) = v;
     }
-    for (int i = 0; i <= nt; ++i) f1_[col] += t_[i] * yf_at(1 - i);
   }
 
   // Unconstrained gain (first row of the least-squares solution).
@@ -117,6 +114,10 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
                      "; its A/B coefficients are out of any usable range");
   past_ = Eigen::VectorXd::Zero(np);
   w_ = Eigen::VectorXd::Zero(rows);
+  qa_ = ap;
+  qb_ = b;
+  ye_hist_ = Eigen::VectorXd::Zero(std::max<Eigen::Index>(ap.size() - 1, 1));
+  u_hist_ = Eigen::VectorXd::Zero(nk + nb - 1);
 
   if (params_.constrained) {
     // Variables x = du(t..t+Nu-1). u(t+j) = u_prev + sum_{l<=j} x_l.
@@ -158,6 +159,17 @@ void Gpc::reset(double y, double u) {
   n_warm_ = 0;
   pred_valid_ = false;
   y_used_ = y;
+  ye_hist_.setConstant(y);
+  u_hist_.setConstant(u);
+}
+
+void Gpc::predict_next() {
+  // yhat(t+1) = -sum_{i>=1} a_i y_est(t+1-i) + sum_l b_l u(t+1-nk-l)
+  double v = 0.0;
+  for (Eigen::Index i = 1; i < qa_.size(); ++i) v -= qa_[i] * ye_hist_[i - 1];
+  for (Eigen::Index l = 0; l < qb_.size(); ++l) v += qb_[l] * u_hist_[model_.nk - 1 + l];
+  pred_next_ = v;
+  pred_valid_ = std::isfinite(v);
 }
 
 void Gpc::push_output(double y) {
@@ -209,6 +221,10 @@ StepStatus Gpc::step(double y, const double* window, int n, double& u) {
     y_used_ = std::clamp(pred_next_, y - h, y + h);
   }
   push_output(y_used_);
+  if (params_.quantization > 0.0) {
+    for (Eigen::Index k = ye_hist_.size() - 1; k > 0; --k) ye_hist_[k] = ye_hist_[k - 1];
+    ye_hist_[0] = y_used_;
+  }
   fill_reference(window, n);
   StepStatus status = StepStatus::kOk;
   double du = 0.0;
@@ -266,13 +282,14 @@ StepStatus Gpc::step(double y, const double* window, int n, double& u) {
   // Containment: a non-finite increment (a diverged law, a NaN that reached the memory)
   // neither leaves nor stays: hold the last output and restart at rest at (y, that output).
   if (!std::isfinite(du) || !std::isfinite(u_prev_ + du)) return diverged(y, u_prev_, u);
-  if (params_.quantization > 0.0) {
-    pred_next_ = f1_.dot(past_) + s1_ * du;  // yhat(t+1|t), before du enters the memory
-    pred_valid_ = std::isfinite(pred_next_);
-  }
   u_before_ = u_prev_;
   u_prev_ += du;
   push_increment(du);
+  if (params_.quantization > 0.0) {
+    for (Eigen::Index k = u_hist_.size() - 1; k > 0; --k) u_hist_[k] = u_hist_[k - 1];
+    u_hist_[0] = u_prev_;
+    predict_next();
+  }
   if (!past_.allFinite()) return diverged(y, u_before_, u);
   u = u_prev_;
   return status;
@@ -292,8 +309,11 @@ void Gpc::set_applied_input(double u_applied) {
   // Replace the last increment du(t) by the one actually applied; the filter memory part of
   // du_f(t) is unchanged.
   if (nd_ > 0) past_[ny_] = (u_applied - u_before_) + last_filter_mem_;
-  if (pred_valid_) pred_next_ += s1_ * (u_applied - u_prev_);
   u_prev_ = u_applied;
+  if (params_.quantization > 0.0) {
+    u_hist_[0] = u_applied;
+    predict_next();
+  }
 }
 
 Eigen::VectorXd Gpc::free_response() const { return f_ * past_; }

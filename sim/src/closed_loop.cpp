@@ -71,38 +71,53 @@ RunResult run_closed_loop(const Scenario& sc, controller::ControllerKind kind,
   r.metrics = controller::compute_metrics(r.w, r.y, r.u, sc.ts, r.energy_j, mo);
   r.metrics_true = controller::compute_metrics(r.w, r.y_true, r.u, sc.ts, r.energy_j, mo);
   r.phases = phase_metrics(sc, r);
+  r.steady_hold = window_metrics(sc.steady_hold, sc.ts, r);
   return r;
 }
 
-std::vector<PhaseMetrics> phase_metrics(const Scenario& sc, const RunResult& r) {
-  const auto ranges = sc.phase_ticks();
+namespace {
+
+PhaseMetrics ticks_metrics(const Phase& p, double ts, const RunResult& r, std::size_t first,
+                           std::size_t last) {
   const std::size_t n = r.u.size();
   if (r.w.size() != n || r.y.size() != n || r.energy_tick.size() != n)
     throw DataError("phase_metrics: the run's w, y, u and energy_tick differ in length");
-  std::vector<PhaseMetrics> out;
-  for (std::size_t i = 0; i < ranges.size(); ++i) {
-    PhaseMetrics m;
-    m.name = sc.phases[i].name;
-    m.t0 = sc.phases[i].t0;
-    m.t1 = sc.phases[i].t1;
-    const auto first = static_cast<std::size_t>(ranges[i].first);
-    const auto last = std::min(static_cast<std::size_t>(ranges[i].second), n);
-    for (std::size_t k = first; k < last; ++k) {
-      m.iae += std::abs(r.w[k] - r.y[k]) * sc.ts;
-      m.energy_j += r.energy_tick[k];
-      m.mean_abs_du += std::abs(r.u[k] - (k > 0 ? r.u[k - 1] : 0.0));
-      m.u_mean += r.u[k];
-    }
-    m.ticks = static_cast<int>(last > first ? last - first : 0);
-    if (m.ticks > 0) {
-      m.mean_abs_du /= m.ticks;
-      m.u_mean /= m.ticks;
-      for (std::size_t k = first; k < last; ++k)
-        m.u_max_dev = std::max(m.u_max_dev, std::abs(r.u[k] - m.u_mean));
-    }
-    out.push_back(m);
+  PhaseMetrics m;
+  m.name = p.name;
+  m.t0 = p.t0;
+  m.t1 = p.t1;
+  last = std::min(last, n);
+  for (std::size_t k = first; k < last; ++k) {
+    m.iae += std::abs(r.w[k] - r.y[k]) * ts;
+    m.energy_j += r.energy_tick[k];
+    m.mean_abs_du += std::abs(r.u[k] - (k > 0 ? r.u[k - 1] : 0.0));
+    m.u_mean += r.u[k];
   }
+  m.ticks = static_cast<int>(last > first ? last - first : 0);
+  if (m.ticks > 0) {
+    m.mean_abs_du /= m.ticks;
+    m.u_mean /= m.ticks;
+    for (std::size_t k = first; k < last; ++k)
+      m.u_max_dev = std::max(m.u_max_dev, std::abs(r.u[k] - m.u_mean));
+  }
+  return m;
+}
+
+}  // namespace
+
+std::vector<PhaseMetrics> phase_metrics(const Scenario& sc, const RunResult& r) {
+  const auto ranges = sc.phase_ticks();
+  std::vector<PhaseMetrics> out;
+  for (std::size_t i = 0; i < ranges.size(); ++i)
+    out.push_back(ticks_metrics(sc.phases[i], sc.ts, r, static_cast<std::size_t>(ranges[i].first),
+                                static_cast<std::size_t>(ranges[i].second)));
   return out;
+}
+
+PhaseMetrics window_metrics(const Phase& p, double ts, const RunResult& r) {
+  const long first = std::max(0L, std::lround(p.t0 / ts));
+  const long last = std::max(first, std::lround(p.t1 / ts));
+  return ticks_metrics(p, ts, r, static_cast<std::size_t>(first), static_cast<std::size_t>(last));
 }
 
 nlohmann::json to_json(const PhaseMetrics& m) {

@@ -51,6 +51,7 @@ Scenario seed_ramp() {
               {"hold", 3.5, 13.4},
               {"ramp_down", 13.4, 14.4},
               {"rest_end", 14.4, 16.0}};
+  s.steady_hold = {"steady_hold", 4.5, 13.0};
   return s;
 }
 

@@ -229,6 +229,21 @@ void print_phase_table(const std::vector<sim::RunResult>& runs, const std::strin
       os << line;
     }
   }
+  const auto& sh = runs.front().steady_hold;
+  if (sh.ticks == 0) return;
+  std::snprintf(line, sizeof line, "steady hold %.2f-%.2f s (a limit cycle shows here):\n",
+                sh.t0, sh.t1);
+  os << line;
+  for (const auto& a : runs) {
+    const auto* b = find_run(beside, a.controller);
+    const sim::PhaseMetrics x = b ? b->steady_hold : sim::PhaseMetrics{};
+    std::snprintf(line, sizeof line,
+                  "%-10s %-16s %8.3f %10.4f %8.4f %8.4f | %8.3f %10.4f %8.4f %8.4f\n", "steady",
+                  a.controller.c_str(), a.steady_hold.iae, a.steady_hold.energy_j,
+                  a.steady_hold.mean_abs_du, a.steady_hold.u_max_dev, x.iae, x.energy_j,
+                  x.mean_abs_du, x.u_max_dev);
+    os << line;
+  }
 }
 
 void write_text(const std::string& path, const std::string& text) {
@@ -376,6 +391,7 @@ int run(const Options& o) {
                            {"overshoot", tj["overshoot"]}};
     rj["design"] = r.design;
     rj["phases"] = phases_json(r);
+    if (r.steady_hold.ticks > 0) rj["steady_hold"] = sim::to_json(r.steady_hold);
     j["runs"][r.controller] = rj;
   }
   j["beside"]["case"] = o.gateway_limits ? "paper" : "gateway_limits";
@@ -383,6 +399,7 @@ int run(const Options& o) {
     nlohmann::json rj = controller::to_json(r.metrics);
     rj["design"] = r.design;
     rj["phases"] = phases_json(r);
+    if (r.steady_hold.ticks > 0) rj["steady_hold"] = sim::to_json(r.steady_hold);
     j["beside"]["runs"][r.controller] = rj;
   }
   j["ratios"] = ratios_json(runs, beside, j["case"], j["beside"]["case"]);

@@ -13,10 +13,12 @@
 // Quantization-aware output estimate (optional, GpcParams::quantization = q > 0): a reading y
 // of a quantizer with step q only says that the output lies in its cell [y - q/2, y + q/2)
 // (Curry, "Estimation and Control with Quantized Measurements", MIT Press 1970). The law then
-// runs on y_est = the GPC's own one-step prediction yhat(t|t-1) = f_1 + g_1 du(t-1) (the first
-// row of the same predictor, T filter included) projected onto that cell, instead of on the
-// cell's centre. Inside a cell the loop follows its model and settles; with q = 0 (default)
-// the law is the paper's eq. 14 on the raw measurement, unchanged.
+// runs on y_est = the model's one-step prediction yhat(t|t-1) projected onto that cell,
+// instead of on the cell's centre. The prediction is the deterministic position model
+// A_pos yhat = z^-nk B u run on the past estimates and inputs (not the CARIMA predictor): its
+// equilibrium is u = 0 for an integrating finger, so inside a cell the law settles at zero
+// duty, where stiction holds the finger, instead of cycling between two counts. With q = 0
+// (default) the law is the paper's eq. 14 on the raw measurement, unchanged.
 //
 // The constrained variant (duty limits and rate limits over the control horizon) solves a
 // small QP every step (DenseQp, warm-started from the previous solution shifted by one). When
@@ -111,9 +113,10 @@ class Gpc {
   double u_prev_ = 0.0;          // u(t), the last input returned (or applied)
   double u_before_ = 0.0;        // u(t-1)
   double last_filter_mem_ = 0.0; // filter-memory part of the last du_f
-  // Quantization-aware estimate: one-step prediction yhat(t+1|t) = f1' p + s1 du(t).
-  Eigen::RowVectorXd f1_;
-  double s1_ = 0.0;
+  // Quantization-aware estimate: yhat(t+1|t) of A_pos y = z^-nk B u on past estimates/inputs.
+  void predict_next();
+  Eigen::VectorXd qa_, qb_;          // A_pos, B
+  Eigen::VectorXd ye_hist_, u_hist_;  // y_est(t), y_est(t-1), ...; u(t), u(t-1), ...
   double pred_next_ = 0.0;
   bool pred_valid_ = false;
   double y_used_ = 0.0;

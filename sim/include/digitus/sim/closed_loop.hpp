@@ -47,6 +47,7 @@ struct RunResult {
   controller::RunMetrics metrics;           ///< on the measured angle, as a lab would measure
   controller::RunMetrics metrics_true;      ///< on the true angle
   std::vector<PhaseMetrics> phases;         ///< per Scenario::phases, on the measured angle
+  PhaseMetrics steady_hold;                 ///< over Scenario::steady_hold (ticks 0 if none)
   nlohmann::json design;  ///< the controller's describe()
 };
 
@@ -58,6 +59,8 @@ RunResult run_closed_loop(const Scenario& sc, controller::ControllerKind kind,
 
 /// The per-phase figures of a run of `sc` (what run_closed_loop stores in RunResult::phases).
 std::vector<PhaseMetrics> phase_metrics(const Scenario& sc, const RunResult& r);
+/// The same figures over the ticks [round(p.t0 / ts), round(p.t1 / ts)) of a run.
+PhaseMetrics window_metrics(const Phase& p, double ts, const RunResult& r);
 nlohmann::json to_json(const PhaseMetrics& m);
 
 /// What the finger's encoder reads at shaft angle `deg` (its quantization, no noise): e.g.

@@ -36,6 +36,9 @@ struct Scenario {
   /// Consecutive phases from 0 to duration, for the per-phase metrics (the seed ramp's: rest,
   /// ramp up, hold, ramp down, rest).
   std::vector<Phase> phases;
+  /// The settled part of the hold, where a limit cycle shows: after the rise has settled and
+  /// before a 20-sample preview sees the next ramp (seed ramp: [4.5, 13.0) s); t1 <= t0: none.
+  Phase steady_hold;
 
   /// Number of controller ticks: k = 0 .. ticks() - 1 at t = k ts.
   [[nodiscard]] int ticks() const;
@@ -49,7 +52,7 @@ struct Scenario {
 /// The paper's test (section 4.2): from rest; the set point ramps 0 -> 100 deg from 2.5 s to
 /// 3.5 s, holds, ramps 100 -> 0 from 13.4 s to 14.4 s; Ts = 10 ms; 16 s; palm perpendicular.
 /// Phases: rest_start [0, 2.5), ramp_up [2.5, 3.5), hold [3.5, 13.4), ramp_down [13.4, 14.4),
-/// rest_end [14.4, 16].
+/// rest_end [14.4, 16]; steady_hold [4.5, 13.0).
 Scenario seed_ramp();
 
 /// Known names: seed-ramp, seed-ramp-palm-up, seed-ramp-palm-down, load-disturbance,
