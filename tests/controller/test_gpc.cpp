@@ -283,3 +283,54 @@ TEST_CASE("GPC design refuses a model whose numbers overflow it", "[gpc]") {
   CHECK_THROWS_AS(Gpc(m), digitus::ModelError);
   CHECK_THROWS_WITH(Gpc(m), Catch::Matchers::Contains("non-finite"));
 }
+
+TEST_CASE("quantization-aware GPC: the estimate stays in the reading's cell, and q = 0 is the "
+          "paper's law", "[gpc][quantization]") {
+  // A finger-like model as plant, its output read by a quantizer of step q (round to the
+  // nearest level, as the simulated encoder): the estimate the law uses is always within half
+  // a step of the reading. With q = 0 the law runs on the reading itself and equals a Gpc
+  // built without the option, sample for sample.
+  const CarimaModel m = zoh_integrator_lag(5.0, 0.03, 0.01);
+  const double q = 360.0 / 250.0;
+  GpcParams pq;
+  pq.quantization = q;
+  Gpc aware(m, pq), plain(m), plain_q0(m, GpcParams{});
+  aware.reset(0, 0);
+  plain.reset(0, 0);
+  plain_q0.reset(0, 0);
+  PositionSim plant_a(m), plant_p(m);
+  std::vector<double> ref(1400 + 64);
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    const double t = static_cast<double>(k) * 0.01;
+    ref[k] = t < 2.5 ? 0 : t < 3.5 ? 100 * (t - 2.5) : 100;
+  }
+  int inside_moves = 0;
+  for (int k = 0; k < 1400; ++k) {
+    const double ya = std::floor(plant_a.output_now() / q + 0.5) * q;
+    const double yp = std::floor(plant_p.output_now() / q + 0.5) * q;
+    double ua = 0, up = 0, up0 = 0;
+    (void)aware.step(ya, &ref[k], 21, ua);
+    (void)plain.step(yp, &ref[k], 21, up);
+    (void)plain_q0.step(yp, &ref[k], 21, up0);
+    INFO("k " << k);
+    REQUIRE(aware.last_output_estimate() >= ya - 0.5 * q - 1e-12);
+    REQUIRE(aware.last_output_estimate() <= ya + 0.5 * q + 1e-12);
+    if (aware.last_output_estimate() != ya) ++inside_moves;
+    REQUIRE(plain.last_output_estimate() == yp);
+    REQUIRE(up0 == up);
+    plant_a.u.push_back(ua);
+    plant_p.u.push_back(up);
+  }
+  CHECK(inside_moves > 100);  // the estimate did leave the cell centre
+  // On the quantized linear plant (no stiction) it still holds the set point to the encoder's
+  // resolution, with a settled input.
+  CHECK(std::abs(plant_a.y.back() - 100.0) <= q);
+  CHECK(std::abs(plant_a.u[1399] - plant_a.u[1398]) < 1e-3);
+}
+
+TEST_CASE("GPC quantization must be >= 0", "[gpc][quantization]") {
+  const CarimaModel m = zoh_integrator_lag(5.0, 0.03, 0.01);
+  GpcParams p;
+  p.quantization = -1.0;
+  CHECK_THROWS_WITH(Gpc(m, p), Catch::Matchers::Contains("quantization"));
+}

@@ -20,10 +20,13 @@ TEST_CASE("10,000 controller steps allocate nothing", "[alloc]") {
   pc.u_min = -20;
   pc.u_max = 20;
   pc.du_max = 3;
-  Gpc gpc(m), cgpc(m, pc);
+  GpcParams pq;
+  pq.quantization = 360.0 / 250.0;  // the quantization-aware estimate runs per cycle too
+  Gpc gpc(m), cgpc(m, pc), qgpc(m, pq);
   Pid pid(ziegler_nichols(ultimate_point(m), ZnRule::kPID, 0.01));
   gpc.reset(0, 0);
   cgpc.reset(0, 0);
+  qgpc.reset(0, 0);
   std::vector<double> window(21);
   double y = 0, u = 0, acc = 0;
   const long before = digitus::testing::allocations();
@@ -33,6 +36,9 @@ TEST_CASE("10,000 controller steps allocate nothing", "[alloc]") {
     (void)gpc.step(y, window.data(), 21, u);
     acc += u;
     (void)cgpc.step(y, window.data(), 21, u);
+    acc += u;
+    (void)qgpc.step(std::floor(y / 1.44 + 0.5) * 1.44, window.data(), 21, u);
+    qgpc.set_applied_input(u);
     acc += u;
     (void)pid.step(window[0], y, u);
     acc += u;

@@ -171,3 +171,124 @@ TEST_CASE("PID contains a non-finite step - last output held, bumpless restart",
   CHECK(std::isfinite(u_next));
   CHECK(u_next == Approx(u_ref).margin(1e-12));
 }
+
+namespace {
+// A PI with round numbers for hand computation: kp = 2, Ti = 0.5 s, h = 0.01 s, so the
+// integral gain per sample is bi = kp h / Ti = 0.04; Tt = 0.1 s, so ar = h / Tt = 0.1.
+PidParams hand_pi() {
+  PidParams p;
+  p.kp = 2.0;
+  p.ti = 0.5;
+  p.td = 0.0;
+  p.tt = 0.1;
+  p.ts = 0.01;
+  p.u_min = -100.0;
+  p.u_max = 100.0;
+  return p;
+}
+}  // namespace
+
+TEST_CASE("anti-windup: at saturation the integrator stops at the back-calculation fixed point",
+          "[pid][antiwindup]") {
+  // e = 100 held, u_max = 10: I(k+1) = I(k) + bi e + ar (u_max - P - I(k)) has the fixed point
+  // I* = u_max - P + bi e / ar = 10 - 200 + 0.04 * 100 / 0.1 = -150, reached geometrically
+  // with ratio 1 - ar = 0.9, from I(0) = 0: I(k) = -150 (1 - 0.9^k).
+  PidParams p = hand_pi();
+  p.u_max = 10.0;
+  Pid pid(p);
+  pid.reset(0.0, 0.0, 0.0);  // I = 0
+  for (int k = 1; k <= 300; ++k) {
+    double u = 0;
+    const StepStatus s = pid.step(100.0, 0.0, u);
+    CHECK(u == 10.0);
+    CHECK(s == StepStatus::kSaturated);
+    REQUIRE(pid.integral() == Approx(-150.0 * (1.0 - std::pow(0.9, k))).margin(1e-9));
+  }
+}
+
+TEST_CASE("anti-windup: a finger held at an end stop unwinds the integrator to zero duty",
+          "[pid][antiwindup]") {
+  // The seed ramp's end: set point 0 at the open stop (0 deg), error exactly 0, integrator at
+  // -100 (wound up on the ramp down). Without a stop the output stays -100 for ever: a stalled
+  // motor at full duty. With the stop known, the output acting is 0, so back-calculation gives
+  // I(k) = -100 (1 - ar)^k = -100 * 0.9^k, and u(k) = I(k-1) (P = D = 0).
+  for (const bool stop_known : {false, true}) {
+    INFO("stop known " << stop_known);
+    PidParams p = hand_pi();
+    if (stop_known) p.stop_min = 0.0;
+    Pid pid(p);
+    pid.reset(0.0, 0.0, -100.0);  // I = -100 - P = -100
+    for (int k = 0; k < 50; ++k) {
+      double u = 0;
+      (void)pid.step(0.0, 0.0, u);
+      const double expect = stop_known ? -100.0 * std::pow(0.9, k) : -100.0;
+      REQUIRE(u == Approx(expect).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("anti-windup: no integration while an end stop holds the finger", "[pid][antiwindup]") {
+  // Set point -5 deg, below the stop at 0 deg where the finger sits: e = -5 for ever. From
+  // I = 0: v(0) = P = -10 pushes into the stop. Conditional integration: I(k+1) = I(k) +
+  // ar (0 - v(k)) with v(k) = -10 + I(k), so v(k) = -10 * 0.9^k -> 0: no duty into the stop.
+  // Back-calculation alone keeps integrating bi e = -0.2 per sample: v settles where
+  // ar (-v) = 0.2, at v = -2 (a stalled motor at 2 % duty).
+  for (const bool conditional : {true, false}) {
+    INFO("conditional integration " << conditional);
+    PidParams p = hand_pi();
+    p.stop_min = 0.0;
+    p.conditional_integration = conditional;
+    Pid pid(p);
+    pid.reset(0.0, 0.0, 0.0);  // I = 0
+    double u = 0;
+    for (int k = 0; k < 400; ++k) {
+      (void)pid.step(-5.0, 0.0, u);
+      if (conditional) REQUIRE(u == Approx(-10.0 * std::pow(0.9, k)).margin(1e-9));
+    }
+    CHECK(u == Approx(conditional ? 0.0 : -2.0).margin(1e-9));
+  }
+  // Leaving the stop (the set point moves into the range) integrates again as usual.
+  PidParams p = hand_pi();
+  p.stop_min = 0.0;
+  Pid pid(p);
+  pid.reset(0.0, 0.0, 0.0);
+  double u = 0;
+  (void)pid.step(1.0, 0.0, u);  // P = 2 > 0: not into the stop; I += bi * 1
+  CHECK(u == Approx(2.0));
+  CHECK(pid.integral() == Approx(0.04).margin(1e-12));
+}
+
+TEST_CASE("anti-windup: when the actuator holds the finger the last integration is undone",
+          "[pid][antiwindup]") {
+  // step(w = 1, y = 0) from I = 0: P = 2, u = 2, I = bi = 0.04. The gateway's joint guard
+  // applies 0: conditional integration undoes the 0.04, back-calculation adds ar (0 - 2) =
+  // -0.2, so I = -0.2 (back-calculation alone: 0.04 - 0.2 = -0.16). A clamp to a non-zero
+  // duty is left to back-calculation: I = 0.04 + ar (1 - 2) = -0.06.
+  for (const bool conditional : {true, false}) {
+    PidParams p = hand_pi();
+    p.conditional_integration = conditional;
+    Pid pid(p);
+    pid.reset(0.0, 0.0, 0.0);
+    double u = 0;
+    (void)pid.step(1.0, 0.0, u);
+    REQUIRE(u == Approx(2.0));
+    REQUIRE(pid.integral() == Approx(0.04).margin(1e-12));
+    pid.set_applied_output(0.0);
+    CHECK(pid.integral() == Approx(conditional ? -0.2 : -0.16).margin(1e-12));
+  }
+  Pid pid(hand_pi());
+  pid.reset(0.0, 0.0, 0.0);
+  double u = 0;
+  (void)pid.step(1.0, 0.0, u);
+  pid.set_applied_output(1.0);
+  CHECK(pid.integral() == Approx(-0.06).margin(1e-12));
+}
+
+TEST_CASE("PID stop configuration is validated", "[pid][antiwindup]") {
+  PidParams p;
+  p.stop_min = 10.0;
+  p.stop_max = 5.0;
+  CHECK_THROWS_WITH(Pid(p), Catch::Matchers::Contains("stop_min"));
+  p.stop_min = NAN;
+  CHECK_THROWS_AS(Pid(p), digitus::ConfigError);
+}

@@ -6,6 +6,7 @@
 #include "digitus/common/fp.hpp"
 #include "digitus/plant_sim/params.hpp"
 #include "digitus/sim/closed_loop.hpp"
+#include "digitus/sim/identify.hpp"
 
 using namespace digitus;
 using controller::ControllerKind;
@@ -127,3 +128,100 @@ TEST_CASE("flush_subnormals_to_zero: a subnormal result becomes 0, normal ones a
   CHECK((tiny * 1e-5) / 1e-305 == Approx(1.0));  // still a normal number
 }
 #endif
+
+TEST_CASE("per-phase IAE and energy add up to the whole run's, computed independently",
+          "[sim][phases]") {
+  const auto sc = sim::seed_ramp();
+  for (const auto kind : {ControllerKind::kPid, ControllerKind::kGpcPreview}) {
+    const auto r = run(sc, kind);
+    INFO(r.controller);
+    REQUIRE(r.phases.size() == 5);
+    // The phases tile the run: rest 0-2.5 s, ramp up 2.5-3.5, hold 3.5-13.4, ramp down
+    // 13.4-14.4, rest 14.4-16 (the last tick included) at 10 ms.
+    const int expect_ticks[5] = {250, 100, 990, 100, 161};
+    int ticks = 0;
+    double iae = 0, energy = 0;
+    for (std::size_t i = 0; i < 5; ++i) {
+      CHECK(r.phases[i].ticks == expect_ticks[i]);
+      ticks += r.phases[i].ticks;
+      iae += r.phases[i].iae;
+      energy += r.phases[i].energy_j;
+    }
+    CHECK(ticks == static_cast<int>(r.t.size()));
+    // Independent: IAE from the logged w and y, energy from the plant's own counter.
+    double iae_direct = 0;
+    for (std::size_t k = 0; k < r.t.size(); ++k) iae_direct += std::abs(r.w[k] - r.y[k]) * sc.ts;
+    CHECK(iae == Approx(iae_direct).epsilon(1e-12));
+    CHECK(energy == Approx(r.energy_j).epsilon(1e-9));
+    CHECK(r.energy_j > 0);
+    // The hold phase by hand: its IAE from the samples 3.5 s <= t < 13.4 s.
+    double iae_hold = 0;
+    for (std::size_t k = 0; k < r.t.size(); ++k)
+      if (r.t[k] >= 3.5 - 1e-9 && r.t[k] < 13.4 - 1e-9)
+        iae_hold += std::abs(r.w[k] - r.y[k]) * sc.ts;
+    CHECK(r.phases[2].name == "hold");
+    CHECK(r.phases[2].iae == Approx(iae_hold).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("seed ramp: with the stops known, the PID no longer holds full duty at the open stop",
+          "[sim][antiwindup]") {
+  // Issue 12: from 14.4 s the ZN PID held -100 % at the 0 deg stop with the error exactly 0
+  // (its integrator wound up on the ramp down and a zero error cannot unwind it).
+  const auto sc = sim::seed_ramp();
+  const auto model =
+      sim::plant_linear_model(index_finger(), plant_sim::Posture::kPalmPerpendicular, sc.ts);
+  controller::ControllerConfig stops;
+  stops.stop_min_deg = sim::encoder_reading(index_finger(), index_finger().min_deg);
+  stops.stop_max_deg = sim::encoder_reading(index_finger(), index_finger().max_deg);
+  CHECK(stops.stop_min_deg == 0.0);
+  CHECK(stops.stop_max_deg == Approx(76 * 1.44));  // 110 deg reads as count 76
+  const auto unknown = sim::run_closed_loop(sc, ControllerKind::kPid, model, {}, index_finger());
+  const auto known = sim::run_closed_loop(sc, ControllerKind::kPid, model, stops, index_finger());
+  const double tail_unknown = unknown.phases[4].energy_j, tail_known = known.phases[4].energy_j;
+  INFO("rest_end energy: stops unknown " << tail_unknown << " J, known " << tail_known << " J");
+  CHECK(unknown.u.back() == -100.0);  // the artifact, still there without the stops
+  CHECK(known.u.back() == Approx(0.0).margin(1e-9));
+  CHECK(tail_known < 0.05 * tail_unknown);
+  // Tracking is not what paid for it: the same IAE to 10 %.
+  CHECK(known.metrics.iae == Approx(unknown.metrics.iae).epsilon(0.1));
+}
+
+TEST_CASE("seed ramp: the quantization-aware GPC holds without a limit cycle", "[sim][quantization]") {
+  // On the simulated finger (stiction, 250-count encoder), designed on the model identified
+  // from the PRBS experiment, as digitus-sim does by default. Before: the GPC cycles between
+  // two counts at hold, |u - mean| ~ 5 %. After (GpcParams::quantization = one count): over
+  // the settled hold (4.5-13.0 s) |u| stays within 1 % of its mean, and the hold phase
+  // (3.5-13.4 s) draws at least 5x less energy. (On the plant's linear model the finger
+  // first creeps one count, breaking stiction once, until 5.7 s: docs/architecture.md.)
+  const auto sc = sim::seed_ramp();
+  const auto model = sim::identify_finger(index_finger(), sim::IdentifyExperiment{}).model;
+  controller::ControllerConfig aware;
+  aware.gpc.quantization = 360.0 / index_finger().counts_per_turn;
+  for (const auto kind : {ControllerKind::kGpc, ControllerKind::kGpcPreview}) {
+    const auto before = sim::run_closed_loop(sc, kind, model, {}, index_finger());
+    const auto after = sim::run_closed_loop(sc, kind, model, aware, index_finger());
+    // The amplitude, from the samples themselves.
+    auto amplitude = [&](const sim::RunResult& r) {
+      double mean = 0;
+      int n = 0;
+      for (std::size_t k = 0; k < r.t.size(); ++k)
+        if (r.t[k] >= 4.5 - 1e-9 && r.t[k] < 13.0 - 1e-9) mean += r.u[k], ++n;
+      mean /= n;
+      double dev = 0;
+      for (std::size_t k = 0; k < r.t.size(); ++k)
+        if (r.t[k] >= 4.5 - 1e-9 && r.t[k] < 13.0 - 1e-9) dev = std::max(dev, std::abs(r.u[k] - mean));
+      return dev;
+    };
+    INFO(before.controller << ": amplitude before " << amplitude(before) << " after "
+                           << amplitude(after) << "; hold energy before "
+                           << before.phases[2].energy_j << " J after " << after.phases[2].energy_j
+                           << " J");
+    CHECK(amplitude(before) > 2.0);  // the limit cycle is there without the option
+    CHECK(amplitude(after) <= 1.0);
+    CHECK(after.steady_hold.u_max_dev == Approx(amplitude(after)).margin(1e-12));
+    CHECK(after.phases[2].energy_j * 5.0 <= before.phases[2].energy_j);
+    // And the tracking does not suffer: hold IAE no worse than before (+5 %).
+    CHECK(after.phases[2].iae <= 1.05 * before.phases[2].iae);
+  }
+}
