@@ -85,6 +85,11 @@ void write_plots(const std::string& dir, const sim::Scenario& sc, const std::str
   plot::Panel zoom{"Rise 2-4 s, " + what + " (paper fig. 8)", "t [s]", "position [deg]", pos,
                    2.0, 4.0};
   plot::render_png(base + "-rise.png", {zoom});
+  if (sc.steady_hold.t1 > sc.steady_hold.t0) {  // where a limit cycle at hold shows
+    plot::Panel hold{"Control action at the settled hold, " + what, "t [s]", "duty [%]", duty,
+                     sc.steady_hold.t0, sc.steady_hold.t1};
+    plot::render_png(base + "-hold.png", {hold});
+  }
   // Energy per phase: one bar per controller and phase, both cases, log scale (the PID's
   // chatter and the GPC differ by orders of magnitude).
   auto bars = [&](const std::string& label, const std::vector<sim::RunResult>& rs) {
@@ -238,7 +243,7 @@ void print_phase_table(const std::vector<sim::RunResult>& runs, const std::strin
     const auto* b = find_run(beside, a.controller);
     const sim::PhaseMetrics x = b ? b->steady_hold : sim::PhaseMetrics{};
     std::snprintf(line, sizeof line,
-                  "%-10s %-16s %8.3f %10.4f %8.4f %8.4f | %8.3f %10.4f %8.4f %8.4f\n", "steady",
+                  "%-10s %-16s %8.3f %10.6f %8.4f %8.4f | %8.3f %10.6f %8.4f %8.4f\n", "steady",
                   a.controller.c_str(), a.steady_hold.iae, a.steady_hold.energy_j,
                   a.steady_hold.mean_abs_du, a.steady_hold.u_max_dev, x.iae, x.energy_j,
                   x.mean_abs_du, x.u_max_dev);
@@ -412,9 +417,10 @@ int run(const Options& o) {
   }
   if (!o.plot_dir.empty()) {
     std::filesystem::create_directories(o.plot_dir);
-    write_plots(o.plot_dir, sc, label, runs, beside_label, beside);
+    const std::string qa = o.quantization_aware ? ", GPC quantization-aware" : "";
+    write_plots(o.plot_dir, sc, label + qa, runs, beside_label + qa, beside);
     std::cout << "wrote " << o.plot_dir << "/" << sc.name
-              << "-{position,control,rise,energy}.png\n";
+              << "-{position,control,rise,hold,energy}.png\n";
   }
   return 0;
 }

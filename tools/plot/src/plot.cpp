@@ -56,7 +56,7 @@ void render_png(const std::string& png_path, const std::vector<Panel>& panels, i
     } else {
       g << "set autoscale x\n";
     }
-    g << (p.logy ? "set logscale y\n" : "unset logscale y\n");
+    g << (p.logy ? "set logscale y\nset format y \"%g\"\n" : "unset logscale y\nset format y\n");
     if (p.boxes) {
       g << "set boxwidth " << p.box_width << " absolute\nset style fill solid 0.8 border -1\n";
     } else {
