@@ -334,3 +334,81 @@ TEST_CASE("GPC quantization must be >= 0", "[gpc][quantization]") {
   p.quantization = -1.0;
   CHECK_THROWS_WITH(Gpc(m, p), Catch::Matchers::Contains("quantization"));
 }
+
+TEST_CASE("closed loop on a quantized plant: the GPC (quantization off) equals eq. 14 solved "
+          "directly, every step", "[gpc][quantization]") {
+  // The paper's eq. 14 with the CARIMA predictor (C = 1): A_pos Delta yhat = z^-nk B Delta u,
+  // run forward from the measured history, J minimised by a dense least-squares solve at every
+  // step, in closed loop with a 1.44 deg quantizer on the measurement (so the history never
+  // satisfies the model exactly). Independent of Gpc's G, F and gain.
+  const CarimaModel m = zoh_integrator_lag(5.0, 0.03, 0.01);
+  GpcParams p;  // N1 = 1, N2 = 50, Nu = 10, alpha = 0.8, lambda = 1
+  p.u_min = -1e9;
+  p.u_max = 1e9;
+  CarimaModel m1 = m;
+  m1.c = Poly::Ones(1);
+  Gpc gpc(m1, p);
+  gpc.reset(0, 0);
+  const Poly ap = m.position_a();
+  std::vector<double> at(ap.size() + 1, 0.0);  // A~ = A_pos (1 - z^-1), by hand
+  for (Eigen::Index i = 0; i < ap.size(); ++i) {
+    at[i] += ap[i];
+    at[i + 1] -= ap[i];
+  }
+  const double q = 1.44;
+  PositionSim plant(m);
+  std::vector<double> y_meas, du_hist;  // measured y(0..t), applied du(0..t-1)
+  double u_prev = 0;
+  std::vector<double> ref(400 + 64);
+  for (std::size_t k = 0; k < ref.size(); ++k) ref[k] = k < 50 ? 0.0 : k < 150 ? (k - 50) * 0.5 : 50.0;
+  // yhat(t+1..t+n2) for future increments x (zero after Nu).
+  auto predict = [&](const Eigen::VectorXd& x) {
+    std::vector<double> y = y_meas, du = du_hist;
+    for (int j = 0; j < p.n2; ++j) du.push_back(j < x.size() ? x[j] : 0.0);
+    std::vector<double> out;
+    const long t = static_cast<long>(y_meas.size()) - 1;
+    for (int i = 1; i <= p.n2; ++i) {
+      const long s = t + i;
+      double v = 0;
+      for (std::size_t a = 1; a < at.size(); ++a)
+        if (s - static_cast<long>(a) >= 0) v -= at[a] * y[s - a];
+      for (Eigen::Index l = 0; l < m.b.size(); ++l) {
+        const long k = s - m.nk - l;
+        if (k >= 0) v += m.b[l] * du[k];
+      }
+      y.push_back(v);
+      out.push_back(v);
+    }
+    return out;
+  };
+  double worst = 0;
+  for (int t = 0; t < 400; ++t) {
+    const double y = std::floor(plant.output_now() / q + 0.5) * q;
+    y_meas.push_back(y);
+    double u = 0;
+    (void)gpc.step(y, &ref[t], 21, u);
+    const auto y0 = predict(Eigen::VectorXd::Zero(p.nu));
+    Eigen::MatrixXd mat = Eigen::MatrixXd::Zero(p.n2 + p.nu, p.nu);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(p.n2 + p.nu);
+    for (int j = 0; j < p.nu; ++j) {
+      Eigen::VectorXd ej = Eigen::VectorXd::Zero(p.nu);
+      ej[j] = 1.0;
+      const auto yj = predict(ej);
+      for (int i = 0; i < p.n2; ++i) mat(i, j) = std::sqrt(p.alpha) * (yj[i] - y0[i]);
+      mat(p.n2 + j, j) = std::sqrt(p.lambda);
+    }
+    for (int i = 0; i < p.n2; ++i)
+      rhs[i] = std::sqrt(p.alpha) * (ref[t + std::min(i + 1, 20)] - y0[i]);
+    const double du_direct = mat.colPivHouseholderQr().solve(rhs)[0];
+    const double du_gpc = u - u_prev;
+    worst = std::max(worst, std::abs(du_gpc - du_direct) / (1.0 + std::abs(du_direct)));
+    // The loop runs on the direct solution, so both see the same history.
+    du_hist.push_back(du_direct);
+    u_prev += du_direct;
+    gpc.set_applied_input(u_prev);
+    plant.u.push_back(u_prev);
+  }
+  INFO("worst relative difference " << worst);
+  CHECK(worst < 1e-10);
+  CHECK(std::abs(y_meas.back() - 50.0) <= q);  // and the loop did its job
+}
