@@ -121,10 +121,14 @@ PhaseMetrics window_metrics(const Phase& p, double ts, const RunResult& r) {
 }
 
 nlohmann::json to_json(const PhaseMetrics& m) {
-  return {{"t0", m.t0},           {"t1", m.t1},
-          {"ticks", m.ticks},     {"iae", m.iae},
-          {"energy_j", m.energy_j}, {"mean_abs_du", m.mean_abs_du},
-          {"u_mean", m.u_mean},   {"u_max_dev", m.u_max_dev}};
+  return {{"t0", m.t0},
+          {"t1", m.t1},
+          {"ticks", m.ticks},
+          {"iae", m.iae},
+          {"energy_j", m.energy_j},
+          {"mean_abs_du", m.mean_abs_du},
+          {"u_mean", m.u_mean},
+          {"u_max_dev", m.u_max_dev}};
 }
 
 double encoder_reading(const plant_sim::FingerParams& p, double deg) {

@@ -187,7 +187,8 @@ TEST_CASE("seed ramp: with the stops known, the PID no longer holds full duty at
   CHECK(known.metrics.iae == Approx(unknown.metrics.iae).epsilon(0.1));
 }
 
-TEST_CASE("seed ramp: the quantization-aware GPC holds without a limit cycle", "[sim][quantization]") {
+TEST_CASE("seed ramp: the quantization-aware GPC holds without a limit cycle",
+          "[sim][quantization]") {
   // On the simulated finger (stiction, 250-count encoder), designed on the model identified
   // from the PRBS experiment, as digitus-sim does by default. Before: the GPC cycles between
   // two counts at hold, |u - mean| ~ 5 %. After (GpcParams::quantization = one count): over
@@ -210,7 +211,8 @@ TEST_CASE("seed ramp: the quantization-aware GPC holds without a limit cycle", "
       mean /= n;
       double dev = 0;
       for (std::size_t k = 0; k < r.t.size(); ++k)
-        if (r.t[k] >= 4.5 - 1e-9 && r.t[k] < 13.0 - 1e-9) dev = std::max(dev, std::abs(r.u[k] - mean));
+        if (r.t[k] >= 4.5 - 1e-9 && r.t[k] < 13.0 - 1e-9)
+          dev = std::max(dev, std::abs(r.u[k] - mean));
       return dev;
     };
     INFO(before.controller << ": amplitude before " << amplitude(before) << " after "
