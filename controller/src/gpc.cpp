@@ -30,6 +30,8 @@ void GpcParams::validate() const {
               std::to_string(u_max));
   require(du_max > 0, "du_max must be > 0, got " + std::to_string(du_max));
   require(qp_max_iterations >= 1, "qp_max_iterations must be >= 1");
+  require(std::isfinite(quantization) && quantization >= 0,
+          "quantization must be >= 0 (0: off), got " + std::to_string(quantization));
 }
 
 Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), params_(params) {
@@ -112,6 +114,10 @@ Gpc::Gpc(const CarimaModel& model, const GpcParams& params) : model_(model), par
                      "; its A/B coefficients are out of any usable range");
   past_ = Eigen::VectorXd::Zero(np);
   w_ = Eigen::VectorXd::Zero(rows);
+  qa_ = ap;
+  qb_ = b;
+  ye_hist_ = Eigen::VectorXd::Zero(std::max<Eigen::Index>(ap.size() - 1, 1));
+  u_hist_ = Eigen::VectorXd::Zero(nk + nb - 1);
 
   if (params_.constrained) {
     // Variables x = du(t..t+Nu-1). u(t+j) = u_prev + sum_{l<=j} x_l.
@@ -151,6 +157,19 @@ void Gpc::reset(double y, double u) {
   last_filter_mem_ = 0.0;
   if (qp_) x_.setZero();
   n_warm_ = 0;
+  pred_valid_ = false;
+  y_used_ = y;
+  ye_hist_.setConstant(y);
+  u_hist_.setConstant(u);
+}
+
+void Gpc::predict_next() {
+  // yhat(t+1) = -sum_{i>=1} a_i y_est(t+1-i) + sum_l b_l u(t+1-nk-l)
+  double v = 0.0;
+  for (Eigen::Index i = 1; i < qa_.size(); ++i) v -= qa_[i] * ye_hist_[i - 1];
+  for (Eigen::Index l = 0; l < qb_.size(); ++l) v += qb_[l] * u_hist_[model_.nk - 1 + l];
+  pred_next_ = v;
+  pred_valid_ = std::isfinite(v);
 }
 
 void Gpc::push_output(double y) {
@@ -184,16 +203,28 @@ void Gpc::fill_reference(const double* window, int n) {
 StepStatus Gpc::step(double y, const double* window, int n, double& u) {
   if (!std::isfinite(y) || window == nullptr || n < 1) {
     u = u_prev_;
+    pred_valid_ = false;
     return StepStatus::kInvalidInput;
   }
   const int last = std::min(n - 1, params_.preview);
   for (int i = 0; i <= last; ++i) {
     if (!std::isfinite(window[i])) {
       u = u_prev_;
+      pred_valid_ = false;
       return StepStatus::kInvalidInput;
     }
   }
-  push_output(y);
+  // Quantization-aware estimate: the prediction, projected onto the reading's cell.
+  y_used_ = y;
+  if (params_.quantization > 0.0 && pred_valid_) {
+    const double h = 0.5 * params_.quantization;
+    y_used_ = std::clamp(pred_next_, y - h, y + h);
+  }
+  push_output(y_used_);
+  if (params_.quantization > 0.0) {
+    for (Eigen::Index k = ye_hist_.size() - 1; k > 0; --k) ye_hist_[k] = ye_hist_[k - 1];
+    ye_hist_[0] = y_used_;
+  }
   fill_reference(window, n);
   StepStatus status = StepStatus::kOk;
   double du = 0.0;
@@ -254,6 +285,11 @@ StepStatus Gpc::step(double y, const double* window, int n, double& u) {
   u_before_ = u_prev_;
   u_prev_ += du;
   push_increment(du);
+  if (params_.quantization > 0.0) {
+    for (Eigen::Index k = u_hist_.size() - 1; k > 0; --k) u_hist_[k] = u_hist_[k - 1];
+    u_hist_[0] = u_prev_;
+    predict_next();
+  }
   if (!past_.allFinite()) return diverged(y, u_before_, u);
   u = u_prev_;
   return status;
@@ -274,6 +310,10 @@ void Gpc::set_applied_input(double u_applied) {
   // du_f(t) is unchanged.
   if (nd_ > 0) past_[ny_] = (u_applied - u_before_) + last_filter_mem_;
   u_prev_ = u_applied;
+  if (params_.quantization > 0.0) {
+    u_hist_[0] = u_applied;
+    predict_next();
+  }
 }
 
 Eigen::VectorXd Gpc::free_response() const { return f_ * past_; }
