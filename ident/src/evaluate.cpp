@@ -1,5 +1,6 @@
 #include "digitus/ident/evaluate.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "digitus/common/error.hpp"
@@ -25,11 +26,32 @@ Eigen::VectorXd simulate(const Estimate& m, const Eigen::VectorXd& u) {
 Eigen::VectorXd predict_one_step(const Estimate& m, const Eigen::VectorXd& y,
                                  const Eigen::VectorXd& u) {
   if (y.size() != u.size()) throw DataError("predict_one_step: y and u sizes differ");
-  // e = (A y - z^-nk B u) / C; yhat = y - e (Ljung eq. 3.20).
+  // e = D (A y - z^-nk B u) / C; yhat = y - e (Ljung eq. 3.20; D = 1 except Box–Jenkins).
   Eigen::VectorXd w = controller::simulate(Poly::Ones(1), m.a, 0, y);
   w -= controller::simulate(Poly::Ones(1), m.b, m.nk, u);
-  const Eigen::VectorXd e = controller::simulate(m.c, Poly::Ones(1), 0, w);
+  const Eigen::VectorXd e = controller::simulate(m.c, m.d, 0, w);
   return y - e;
+}
+
+Eigen::VectorXd simulate_estimated_x0(const Estimate& m, const Eigen::VectorXd& y,
+                                      const Eigen::VectorXd& u) {
+  if (y.size() != u.size()) throw DataError("simulate_estimated_x0: y and u sizes differ");
+  const Eigen::VectorXd y0 = simulate(m, u);
+  // The past the record does not contain (y and u before t = 0) enters A y = z^-nk B u as a
+  // term g(t) supported on t < nx = max(na, nk + nb - 1): the free responses are exactly the
+  // span of z^-k / A delta, k = 0..nx-1 (the state of a realisation of order nx).
+  const Eigen::Index na = m.a.size() - 1;
+  const Eigen::Index nx = std::min<Eigen::Index>(
+      std::max<Eigen::Index>(na, m.nk + m.b.size() - 1), y.size());
+  if (nx == 0 || y.size() == 0) return y0;
+  Eigen::VectorXd imp = Eigen::VectorXd::Zero(y.size());
+  imp[0] = 1.0;
+  const Eigen::VectorXd g = controller::simulate(m.a, Poly::Ones(1), 0, imp);
+  Eigen::MatrixXd f = Eigen::MatrixXd::Zero(y.size(), nx);
+  for (Eigen::Index k = 0; k < nx; ++k) f.col(k).tail(y.size() - k) = g.head(y.size() - k);
+  if (!f.allFinite() || !y0.allFinite()) return Eigen::VectorXd::Constant(y.size(), NAN);
+  const Eigen::VectorXd x0 = f.colPivHouseholderQr().solve(y - y0);
+  return y0 + f * x0;
 }
 
 Eigen::VectorXd integrate(const Eigen::VectorXd& increments, double y0) {

@@ -10,7 +10,7 @@
 namespace digitus::ident {
 namespace {
 
-const std::vector<std::string> kMethods = {"arx", "iv", "oe", "pem", "n4sid"};
+const std::vector<std::string> kMethods = {"arx", "iv", "oe", "pem", "bj", "n4sid"};
 
 struct Prepared {
   Dataset d;                 // the signal identified (increments when integrating), detrended
@@ -30,6 +30,12 @@ Prepared prepare(const Dataset& raw, const Options& opt) {
   if (opt.detrend) {
     p.y_mean = p.d.y.mean();
     p.d = detrend(p.d);
+  }
+  if ((p.d.u.array() == p.d.u[0]).all()) {
+    throw DataError((raw.name.empty() ? std::string("data set") : raw.name) +
+                    ": the input u is constant (" + std::to_string(p.d.u[0]) +
+                    " in every row); identification needs an input that excites the plant, "
+                    "e.g. a PRBS (digitus-ident docs: docs/identification.md)");
   }
   return p;
 }
@@ -51,6 +57,18 @@ double safe_fit(const Eigen::VectorXd& y, const Eigen::VectorXd& yhat) {
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+// Quotient of p by the monic q when q divides p (long division; the remainder is dropped).
+Poly deconv(const Poly& p, const Poly& q) {
+  if (p.size() < q.size()) return Poly::Ones(1);
+  Poly r = p;
+  Poly out(p.size() - q.size() + 1);
+  for (Eigen::Index k = 0; k < out.size(); ++k) {
+    out[k] = r[k];
+    r.segment(k, q.size()) -= out[k] * q;
+  }
+  return out;
+}
+
 std::string complex_text(const std::vector<std::complex<double>>& v) {
   std::ostringstream os;
   os << std::setprecision(4);
@@ -65,10 +83,10 @@ std::string complex_text(const std::vector<std::complex<double>>& v) {
 }  // namespace
 
 void Options::validate() const {
-  if (methods.empty()) throw ConfigError("options: methods is empty (allowed: arx iv oe pem n4sid)");
+  if (methods.empty()) throw ConfigError("options: methods is empty (allowed: arx iv oe pem bj n4sid)");
   for (const auto& m : methods) {
     if (std::find(kMethods.begin(), kMethods.end(), m) == kMethods.end()) {
-      throw ConfigError("options: unknown method '" + m + "' (allowed: arx iv oe pem n4sid, all)");
+      throw ConfigError("options: unknown method '" + m + "' (allowed: arx iv oe pem bj n4sid, all)");
     }
   }
   structure.validate();
@@ -81,7 +99,14 @@ void Options::validate() const {
     if (range.nk_min < 1) throw ConfigError("options: order range nk_min must be >= 1");
   }
   if (nc < 0 || nc > 20) throw ConfigError("options: nc must be in 0..20");
-  if (n4sid_order < 0 || n4sid_order > 20) throw ConfigError("options: n4sid_order must be in 0..20");
+  if (nd < 0 || nd > 20) throw ConfigError("options: nd must be in 0..20");
+  if (n4sid_order < -1 || n4sid_order > 20) {
+    throw ConfigError("options: n4sid_order must be -1 (automatic), 0 (na) or 1..20");
+  }
+  if (n4sid_horizon < 0 || n4sid_horizon > 500 || n4sid_horizon == 1) {
+    throw ConfigError("options: n4sid_horizon must be 0 (automatic) or 2..500 block rows, got " +
+                      std::to_string(n4sid_horizon));
+  }
   if (lowpass_hz < 0.0) throw ConfigError("options: lowpass_hz must be >= 0 (0 = off)");
   if (max_lag < 1) throw ConfigError("options: max_lag must be >= 1");
   if (select != "best" &&
@@ -124,10 +149,15 @@ Report identify_all(const Dataset& id, const Dataset& val, const Options& opt) {
       mr.estimate = oe(pi.d.y, pi.d.u, s);
     } else if (name == "pem") {
       mr.estimate = pem_armax(pi.d.y, pi.d.u, s, opt.nc);
+    } else if (name == "bj") {
+      mr.estimate = box_jenkins(pi.d.y, pi.d.u, s, opt.nc, opt.nd);
     } else {
       N4sidOptions no;
-      no.order = opt.n4sid_order > 0 ? opt.n4sid_order : std::max(1, s.na);
-      mr.estimate = n4sid(pi.d.y, pi.d.u, s.nk, no);
+      no.order = opt.n4sid_order > 0 ? opt.n4sid_order : opt.n4sid_order < 0 ? 0 : std::max(1, s.na);
+      no.horizon = opt.n4sid_horizon;
+      no.weighting = opt.n4sid_weighting;
+      no.feedthrough = opt.n4sid_feedthrough;
+      mr.estimate = n4sid(pi.d.y, pi.d.u, opt.n4sid_feedthrough ? s.nk - 1 : s.nk, no);
     }
     const Estimate& e = mr.estimate;
     const Eigen::VectorXd sim_id = simulate(e, pi.d.u);
@@ -137,6 +167,10 @@ Report identify_all(const Dataset& id, const Dataset& val, const Options& opt) {
     const Eigen::VectorXd pred = predict_one_step(e, pv.d.y, pv.d.u);
     mr.fit_val_one_step = safe_fit(pv.d.y, pred);
     mr.residuals = analyse_residuals(pv.d.y - pred, pv.d.u, opt.max_lag);
+    if (opt.x0_estimate) {
+      mr.fit_id_x0 = safe_fit(pi.d.y, simulate_estimated_x0(e, pi.d.y, pi.d.u));
+      mr.fit_val_x0 = safe_fit(pv.d.y, simulate_estimated_x0(e, pv.d.y, pv.d.u));
+    }
     if (opt.integrating) {
       // Restore the integrator (paper 4.1.2): position = y0 + sum of simulated increments
       // (plus the mean increment removed by detrending).
@@ -153,7 +187,17 @@ Report identify_all(const Dataset& id, const Dataset& val, const Options& opt) {
     rep.models.push_back(std::move(mr));
   }
   if (opt.select == "best") {
-    for (std::size_t k = 1; k < rep.models.size(); ++k) {
+    // A model with nk = 0 (N4SID with feedthrough) cannot drive the GPC: chosen only when
+    // nothing else was estimated.
+    const auto loadable = [](const MethodReport& m) { return m.estimate.nk >= 1; };
+    for (std::size_t k = 0; k < rep.models.size(); ++k) {
+      if (loadable(rep.models[k])) {
+        rep.selected = k;
+        break;
+      }
+    }
+    for (std::size_t k = rep.selected + 1; k < rep.models.size(); ++k) {
+      if (!loadable(rep.models[k])) continue;
       // The control loop acts on positions: for an integrating plant the best model is the one
       // whose simulated position fits the validation data best (the increment fit rewards
       // models that only follow the quantization noise, paper fig. 5 compares positions).
@@ -175,6 +219,12 @@ controller::CarimaModel Report::model() const { return model(selected); }
 controller::CarimaModel Report::model(std::size_t i) const {
   if (i >= models.size()) throw ModelError("report: no model row " + std::to_string(i));
   const MethodReport& r = models[i];
+  if (r.estimate.nk < 1) {
+    throw ModelError("report: the " + r.method + " model has nk = " +
+                     std::to_string(r.estimate.nk) +
+                     " (feedthrough: b0 acts on u(t)); the GPC needs nk >= 1, select another "
+                     "method or identify without --feedthrough");
+  }
   controller::CarimaModel m;
   m.a = r.estimate.a;
   m.b = r.estimate.b;
@@ -191,6 +241,7 @@ controller::CarimaModel Report::model(std::size_t i) const {
               {"identification_data", id_name},
               {"validation_data", val_name},
               {"noise_C", vec(r.estimate.c)}};
+  if (r.estimate.d.size() > 1) m.source["noise_D"] = vec(r.estimate.d);
   if (options.integrating) m.source["fit_val_position"] = num(r.fit_val_position);
   m.validate(false);
   return m;
@@ -209,6 +260,29 @@ nlohmann::json to_json(const Report& r) {
     j["fit_id"] = num(m.fit_id);
     j["fit_val"] = num(m.fit_val);
     j["fit_val_one_step"] = num(m.fit_val_one_step);
+    if (r.options.x0_estimate) {
+      j["fit_id_x0"] = num(m.fit_id_x0);
+      j["fit_val_x0"] = num(m.fit_val_x0);
+    }
+    if (e.d.size() > 1) j["D"] = vec(e.d);
+    if (m.method == "bj") {
+      j["bj"] = {{"B", vec(e.b)}, {"F", vec(e.a)}, {"C", vec(deconv(e.c, e.a))},
+                 {"D", vec(e.d)}};
+    }
+    if (m.method == "n4sid") {
+      const SubspaceInfo& si = e.subspace;
+      nlohmann::json scores = nlohmann::json::array();
+      for (const auto& [i, rms] : si.horizon_scores) scores.push_back({{"horizon", i}, {"rms", num(rms)}});
+      j["n4sid"] = {{"weighting", si.weighting},
+                    {"order", si.order},
+                    {"order_choice", si.order_choice},
+                    {"horizon", si.horizon},
+                    {"horizon_choice", si.horizon_choice},
+                    {"horizon_scores", scores},
+                    {"feedthrough", si.feedthrough},
+                    {"stabilised", si.stabilised},
+                    {"max_pole_modulus_before", num(si.max_pole_modulus_before)}};
+    }
     if (r.options.integrating) {
       j["fit_id_position"] = num(m.fit_id_position);
       j["fit_val_position"] = num(m.fit_val_position);
@@ -257,6 +331,8 @@ std::string table(const Report& r) {
   os << "Percentage of agreement between measured and identified models (fit %, NRMSE)\n";
   os << std::left << std::setw(8) << "method" << std::right << std::setw(10) << "id data"
      << std::setw(12) << "validation" << std::setw(10) << "1-step";
+  const bool x0 = r.options.x0_estimate;
+  if (x0) os << std::setw(11) << "val (x0)";
   if (integ) os << std::setw(12) << "val (pos)";
   os << std::setw(12) << "DC gain" << std::setw(7) << "white" << "  poles\n";
   os << std::fixed;
@@ -265,12 +341,27 @@ std::string table(const Report& r) {
     os << std::left << std::setw(8) << (m.method + (k == r.selected ? "*" : "")) << std::right
        << std::setprecision(2) << std::setw(9) << m.fit_id << "%" << std::setw(11) << m.fit_val
        << "%" << std::setw(9) << m.fit_val_one_step << "%";
+    if (x0) os << std::setw(10) << m.fit_val_x0 << "%";
     if (integ) os << std::setw(11) << m.fit_val_position << "%";
     os << std::setprecision(4) << std::setw(12) << m.dc_gain << std::setw(7)
        << (m.residuals.whiteness_ok ? "yes" : "no") << "  " << complex_text(m.poles) << "\n";
   }
   os << "(* = selected; fits on " << (integ ? "output increments" : "the output")
+     << " from a zero initial state" << (x0 ? ", val (x0) from the best initial state" : "")
      << "; validation = " << r.val_name << ")\n";
+  for (const auto& m : r.models) {
+    if (m.method != "n4sid") continue;
+    const SubspaceInfo& si = m.estimate.subspace;
+    os << "n4sid: order " << si.order << " (" << si.order_choice << "), horizon " << si.horizon
+       << " block rows (" << si.horizon_choice << "), weighting " << si.weighting
+       << (si.feedthrough ? ", D estimated (nk = " + std::to_string(m.estimate.nk) + ")" : "")
+       << "\n";
+    if (si.stabilised) {
+      os << "n4sid: the subspace A was unstable (largest pole modulus " << std::setprecision(4)
+         << si.max_pole_modulus_before
+         << "); stabilised by A = Gamma^+ [Gamma_down; 0] (Maciejowski 1995)\n";
+    }
+  }
   return os.str();
 }
 

@@ -302,3 +302,100 @@ Estimate pem_armax(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Str
 }
 
 }  // namespace digitus::ident
+
+namespace digitus::ident {
+
+Estimate box_jenkins(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s,
+                     int nc, int nd, const SearchOptions& opt) {
+  if (nc < 0 || nc > 20) throw ConfigError("bj: nc must be in 0..20, got " + std::to_string(nc));
+  if (nd < 0 || nd > 20) throw ConfigError("bj: nd must be in 0..20, got " + std::to_string(nd));
+  check_sizes(y, u, s, nc + nd, "bj");
+  const int nf = s.na, nb = s.nb, nk = s.nk;
+  std::vector<std::string> warnings;
+  // Start: the deterministic part from OE, the noise model from its residual v = y - B/F u:
+  // Hannan–Rissanen for the ARMA D v = C e (long AR for the innovations, then a regression).
+  const Estimate e_oe = oe(y, u, s, opt);
+  warnings = e_oe.warnings;
+  const Eigen::VectorXd v0 = y - simulate(e_oe.a, e_oe.b, nk, u);
+  Poly c0 = Poly::Ones(nc + 1), d0 = Poly::Ones(nd + 1);
+  if (nc + nd > 0) {
+    const int lo = std::max(10, 2 * (nc + nd));
+    const Eigen::Index t0 = lo;
+    const Eigen::Index n = y.size() - t0;
+    Eigen::MatrixXd phi(n, lo);
+    for (int i = 1; i <= lo; ++i) phi.col(i - 1) = -v0.segment(t0 - i, n);
+    const Eigen::VectorXd ar = phi.householderQr().solve(v0.tail(n));
+    Eigen::VectorXd ehat = Eigen::VectorXd::Zero(y.size());
+    ehat.tail(n) = v0.tail(n) - phi * ar;
+    const Eigen::Index t1 = t0 + std::max(nc, nd);
+    const Eigen::Index m = y.size() - t1;
+    Eigen::MatrixXd psi(m, nd + nc);
+    for (int i = 1; i <= nd; ++i) psi.col(i - 1) = -v0.segment(t1 - i, m);
+    for (int k = 1; k <= nc; ++k) psi.col(nd + k - 1) = ehat.segment(t1 - k, m);
+    const Eigen::VectorXd th = psi.householderQr().solve(v0.tail(m));
+    d0.tail(nd) = th.head(nd);
+    c0.tail(nc) = th.tail(nc);
+    bool changed = false;
+    c0 = stabilise(c0, 0.98, &changed);
+    if (changed) warnings.push_back("bj: the initial C was not minimum phase and was reflected");
+    d0 = stabilise(d0, 0.995, &changed);
+  }
+  Eigen::VectorXd theta(nf + nb + nc + nd);
+  theta << e_oe.a.tail(nf), e_oe.b, c0.tail(nc), d0.tail(nd);
+
+  auto unpack = [&](const Eigen::VectorXd& th, Poly& f, Poly& b, Poly& c, Poly& d) {
+    f = Poly::Ones(nf + 1);
+    f.tail(nf) = th.head(nf);
+    b = th.segment(nf, nb);
+    c = Poly::Ones(nc + 1);
+    c.tail(nc) = th.segment(nf + nb, nc);
+    d = Poly::Ones(nd + 1);
+    d.tail(nd) = th.tail(nd);
+  };
+  LmProblem prob;
+  prob.eval = [&](const Eigen::VectorXd& th, Eigen::VectorXd& e, Eigen::MatrixXd* jac) {
+    Poly f, b, c, d;
+    unpack(th, f, b, c, d);
+    if (nf > 0 && !controller::is_stable(f)) return false;  // simulation stable
+    if (nc > 0 && !controller::is_stable(c)) return false;  // predictor filters by 1/C
+    // e = D/C (y - w), w = B/F u (Ljung eq. 4.31 and the predictor of section 4.2).
+    const Eigen::VectorXd w = simulate(f, b, nk, u);
+    const Eigen::VectorXd v = y - w;
+    e = simulate(c, d, 0, v);
+    if (jac) {
+      jac->resize(y.size(), nf + nb + nc + nd);
+      // de/df_i = D/(C F) w(t-i); de/db_j = -D/(C F) u(t-nk-j); de/dc_k = -e(t-k)/C;
+      // de/dd_k = v(t-k)/C.
+      const Eigen::VectorXd gw = simulate(c, d, 0, inv_filter(f, w));
+      const Eigen::VectorXd gu = simulate(c, d, 0, simulate(f, Poly::Ones(1), nk, u));
+      const Eigen::VectorXd ec = inv_filter(c, e);
+      const Eigen::VectorXd vc = inv_filter(c, v);
+      for (int i = 1; i <= nf; ++i) jac->col(i - 1) = shift(gw, i);
+      for (int j = 0; j < nb; ++j) jac->col(nf + j) = -shift(gu, j);
+      for (int k = 1; k <= nc; ++k) jac->col(nf + nb + k - 1) = -shift(ec, k);
+      for (int k = 1; k <= nd; ++k) jac->col(nf + nb + nc + k - 1) = shift(vc, k);
+    }
+    return e.allFinite();
+  };
+  const LmResult r = levenberg_marquardt(prob, theta, opt);
+  Poly f, b, c, d;
+  unpack(r.theta, f, b, c, d);
+  Estimate out;
+  out.a = f;
+  out.b = b;
+  out.c = controller::conv(c, f);  // A y = B u + (C F / D) e with A = F
+  out.d = d;
+  out.nk = nk;
+  out.iterations = r.iterations;
+  out.condition = r.condition;
+  out.covariance = r.covariance;
+  out.noise_variance = r.cost / static_cast<double>(y.size());
+  out.warnings = warnings;
+  if (!r.converged) {
+    out.warnings.push_back("bj: no convergence in " + std::to_string(opt.max_iterations) +
+                           " iterations");
+  }
+  return out;
+}
+
+}  // namespace digitus::ident

@@ -15,7 +15,7 @@
 namespace {
 
 std::vector<std::string> parse_methods(const std::string& s) {
-  if (s == "all") return {"arx", "oe", "pem", "n4sid"};
+  if (s == "all") return {"arx", "oe", "pem", "bj", "n4sid"};
   std::vector<std::string> out;
   std::stringstream in(s);
   std::string m;
@@ -27,7 +27,8 @@ std::vector<std::string> parse_methods(const std::string& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "digitus-ident: ARX (with order search), IV, OE, PEM (ARMAX) and N4SID from t,u,y logs.\n"
+      "digitus-ident: ARX (with order search), IV, OE, PEM (ARMAX), Box-Jenkins and N4SID from\n"
+      "t,u,y logs.\n"
       "Delay convention (MATLAB's arx): nk samples pass before b0 acts, y(t) = ... + b0 u(t-nk);\n"
       "the paper's finger is --na 2 --nb 2 --nk 1. GNU Octave's arx counts the delay differently:\n"
       "check a model from Octave against a known system before comparing (docs/identification.md)."};
@@ -42,7 +43,8 @@ int main(int argc, char** argv) {
   app.add_option("--split", split_fraction,
                  "fraction of --data used for identification when --validation is absent")
       ->check(CLI::Range(0.05, 0.95));
-  app.add_option("--method", method, "arx|iv|oe|pem|n4sid|all, or a comma list (default all)");
+  app.add_option("--method", method,
+                 "arx|iv|oe|pem|bj|n4sid|all, or a comma list (default all = arx,oe,pem,bj,n4sid)");
   app.add_option("--na", opt.structure.na, "poles: A has na+1 coefficients")->check(CLI::Range(0, 50));
   app.add_option("--nb", opt.structure.nb, "B coefficients")->check(CLI::Range(1, 50));
   app.add_option("--nk", opt.structure.nk, "samples before b0 acts (MATLAB)")->check(CLI::Range(1, 200));
@@ -57,7 +59,27 @@ int main(int argc, char** argv) {
   app.add_flag("--no-detrend", no_detrend, "keep the means of u and y");
   app.add_option("--lowpass", opt.lowpass_hz, "zero-phase low-pass of u and y, Hz (0 = off)");
   app.add_option("--nc", opt.nc, "PEM: order of the ARMAX C polynomial")->check(CLI::Range(0, 20));
-  app.add_option("--n4sid-order", opt.n4sid_order, "N4SID state dimension (0 = na)");
+  app.add_option("--nd", opt.nd, "BJ: order of the noise denominator D (--nc: of C)")
+      ->check(CLI::Range(0, 20));
+  std::string n4sid_order;
+  app.add_option("--n4sid-order", n4sid_order,
+                 "N4SID state dimension N, or 'auto' (largest singular-value gap); default: na "
+                 "when --na or --search is given, else auto");
+  std::string weighting = "moesp";
+  app.add_option("--weighting", weighting,
+                 "N4SID weighting of the oblique projection: moesp (default), n4sid or cva")
+      ->check(CLI::IsMember({"moesp", "n4sid", "cva"}));
+  app.add_option("--horizon", opt.n4sid_horizon,
+                 "N4SID block rows (> order); 0 = automatic (least simulation error on the "
+                 "identification data over order+1..order+10)")
+      ->check(CLI::Range(0, 500));
+  app.add_flag("--feedthrough", opt.n4sid_feedthrough,
+               "N4SID estimates D (MATLAB's nk = 0): its model's nk is --nk minus 1");
+  std::string x0 = "zero";
+  app.add_option("--x0", x0,
+                 "zero (default) or estimate: also report the fits from the initial state that "
+                 "fits best (as MATLAB's compare)")
+      ->check(CLI::IsMember({"zero", "estimate"}));
   app.add_option("--select", select, "model written to --model: best (validation fit) or a method");
   app.add_option("--time-col", tcol, "name of the time column");
   app.add_option("--input-col", ucol, "name of the input column");
@@ -71,6 +93,27 @@ int main(int argc, char** argv) {
 
   try {
     opt.methods = parse_methods(method);
+    opt.n4sid_weighting = digitus::ident::weighting_from_string(weighting);
+    opt.x0_estimate = x0 == "estimate";
+    if (n4sid_order == "auto") {
+      opt.n4sid_order = -1;
+    } else if (!n4sid_order.empty()) {
+      std::size_t used = 0;
+      int v = -2;
+      try {
+        v = std::stoi(n4sid_order, &used);
+      } catch (const std::exception&) {
+      }
+      if (used != n4sid_order.size() || v < 1 || v > 20) {
+        throw digitus::ConfigError("--n4sid-order must be 1..20 or auto, got '" + n4sid_order +
+                                   "'");
+      }
+      opt.n4sid_order = v;
+    } else {
+      // Not given: the order of the other methods when the user chose one, else the singular
+      // values decide (issue 12).
+      opt.n4sid_order = (app.count("--na") > 0 || opt.search) ? 0 : -1;
+    }
     opt.detrend = !no_detrend;
     opt.select = select;
     opt.criterion = digitus::ident::criterion_from_string(criterion);
@@ -98,7 +141,8 @@ int main(int argc, char** argv) {
     for (const auto& m : rep.models) {
       for (const auto& [name, v] :
            {std::pair<const char*, double>{"fit_id", m.fit_id}, {"fit_val", m.fit_val},
-            {"fit_val_one_step", m.fit_val_one_step}, {"dc_gain", m.dc_gain}})
+            {"fit_val_one_step", m.fit_val_one_step}, {"dc_gain", m.dc_gain},
+            {"fit_val_x0", opt.x0_estimate ? m.fit_val_x0 : 0.0}})
         if (!std::isfinite(v))
           diverged += (diverged.empty() ? "" : "; ") + m.method + " " + name + " = " +
                       std::to_string(v);

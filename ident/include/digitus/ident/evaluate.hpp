@@ -16,7 +16,13 @@ double fit_percent(const Eigen::VectorXd& y, const Eigen::VectorXd& yhat);
 /// Infinite-horizon simulated output z^-nk B/A u from a zero state.
 Eigen::VectorXd simulate(const Estimate& m, const Eigen::VectorXd& u);
 
-/// One-step-ahead prediction yhat = y - e, e = (A y - z^-nk B u) / C, zero initial state.
+/// Simulated output from the initial state that fits y best (least squares; MATLAB compare's
+/// estimated initial condition): the zero-state response plus the best combination of the
+/// model's free responses. Non-finite when the model is unstable enough to overflow.
+Eigen::VectorXd simulate_estimated_x0(const Estimate& m, const Eigen::VectorXd& y,
+                                      const Eigen::VectorXd& u);
+
+/// One-step-ahead prediction yhat = y - e, e = D (A y - z^-nk B u) / C, zero initial state.
 Eigen::VectorXd predict_one_step(const Estimate& m, const Eigen::VectorXd& y,
                                  const Eigen::VectorXd& u);
 

@@ -6,6 +6,7 @@
 // Design-time code: allocates, throws ModelError / DataError with an actionable message.
 #include <string>
 #include <vector>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -24,17 +25,32 @@ struct Structure {
   void validate() const;  ///< na >= 0, nb >= 1, nk >= 0 (ConfigError otherwise)
 };
 
+/// N4SID only: how the subspace estimate was made (reported beside the model).
+struct SubspaceInfo {
+  std::string weighting;        ///< "n4sid" | "moesp" | "cva"
+  int order = 0;                ///< state dimension
+  std::string order_choice;     ///< "given" or how it was chosen from the singular values
+  int horizon = 0;              ///< block rows i of the past and future Hankel matrices
+  std::string horizon_choice;   ///< "given" or the automatic rule and its range
+  std::vector<std::pair<int, double>> horizon_scores;  ///< automatic: (i, RMS simulation error)
+  bool feedthrough = false;     ///< D estimated (b0 acts on u(t - nk) with nk one less)
+  bool stabilised = false;      ///< A had a pole on or outside the unit circle and was replaced
+  double max_pole_modulus_before = 0.0;  ///< largest pole modulus of the raw subspace A
+};
+
 /// Result of one estimation.
 struct Estimate {
-  Poly a = Poly::Ones(1);  ///< A (OE: F), monic
+  Poly a = Poly::Ones(1);  ///< A (OE, BJ: F), monic
   Poly b = Poly::Ones(1);  ///< B
-  Poly c = Poly::Ones(1);  ///< noise numerator C (ARX 1, PEM ARMAX C, OE equal to A)
+  Poly c = Poly::Ones(1);  ///< noise numerator C (ARX 1, PEM ARMAX C, OE equal to A, BJ C F)
+  Poly d = Poly::Ones(1);  ///< noise denominator D (1 except BJ): A y = z^-nk B u + (C/D) e
   int nk = 1;
-  Eigen::MatrixXd covariance;  ///< of the parameters [a1..ana, b0..b_{nb-1}(, c1..)], may be empty
+  Eigen::MatrixXd covariance;  ///< of the parameters [a1..ana, b0..b_{nb-1}(, c1.., d1..)], may be empty
   double noise_variance = 0.0; ///< mean squared residual of the criterion minimised
   double condition = 1.0;      ///< condition number of the regressor / Jacobian (R factor)
   int iterations = 0;          ///< iterative methods: iterations taken
-  std::vector<double> singular_values;  ///< N4SID: singular values of the oblique projection
+  std::vector<double> singular_values;  ///< N4SID: singular values of the weighted projection
+  SubspaceInfo subspace;                ///< N4SID only
   std::vector<std::string> warnings;    ///< conditioning, non-convergence, stabilisation
 };
 
@@ -67,19 +83,46 @@ Estimate oe(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
 Estimate pem_armax(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s, int nc,
                    const SearchOptions& opt = {});
 
-/// N4SID options (Van Overschee & De Moor 1994).
+/// Box–Jenkins y = z^-nk B/F u + C/D e (Ljung 1999, eq. 4.31; the PEM family's general
+/// SISO member): F has s.na + 1 coefficients, B s.nb, C nc + 1, D nd + 1 (all monic but B).
+/// Start: OE for B/F, then Hannan–Rissanen for the ARMA noise model of the OE residual;
+/// refined by Levenberg–Marquardt on e = D/C (y - B/F u) with F and C kept stable.
+/// Returns a = F, b = B, c = C F and d = D (so that e = D (A y - B u) / C as for every method);
+/// covariance ordered [f1.., b0.., c1.., d1..].
+Estimate box_jenkins(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s,
+                     int nc, int nd, const SearchOptions& opt = {});
+
+/// Weighting of the oblique projection before its SVD (Van Overschee & De Moor 1996,
+/// theorem 4.1 and section 4.3.4): N4SID W1 = I, W2 = I; MOESP W1 = I, W2 = projector on the
+/// orthogonal complement of the future inputs; CVA W1 = ((Yf/Uf-perp)(Yf/Uf-perp)^T)^-1/2,
+/// W2 as MOESP. MOESP is the default (measured: docs/identification.md).
+enum class SubspaceWeighting { kN4sid, kMoesp, kCva };
+std::string to_string(SubspaceWeighting w);
+/// "n4sid" | "moesp" | "cva" (ConfigError otherwise).
+SubspaceWeighting weighting_from_string(const std::string& s);
+
+/// N4SID options (Van Overschee & De Moor 1994, 1996).
 struct N4sidOptions {
   int order = 0;      ///< state dimension; 0 = from the largest gap of the singular values
-  int max_order = 8;  ///< upper bound for the automatic choice
-  int horizon = 0;    ///< block rows i of the past/future Hankel matrices; 0 = max(2n, n+2)
-                      ///< (auto order: max_order + 2)
+  int max_order = 8;  ///< upper bound for the automatic order
+  int horizon = 0;    ///< block rows i (> order); 0 = automatic: the i in order+1..max_horizon
+                      ///< with the least simulation error on the identification data
+  int max_horizon = 0;  ///< automatic horizon's upper bound; 0 = order + 10
+  SubspaceWeighting weighting = SubspaceWeighting::kMoesp;
+  bool feedthrough = false;  ///< estimate D (MATLAB's nk = 0 for the model's own delay)
+  bool stabilise = true;     ///< replace an unstable A by Maciejowski's stable estimate
+  void validate() const;     ///< ConfigError naming the field
 };
 
-/// Subspace identification: block Hankel matrices of u and y, LQ (QR of the transpose) of
-/// [Uf; Up; Yp; Yf], oblique projection Yf /_Uf Wp, SVD -> extended observability matrix,
-/// A from its shift invariance (the poles: det(I - A z^-1) is the model's A polynomial), then
-/// B and the initial state by linear least squares on the data (D = 0, i.e. the transfer
-/// function C (zI - A)^-1 B in z^-1 form). nk shifts the input first (nk - 1 extra delays).
+/// Subspace identification: block Hankel matrices of u and y, LQ of [Uf; Up; Yp; Yf] (Cholesky
+/// of the Gram matrix when well conditioned, else blocked QR), oblique projection Yf /_Uf Wp
+/// weighted by W1/W2 (opt.weighting), SVD -> extended observability matrix Gamma, A from its
+/// shift invariance (stabilised if needed, Maciejowski 1995), then B (and D) and the initial
+/// state by linear least squares on the data with the poles fixed. The model is
+/// z^-nk B/A u with nb = order coefficients (strictly proper, nk >= 1) or order + 1 with
+/// feedthrough (b0 = D, nk >= 0). estimate.subspace says how the order and horizon were chosen.
+/// Throws DataError (constant or not persistently exciting input, too few samples for the
+/// horizon), ConfigError (horizon <= order), ModelError (order not supported by the data).
 Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u, int nk,
                const N4sidOptions& opt = {});
 
