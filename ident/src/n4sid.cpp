@@ -64,10 +64,12 @@ Eigen::MatrixXd pinv(const Eigen::MatrixXd& m, double rel_tol) {
 // products, the rest by the recursion along the diagonals
 // S(a, b) = S(a-1, b-1) - x(a-1) w(b-1) + x(a-1+j) w(b-1+j)   (O(m j) instead of O(m^2 j)).
 Eigen::MatrixXd lagged_products(const Eigen::VectorXd& x, const Eigen::VectorXd& w, Eigen::Index m,
-                                Eigen::Index j) {
+                                Eigen::Index j, bool symmetric) {
   Eigen::MatrixXd s(m, m);
   for (Eigen::Index b = 0; b < m; ++b) s(0, b) = x.head(j).dot(w.segment(b, j));
-  for (Eigen::Index a = 1; a < m; ++a) s(a, 0) = x.segment(a, j).dot(w.head(j));
+  for (Eigen::Index a = 1; a < m; ++a) {
+    s(a, 0) = symmetric ? s(0, a) : x.segment(a, j).dot(w.head(j));
+  }
   for (Eigen::Index a = 1; a < m; ++a) {
     for (Eigen::Index b = 1; b < m; ++b) {
       s(a, b) = s(a - 1, b - 1) - x[a - 1] * w[b - 1] + x[a - 1 + j] * w[b - 1 + j];
@@ -83,8 +85,8 @@ struct Lagged {
 };
 
 Lagged lagged(const Eigen::VectorXd& u, const Eigen::VectorXd& y, Eigen::Index m, Eigen::Index j) {
-  return {lagged_products(u, u, m, j), lagged_products(u, y, m, j), lagged_products(y, y, m, j),
-          j};
+  return {lagged_products(u, u, m, j, true), lagged_products(u, y, m, j, false),
+          lagged_products(y, y, m, j, true), j};
 }
 
 // Row r of H = [Uf; Up; Yp; Yf] (4i x j) is signal sig (0 = u, 1 = y) from offset off:
@@ -101,16 +103,23 @@ void row_of(int r, int i, int& sig, int& off) {
 Eigen::MatrixXd hankel_l(const Eigen::VectorXd& u, const Eigen::VectorXd& y, int i,
                          const Lagged* g) {
   const int m = 4 * i;
+  const Eigen::Index j = y.size() - 2 * i + 1;
   if (g != nullptr) {
+    // g may hold the sums over fewer columns (those of a larger horizon): the missing columns
+    // c = g->j .. j-1 are added term by term, so the Gram matrix is exactly H H^T.
     Eigen::MatrixXd gram(m, m);
+    const Eigen::VectorXd* sig[2] = {&u, &y};
     for (int p = 0; p < m; ++p) {
       int sp = 0, op = 0;
       row_of(p, i, sp, op);
-      for (int q = 0; q < m; ++q) {
+      for (int q = 0; q <= p; ++q) {
         int sq = 0, oq = 0;
         row_of(q, i, sq, oq);
-        gram(p, q) = sp == 0 ? (sq == 0 ? g->uu(op, oq) : g->uy(op, oq))
-                             : (sq == 0 ? g->uy(oq, op) : g->yy(op, oq));
+        double v = sp == 0 ? (sq == 0 ? g->uu(op, oq) : g->uy(op, oq))
+                           : (sq == 0 ? g->uy(oq, op) : g->yy(op, oq));
+        for (Eigen::Index c = g->j; c < j; ++c) v += (*sig[sp])[c + op] * (*sig[sq])[c + oq];
+        gram(p, q) = v;
+        gram(q, p) = v;
       }
     }
     Eigen::LLT<Eigen::MatrixXd> llt(gram);
@@ -123,7 +132,6 @@ Eigen::MatrixXd hankel_l(const Eigen::VectorXd& u, const Eigen::VectorXd& y, int
       if (ok) return l;
     }
   }
-  const Eigen::Index j = y.size() - 2 * i + 1;
   const Eigen::MatrixXd rt =
       detail::tsqr_r(j, m, [&](Eigen::Index first, Eigen::Index rows, auto& blk) {
         for (int r = 0; r < i; ++r) {
@@ -155,14 +163,25 @@ Projection project(const Eigen::MatrixXd& l, int i, SubspaceWeighting w) {
   const Eigen::MatrixXd l22 = l.block(i, i, 2 * i, 2 * i);
   const Eigen::MatrixXd l32 = l.block(3 * i, i, i, 2 * i);
   const Eigen::MatrixXd l33 = l.block(3 * i, 3 * i, i, i);
-  const Eigen::MatrixXd k = l32 * pinv(l22, kPinvTol);
+  // L22 is triangular: when it is well conditioned L22^+ = L22^-1 by substitution and
+  // L32 L22^+ L22 = L32; a rank-deficient L22 (noise-free data) takes the pseudo-inverse.
+  const Eigen::VectorXd d22 = l22.diagonal().cwiseAbs();
+  const bool regular = d22.minCoeff() > 1e-8 * d22.maxCoeff();
   Eigen::MatrixXd o;
   Eigen::MatrixXd lc;
   if (w == SubspaceWeighting::kN4sid) {
     o.resize(i, 3 * i);
-    o << k * l21, k * l22;
+    if (regular) {
+      // k = L32 L22^-1, i.e. k L22 = L32: k^T = L22^-T L32^T.
+      const Eigen::MatrixXd kt =
+          l22.transpose().triangularView<Eigen::Upper>().solve(l32.transpose());
+      o << kt.transpose() * l21, l32;
+    } else {
+      const Eigen::MatrixXd k = l32 * pinv(l22, kPinvTol);
+      o << k * l21, k * l22;
+    }
   } else {
-    o = k * l22;
+    o = regular ? l32 : Eigen::MatrixXd(l32 * pinv(l22, kPinvTol) * l22);
     if (w == SubspaceWeighting::kCva) {
       Eigen::MatrixXd m = l32 * l32.transpose() + l33 * l33.transpose();
       // Noise-free data make m singular (rank n): a relative ridge keeps W1 invertible; the
@@ -241,35 +260,128 @@ struct Numerator {
   double condition = 1.0;
 };
 
-Numerator fit_numerator(const Poly& den, const Eigen::VectorXd& u, const Eigen::VectorXd& y,
-                        int n, bool feedthrough) {
-  const int s0 = feedthrough ? 0 : 1;
-  const int nb = n + 1 - s0;
-  const Eigen::Index nn = y.size();
-  const Eigen::VectorXd uf = controller::simulate(den, Poly::Ones(1), s0, u);
-  Eigen::MatrixXd freeresp(nn, n);
-  {
-    Eigen::VectorXd imp = Eigen::VectorXd::Zero(nn);
-    imp[0] = 1.0;
-    const Eigen::VectorXd g = controller::simulate(den, Poly::Ones(1), 0, imp);
-    for (int k = 0; k < n; ++k) {
-      freeresp.col(k).head(k).setZero();
-      freeresp.col(k).tail(nn - k) = g.head(nn - k);
+// out = x / den from rest (den monic): the first samples with bounds, the rest without.
+void filter_inverse(const Poly& den, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  const Eigen::Index n = x.size(), na = den.size() - 1;
+  out.resize(n);
+  for (Eigen::Index t = 0; t < std::min(n, na); ++t) {
+    double acc = x[t];
+    for (Eigen::Index k = 1; k <= t; ++k) acc -= den[k] * out[t - k];
+    out[t] = acc;
+  }
+  for (Eigen::Index t = na; t < n; ++t) {
+    double acc = x[t];
+    for (Eigen::Index k = 1; k <= na; ++k) acc -= den[k] * out[t - k];
+    out[t] = acc;
+  }
+}
+
+// Impulse response of 1/den, cut where it has decayed to nothing (for n consecutive samples
+// below 1e-18 of its peak), so that the free-response columns cost their support only.
+Eigen::VectorXd impulse_response(const Poly& den, Eigen::Index n_max) {
+  const Eigen::Index na = den.size() - 1;
+  Eigen::VectorXd g(n_max);
+  double peak = 0.0;
+  Eigen::Index small = 0;
+  for (Eigen::Index t = 0; t < n_max; ++t) {
+    double acc = t == 0 ? 1.0 : 0.0;
+    for (Eigen::Index k = 1; k <= std::min(t, na); ++k) acc -= den[k] * g[t - k];
+    g[t] = acc;
+    peak = std::max(peak, std::abs(acc));
+    small = std::abs(acc) < 1e-18 * peak ? small + 1 : 0;
+    if (small > na && t > na) return g.head(t + 1);
+    if (!std::isfinite(acc)) return g.head(t + 1);
+  }
+  return g;
+}
+
+// Regression columns of fit_numerator: uf delayed by s0 + k (k < nb), the impulse response g
+// delayed by k (k < n), then y; zero where the shifted signal has no sample.
+struct Columns {
+  const Eigen::VectorXd& uf;
+  const Eigen::VectorXd& g;
+  const Eigen::VectorXd& y;
+  int s0, nb, n;
+  // Shift and signal of column c.
+  void of(int c, const Eigen::VectorXd*& v, Eigen::Index& lag) const {
+    if (c < nb) {
+      v = &uf;
+      lag = s0 + c;
+    } else if (c < nb + n) {
+      v = &g;
+      lag = c - nb;
+    } else {
+      v = &y;
+      lag = 0;
     }
   }
+  // sum_t x(t - p) w(t - q) over t in [0, N) where both exist.
+  double dot(int a, int b) const {
+    const Eigen::VectorXd *x = nullptr, *w = nullptr;
+    Eigen::Index p = 0, q = 0;
+    of(a, x, p);
+    of(b, w, q);
+    const Eigen::Index nn = y.size();
+    const Eigen::Index lo = std::max(p, q);
+    const Eigen::Index hi = std::min({nn, p + x->size(), q + w->size()});
+    if (hi <= lo) return 0.0;
+    return x->segment(lo - p, hi - lo).dot(w->segment(lo - q, hi - lo));
+  }
+};
+
+// B (and D) and the initial state by linear least squares on the data, the poles fixed: for an
+// observable (A, C) the outputs y = C (zI - A)^-1 B u + D u + C A^t x0 are exactly the span of
+// z^-k / den u (k = s0..n, the numerator; s0 = 0 with D) and of the free responses
+// z^-k / den delta (k = 0..n-1, the initial state), so the regression runs on scalar filters.
+// This minimises the simulation error on the identification data for the given poles.
+// `accurate`: blocked QR of the regressor (the estimate); otherwise the normal equations from
+// segment dot products (scoring the horizons: only the residual is needed, to a few digits).
+Numerator fit_numerator(const Poly& den, const Eigen::VectorXd& u, const Eigen::VectorXd& y,
+                        int n, bool feedthrough, bool accurate) {
+  const int s0 = feedthrough ? 0 : 1;
+  const int nb = n + 1 - s0;
   const int p = nb + n;
+  const Eigen::Index nn = y.size();
+  Eigen::VectorXd uf;
+  filter_inverse(den, u, uf);
+  const Eigen::VectorXd g = impulse_response(den, nn);
+  const Columns cols{uf, g, y, s0, nb, n};
+  Numerator out;
+  if (!uf.allFinite() || !g.allFinite()) {
+    out.b = Eigen::VectorXd::Zero(nb);
+    out.rss = std::numeric_limits<double>::infinity();
+    out.condition = std::numeric_limits<double>::infinity();
+    return out;
+  }
+  if (!accurate) {
+    Eigen::MatrixXd m(p + 1, p + 1);
+    for (int a = 0; a <= p; ++a) {
+      for (int b = 0; b <= a; ++b) m(a, b) = m(b, a) = cols.dot(a, b);
+    }
+    Eigen::LLT<Eigen::MatrixXd> llt(m.topLeftCorner(p, p));
+    if (llt.info() == Eigen::Success) {
+      const Eigen::VectorXd q = llt.matrixL().solve(m.col(p).head(p));
+      out.b = llt.solve(m.col(p).head(p)).head(nb);
+      out.rss = std::max(0.0, m(p, p) - q.squaredNorm());
+      return out;
+    }
+  }
   const Eigen::MatrixXd rb = detail::tsqr_r(
       nn, p + 1, [&](Eigen::Index first, Eigen::Index rows, auto& blk) {
-        for (int k = 0; k < nb; ++k) {  // uf delayed by k more samples, zero before the start
-          const Eigen::Index lead = std::clamp<Eigen::Index>(k - first, 0, rows);
-          blk.col(k).head(lead).setZero();
-          if (rows > lead) blk.col(k).tail(rows - lead) = uf.segment(first + lead - k, rows - lead);
+        for (int c = 0; c <= p; ++c) {
+          const Eigen::VectorXd* v = nullptr;
+          Eigen::Index lag = 0;
+          cols.of(c, v, lag);
+          // rows first..first+rows-1 of v delayed by lag, zero outside v's support
+          const Eigen::Index lo = std::clamp<Eigen::Index>(lag - first, 0, rows);
+          const Eigen::Index hi = std::clamp<Eigen::Index>(lag + v->size() - first, lo, rows);
+          auto col = blk.col(c);
+          col.head(lo).setZero();
+          if (hi > lo) col.segment(lo, hi - lo) = v->segment(first + lo - lag, hi - lo);
+          col.tail(rows - hi).setZero();
         }
-        blk.middleCols(nb, n) = freeresp.middleRows(first, rows);
-        blk.col(p) = y.segment(first, rows);
       });
   const Eigen::MatrixXd r11 = rb.topLeftCorner(p, p);
-  Numerator out;
   const Eigen::VectorXd bx = r11.triangularView<Eigen::Upper>().solve(rb.col(p).head(p));
   out.b = bx.head(nb);
   out.rss = rb(p, p) * rb(p, p);
@@ -288,7 +400,7 @@ struct Candidate {
 };
 
 Candidate estimate_at(const Eigen::VectorXd& u, const Eigen::VectorXd& y, int i, int n,
-                      const N4sidOptions& opt, const Lagged* g) {
+                      const N4sidOptions& opt, const Lagged* g, bool accurate) {
   const Eigen::MatrixXd l = hankel_l(u, y, i, g);
   const Projection pr = project(l, i, opt.weighting);
   Candidate c;
@@ -302,7 +414,7 @@ Candidate estimate_at(const Eigen::VectorXd& u, const Eigen::VectorXd& y, int i,
     throw ModelError(os.str());
   }
   c.poles = poles_from_gamma(pr, n, i, opt.stabilise);
-  c.num = fit_numerator(c.poles.den, u, y, n, opt.feedthrough);
+  c.num = fit_numerator(c.poles.den, u, y, n, opt.feedthrough, accurate);
   return c;
 }
 
@@ -440,7 +552,7 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
     }
     const Lagged g = lagged(u, y, 2 * i, columns(nn, i));
     check_excitation(i, g);
-    best = estimate_at(u, y, i, n, opt, &g);
+    best = estimate_at(u, y, i, n, opt, &g, true);
     info.horizon_choice = "given";
   } else {
     // Automatic horizon: every i = n+1 .. n+10 (Octave's default is min(2n, n+10)), scored by
@@ -457,9 +569,9 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
                       std::to_string(n) + " (horizon " + std::to_string(lo) + " needs at least " +
                       std::to_string(6 * lo + 9) + "); choose a lower order or give more data");
     }
-    // One set of lagged products with the column count of the largest horizon serves every
-    // candidate (its Gram matrix is a leading block); the winner is recomputed with all its
-    // columns, so that it equals the model a fixed --horizon gives.
+    // One set of lagged products (with the column count of the largest horizon) serves every
+    // candidate; hankel_l completes each Gram matrix to the candidate's own columns, so the
+    // winner equals the model that a fixed --horizon gives (its numerator is refitted by QR).
     const Lagged g = lagged(u, y, 2 * hi, columns(nn, hi));
     check_excitation(lo, g);
     double best_rss = std::numeric_limits<double>::infinity();
@@ -467,7 +579,7 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
     for (int i = lo; i <= hi; ++i) {
       Candidate c;
       try {
-        c = estimate_at(u, y, i, n, opt, &g);
+        c = estimate_at(u, y, i, n, opt, &g, false);
       } catch (const ModelError&) {
         continue;  // order not supported at this horizon
       }
@@ -483,8 +595,7 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
       throw ModelError("n4sid: order " + std::to_string(n) +
                        " is not supported by the data at any horizon; choose a lower order");
     }
-    const Lagged gi = lagged(u, y, 2 * best_i, columns(nn, best_i));
-    best = estimate_at(u, y, best_i, n, opt, &gi);
+    best = estimate_at(u, y, best_i, n, opt, &g, true);
     info.horizon_choice = "automatic: least simulation error on the identification data over " +
                           std::to_string(lo) + ".." + std::to_string(hi) + " block rows";
   }
