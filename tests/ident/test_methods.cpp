@@ -254,3 +254,62 @@ TEST_CASE("ss_to_tf matches a hand-computed transfer function", "[n4sid]") {
   CHECK(num[1] == Approx(1.0));
   CHECK(num[2] == Approx(0.5));
 }
+
+TEST_CASE("Box-Jenkins recovers the polynomials of a known BJ system", "[bj]") {
+  // y = B/F u + C/D e: F = 1 - 1.5 z^-1 + 0.7 z^-2, B = 1 + 0.5 z^-1 (nk = 1),
+  // C = 1 + 0.5 z^-1, D = 1 - 0.85 z^-1 (coloured noise an OE or ARMAX model cannot describe).
+  const std::vector<double> f{1.0, -1.5, 0.7}, b{1.0, 0.5}, c{1.0, 0.5}, d{1.0, -0.85};
+  const Eigen::Index n = 8000;
+  const Eigen::VectorXd u = rbs(n, 61, 2);
+  const Eigen::VectorXd e = white(n, 62, 0.3);
+  const Eigen::VectorXd v = diff_eq(d, c, 0, e);  // C/D e, written out
+  const Eigen::VectorXd y = diff_eq(f, b, 1, u) + v;
+  const Estimate m = box_jenkins(y, u, Structure{2, 2, 1}, 1, 1);
+  REQUIRE(m.covariance.rows() == 6);
+  REQUIRE(m.d.size() == 2);
+  // [f1 f2 b0 b1 c1 d1]; c is stored as C F, so C's coefficient is c[1] - f1.
+  const std::vector<double> truth{-1.5, 0.7, 1.0, 0.5, 0.5, -0.85};
+  const std::vector<double> est{m.a[1], m.a[2], m.b[0], m.b[1], m.c[1] - m.a[1], m.d[1]};
+  for (int k = 0; k < 6; ++k) {
+    const double se = std::sqrt(m.covariance(k, k));
+    INFO("parameter " << k << ": " << est[k] << " (true " << truth[k] << ", se " << se << ")");
+    CHECK(se < 0.05);
+    CHECK(std::abs(est[k] - truth[k]) < 4.0 * se);
+  }
+  // C F equals the product of the estimated C and F: C F's last coefficient is c1 f2.
+  REQUIRE(m.c.size() == 4);
+  CHECK(m.c[3] == Approx((m.c[1] - m.a[1]) * m.a[2]).margin(1e-12));
+  // The optimum's residual is the innovation: variance 0.09.
+  CHECK(m.noise_variance == Approx(0.09).epsilon(0.05));
+  // The one-step predictor e = D/C (y - B/F u) whitens the output error.
+  const Eigen::VectorXd pred = predict_one_step(m, y, u);
+  const ResidualAnalysis ra = analyse_residuals(y - pred, u);
+  CHECK(ra.whiteness_ok);
+}
+
+TEST_CASE("the fit from an estimated initial state removes a known initial transient", "[x0]") {
+  // A system started from a non-zero state: the zero-state simulation misses the free
+  // response, the estimated initial state recovers it exactly (noise-free).
+  const std::vector<double> a{1.0, -1.5, 0.7}, b{1.0, 0.5};
+  const Eigen::VectorXd u = rbs(300, 71);
+  Eigen::VectorXd y(300);
+  double y1 = 40.0, y2 = -25.0, u1 = 0.0, u2 = 0.0;  // state before t = 0
+  for (Eigen::Index t = 0; t < 300; ++t) {
+    const double yt = 1.5 * y1 - 0.7 * y2 + 1.0 * u1 + 0.5 * u2;
+    y[t] = yt;
+    y2 = y1;
+    y1 = yt;
+    u2 = u1;
+    u1 = u[t];
+  }
+  Estimate m;
+  m.a = Poly(3);
+  m.a << 1.0, -1.5, 0.7;
+  m.b = Poly(2);
+  m.b << 1.0, 0.5;
+  m.nk = 1;
+  const double zero_state = fit_percent(y, simulate(m, u));
+  const double best_state = fit_percent(y, simulate_estimated_x0(m, y, u));
+  CHECK(zero_state < 90.0);
+  CHECK(best_state == Approx(100.0).margin(1e-6));
+}
