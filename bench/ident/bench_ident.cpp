@@ -1,5 +1,7 @@
 // Benchmark of the identification methods (issue 3 targets: ARX(2,2,1) on 100,000 samples
-// under 10 ms, OE and PEM on 10,000 under 200 ms, N4SID order 2 on 10,000 under 10 ms).
+// under 10 ms, OE and PEM on 10,000 under 200 ms, N4SID order 2 on 10,000 under 10 ms with
+// its defaults: MOESP weighting and the automatic horizon, issue 12). Also Box–Jenkins, the
+// other weightings and a given horizon.
 // Prints figures; never asserts on them.
 #include <malloc.h>
 
@@ -84,8 +86,12 @@ int main(int argc, char** argv) {
   const Data big = make_data(std::max<Eigen::Index>(n_arx, 200), 1);
   const Data small = make_data(std::max<Eigen::Index>(n_10k, 200), 2);
   const Structure s{2, 2, 1};
-  digitus::ident::N4sidOptions no;
+  digitus::ident::N4sidOptions no;  // the defaults: MOESP, automatic horizon
   no.order = 2;
+  digitus::ident::N4sidOptions no_n4sid = no, no_cva = no, no_given = no;
+  no_n4sid.weighting = digitus::ident::SubspaceWeighting::kN4sid;
+  no_cva.weighting = digitus::ident::SubspaceWeighting::kCva;
+  no_given.horizon = 4;
 
   Estimate sink;
   const auto arx = time_ms([&] { sink = digitus::ident::arx(big.y, big.u, s); }, reps);
@@ -96,6 +102,16 @@ int main(int argc, char** argv) {
       time_ms([&] { sink = digitus::ident::pem_armax(small.y, small.u, s, 1); }, reps);
   const int pem_iter = sink.iterations;
   const auto n4 = time_ms([&] { sink = digitus::ident::n4sid(small.y, small.u, 1, no); }, reps);
+  const int n4_horizon = sink.subspace.horizon;
+  const auto n4_n4sid =
+      time_ms([&] { sink = digitus::ident::n4sid(small.y, small.u, 1, no_n4sid); }, reps);
+  const auto n4_cva =
+      time_ms([&] { sink = digitus::ident::n4sid(small.y, small.u, 1, no_cva); }, reps);
+  const auto n4_given =
+      time_ms([&] { sink = digitus::ident::n4sid(small.y, small.u, 1, no_given); }, reps);
+  const auto bj =
+      time_ms([&] { sink = digitus::ident::box_jenkins(small.y, small.u, s, 1, 1); }, reps);
+  const int bj_iter = sink.iterations;
   const auto iv = time_ms([&] { sink = digitus::ident::iv(small.y, small.u, s); }, reps);
   digitus::bench::do_not_optimize(sink.a[1]);
 
@@ -105,15 +121,24 @@ int main(int argc, char** argv) {
   out["pem_10k_ms"] = pem.median;
   out["n4sid_10k_ms"] = n4.median;
   out["iv_10k_ms"] = iv.median;
+  out["bj_10k_ms"] = bj.median;
+  out["n4sid_n4sid_10k_ms"] = n4_n4sid.median;
+  out["n4sid_cva_10k_ms"] = n4_cva.median;
+  out["n4sid_horizon_given_10k_ms"] = n4_given.median;
+  out["n4sid_horizon_chosen"] = n4_horizon;
   out["samples"] = {{"arx", big.y.size()}, {"oe_pem_n4sid_iv", small.y.size()}};
   out["repetitions"] = reps;
   out["malloc_tuned"] = tune_malloc;
-  out["iterations"] = {{"oe", oe_iter}, {"pem", pem_iter}};
+  out["iterations"] = {{"oe", oe_iter}, {"pem", pem_iter}, {"bj", bj_iter}};
   out["details_ms"] = {{"arx", digitus::bench::to_json(arx)},
                        {"oe", digitus::bench::to_json(oe)},
                        {"pem", digitus::bench::to_json(pem)},
                        {"n4sid", digitus::bench::to_json(n4)},
-                       {"iv", digitus::bench::to_json(iv)}};
+                       {"iv", digitus::bench::to_json(iv)},
+                       {"bj", digitus::bench::to_json(bj)},
+                       {"n4sid_n4sid", digitus::bench::to_json(n4_n4sid)},
+                       {"n4sid_cva", digitus::bench::to_json(n4_cva)},
+                       {"n4sid_horizon_given", digitus::bench::to_json(n4_given)}};
   out["targets_ms"] = {{"arx_100k_ms", 10}, {"oe_10k_ms", 200}, {"pem_10k_ms", 200},
                        {"n4sid_10k_ms", 10}};
   if (json) {
@@ -124,7 +149,12 @@ int main(int argc, char** argv) {
               << oe_iter << " iterations)\n"
               << "PEM ARMAX(2,2,1,1): median " << pem.median << " ms (" << pem_iter
               << " iterations)\n"
-              << "N4SID order 2: median " << n4.median << " ms\n"
+              << "N4SID order 2 (MOESP, automatic horizon: " << n4_horizon << "): median "
+              << n4.median << " ms (p99 " << n4.p99 << ")\n"
+              << "N4SID order 2, N4SID weighting: median " << n4_n4sid.median << " ms\n"
+              << "N4SID order 2, CVA weighting: median " << n4_cva.median << " ms\n"
+              << "N4SID order 2, MOESP, horizon 4 given: median " << n4_given.median << " ms\n"
+              << "BJ(2,2,1,1,1): median " << bj.median << " ms (" << bj_iter << " iterations)\n"
               << "IV (SRIV, 3 iterations): median " << iv.median << " ms\n";
   }
   return 0;

@@ -20,6 +20,14 @@ struct Prepared {
 
 Prepared prepare(const Dataset& raw, const Options& opt) {
   raw.validate(20);
+  if ((raw.u.array() == raw.u[0]).all()) {
+    std::ostringstream os;
+    os << (raw.name.empty() ? std::string("data set") : raw.name) << ": the input u is constant ("
+       << raw.u[0] << " in all " << raw.u.size()
+       << " rows); identification needs an input that excites the plant, e.g. a PRBS "
+          "(docs/identification.md)";
+    throw DataError(os.str());
+  }
   Prepared p;
   p.d = raw;
   if (opt.integrating) {
@@ -30,12 +38,6 @@ Prepared prepare(const Dataset& raw, const Options& opt) {
   if (opt.detrend) {
     p.y_mean = p.d.y.mean();
     p.d = detrend(p.d);
-  }
-  if ((p.d.u.array() == p.d.u[0]).all()) {
-    throw DataError((raw.name.empty() ? std::string("data set") : raw.name) +
-                    ": the input u is constant (" + std::to_string(p.d.u[0]) +
-                    " in every row); identification needs an input that excites the plant, "
-                    "e.g. a PRBS (digitus-ident docs: docs/identification.md)");
   }
   return p;
 }
