@@ -278,6 +278,7 @@ nlohmann::json to_json(const Report& r) {
       j["n4sid"] = {{"weighting", si.weighting},
                     {"order", si.order},
                     {"order_choice", si.order_choice},
+                    {"order_singular_values", si.order_singular_values},
                     {"horizon", si.horizon},
                     {"horizon_choice", si.horizon_choice},
                     {"horizon_scores", scores},

@@ -508,10 +508,16 @@ Estimate n4sid(const Eigen::VectorXd& y, const Eigen::VectorXd& u_in, int nk,
       throw DataError("n4sid: " + std::to_string(nn) + " samples are too few for any horizon");
     }
     const Lagged g = lagged(u, y, 2 * io, columns(nn, io));
-    const Projection pr = project(hankel_l(u, y, io, &g), io, opt.weighting);
+    // The CVA singular values (canonical correlations between the past and the future outputs
+    // with the future inputs removed) whatever the weighting: they are free of the units of y
+    // and of the input spectrum, which scale the N4SID and MOESP ones (on the DC motor MOESP's
+    // gap says order 1, the canonical correlations 2: docs/identification.md).
+    const Projection pr = project(hankel_l(u, y, io, &g), io, SubspaceWeighting::kCva);
     n = order_from_gap(pr.sv, std::min(opt.max_order, io - 1));
-    info.order_choice = "largest gap of the log singular values (horizon " + std::to_string(io) +
-                        ", orders 1.." + std::to_string(std::min(opt.max_order, io - 1)) + ")";
+    info.order_singular_values.assign(pr.sv.data(), pr.sv.data() + pr.sv.size());
+    info.order_choice = "largest gap of the log canonical correlations (CVA singular values, "
+                        "horizon " + std::to_string(io) + ", orders 1.." +
+                        std::to_string(std::min(opt.max_order, io - 1)) + ")";
   } else {
     info.order_choice = "given";
   }

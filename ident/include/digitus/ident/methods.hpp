@@ -30,6 +30,7 @@ struct SubspaceInfo {
   std::string weighting;        ///< "n4sid" | "moesp" | "cva"
   int order = 0;                ///< state dimension
   std::string order_choice;     ///< "given" or how it was chosen from the singular values
+  std::vector<double> order_singular_values;  ///< automatic order: the values it was chosen from
   int horizon = 0;              ///< block rows i of the past and future Hankel matrices
   std::string horizon_choice;   ///< "given" or the automatic rule and its range
   std::vector<std::pair<int, double>> horizon_scores;  ///< automatic: (i, RMS simulation error)
@@ -103,7 +104,8 @@ SubspaceWeighting weighting_from_string(const std::string& s);
 
 /// N4SID options (Van Overschee & De Moor 1994, 1996).
 struct N4sidOptions {
-  int order = 0;      ///< state dimension; 0 = from the largest gap of the singular values
+  int order = 0;      ///< state dimension; 0 = from the largest gap of the log canonical
+                      ///< correlations (the CVA singular values) at horizon 2 max_order
   int max_order = 8;  ///< upper bound for the automatic order
   int horizon = 0;    ///< block rows i (> order); 0 = automatic: the i in order+1..max_horizon
                       ///< with the least simulation error on the identification data
