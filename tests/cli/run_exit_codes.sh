@@ -50,13 +50,14 @@ expect 2 "digitus-train: error: .*--bogus" "$TRAIN" --bogus
 "$SIM" --scenario seed-ramp --controllers gpc --model linear --model-out m.json >/dev/null 2>&1
 sed 's/"integrating"/"integratng"/' m.json > typo.json
 expect 2 "unknown field \"integratng\"; allowed: .*integrating" "$F" --finger index --model typo.json --ts 0.01 --dds fake
-# A result that is not finite is a failure at run time (1), naming what diverged.
+# A constant input is bad input (2), named before any method runs (issue 12); a result that is
+# not finite is a failure at run time (1, tests/ident/test_tools.cpp).
 printf 't,u,y\n' > flat.csv
 for i in $(seq 0 399); do printf '%s,5,%s\n' "$(awk -v i=$i 'BEGIN{printf "%.2f", i*0.01}')" "$i" >> flat.csv; done
-expect 1 "digitus-ident: error: identification gave non-finite results" "$ID" --data flat.csv --method n4sid
+expect 2 "digitus-ident: error: .*flat.csv.*the input u is constant" "$ID" --data flat.csv --method n4sid
 # A UTF-8 BOM (as spreadsheet programs write it) is read; an error shows invisible bytes.
 printf '\xEF\xBB\xBFt,u,y\n' > bom.csv; tail -n +2 flat.csv >> bom.csv
-expect 1 "non-finite" "$ID" --data bom.csv --method n4sid
+expect 2 "bom.csv.*the input u is constant" "$ID" --data bom.csv --method n4sid
 printf 't,u,y\n0,1,\xC2\xA0\n' > nbsp.csv
 expect 2 "nbsp.csv:2:5: column 'y' \\(field 3\\): '\\\\xC2\\\\xA0' is not a number" "$ID" --data nbsp.csv
 # digitus-topic never aborts; the bus flags go before or after the subcommand.
