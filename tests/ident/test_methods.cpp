@@ -4,9 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "digitus/controller/poly.hpp"
+#include "digitus/ident/dataset.hpp"
 #include "digitus/ident/evaluate.hpp"
 #include "digitus/ident/methods.hpp"
 #include "helpers.hpp"
@@ -312,4 +315,27 @@ TEST_CASE("the fit from an estimated initial state removes a known initial trans
   const double best_state = fit_percent(y, simulate_estimated_x0(m, y, u));
   CHECK(zero_state < 90.0);
   CHECK(best_state == Approx(100.0).margin(1e-6));
+}
+
+TEST_CASE("ARX equals GNU Octave's arx on the real DC motor", "[arx][real]") {
+  const std::string path = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
+  if (!std::ifstream(path)) {
+    WARN("SKIPPED: shared data missing: " << path);
+    return;
+  }
+  const auto [id_raw, val_raw] = split(read_csv(path), 2.0 / 3.0);
+  const Dataset id = detrend(id_raw);
+  // Octave 7.3 / octave-control 3.4, arx(dat, 'na', 2, 'nb', 2) on the detrended first 2/3:
+  // tests/ident/reference/octave_dcmotor.m (its one sample of delay is --nk 1 here).
+  const std::vector<double> theta_octave{-0.62531394800809115, 0.015673856064038955,
+                                         12.737613956744973, 49.912280703741885};
+  const Estimate e = arx(id.y, id.u, Structure{2, 2, 1});
+  const std::vector<double> theta{e.a[1], e.a[2], e.b[0], e.b[1]};
+  double diff = 0.0, norm = 0.0;
+  for (std::size_t k = 0; k < theta.size(); ++k) {
+    diff += (theta[k] - theta_octave[k]) * (theta[k] - theta_octave[k]);
+    norm += theta_octave[k] * theta_octave[k];
+    CHECK(theta[k] == Approx(theta_octave[k]).epsilon(1e-10));
+  }
+  CHECK(std::sqrt(diff / norm) < 1e-13);  // relative, over the parameter vector
 }

@@ -224,7 +224,7 @@ TEST_CASE("MOESP reproduces GNU Octave's n4sid poles on the real DC motor", "[n4
   const auto [id_raw, val_raw] = split(read_csv(path), 2.0 / 3.0);
   const Dataset id = detrend(id_raw);
   // Octave 7.3 / octave-control 3.4 (SLICOT), n4sid(dat, n) at its default horizon 2n:
-  // tests/ident/reference/octave_n4sid_dcmotor.m.
+  // tests/ident/reference/octave_dcmotor.m.
   const std::vector<std::vector<double>> octave = {
       {0.780083413568705},
       {0.0973545293659927, 0.581083642323031},
@@ -280,5 +280,38 @@ TEST_CASE("on the real DC motor at order 1 N4SID fits the validation data at lea
     CHECK(m.fit_val >= 80.7);
     CHECK(m.fit_val_x0 >= 80.7);
     CHECK(m.fit_val_x0 >= m.fit_val - 1e-9);  // the best x0 includes x0 = 0
+  }
+}
+
+TEST_CASE("the automatic horizon is the given horizon with the least simulation error",
+          "[n4sid][horizon]") {
+  // Independent of the search's shortcuts (shared lagged products, normal equations): every
+  // horizon run on its own, scored by the fit from the best initial state on the same data.
+  const std::vector<double> f{1.0, -1.4, 0.58}, b{1.0, 0.5};
+  const Eigen::VectorXd u = rbs(3000, 21, 3);
+  const Eigen::VectorXd y = diff_eq(f, b, 1, u) + white(3000, 22, 0.5);
+  N4sidOptions o;
+  o.order = 2;
+  const Estimate automatic = n4sid(y, u, 1, o);
+  REQUIRE(automatic.subspace.horizon_scores.size() == 10);  // 3..12
+  double best = 1e300;
+  int best_i = 0;
+  Estimate at_best;
+  for (int i = 3; i <= 12; ++i) {
+    o.horizon = i;
+    const Estimate e = n4sid(y, u, 1, o);
+    const double rss = (y - simulate_estimated_x0(e, y, u)).squaredNorm();
+    if (rss < best) {
+      best = rss;
+      best_i = i;
+      at_best = e;
+    }
+  }
+  CHECK(automatic.subspace.horizon == best_i);
+  for (Eigen::Index k = 0; k < automatic.a.size(); ++k) {
+    CHECK(automatic.a[k] == Approx(at_best.a[k]).margin(1e-12));
+  }
+  for (Eigen::Index k = 0; k < automatic.b.size(); ++k) {
+    CHECK(automatic.b[k] == Approx(at_best.b[k]).margin(1e-10));
   }
 }

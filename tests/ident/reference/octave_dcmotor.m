@@ -1,9 +1,9 @@
-% Reference poles and fits of GNU Octave's n4sid (control package, SLICOT IB01AD/IB01BD) on the
+% Reference ARX coefficients (arx) and poles and fits of GNU Octave's n4sid (control package, SLICOT IB01AD/IB01BD) on the
 % shared DC-motor recording, prepared as digitus-ident does: first 2/3 identification, last 1/3
 % validation, the means removed from each part. The constants in tests/ident/test_n4sid.cpp
-% come from this script (Octave 7.3.0, octave-control 3.4.0, Debian bookworm):
+% and test_methods.cpp come from this script (Octave 7.3.0, octave-control 3.4.0, Debian bookworm):
 %   apt-get install octave octave-control
-%   octave-cli -q tests/ident/reference/octave_n4sid_dcmotor.m
+%   octave-cli -q tests/ident/reference/octave_dcmotor.m
 % Octave's default horizon for a given order n is s = min(2n, n+10) block rows.
 pkg load control
 d = csvread('../shared/data/dcmotor_prbs_open_exp.csv', 1, 0);
@@ -22,3 +22,7 @@ for n = 1:4
   printf('n=%d s=%d fit_val_zero=%.3f fit_val_x0=%.3f D=%.6g poles=%s\n', n, min(2*n, n+10), ...
          nrmse(yv, ys), nrmse(yv, ys + F * x0), dd, mat2str(sort(eig(a)).', 15));
 end
+% ARX na = 2, nb = 2: Octave's arx has one sample of delay, digitus's --nk 1.
+sys = arx(iddata(yi, ui, 0.02), 'na', 2, 'nb', 2);
+[num, den] = tfdata(sys);
+printf('arx num=%s den=%s\n', mat2str(num{1, 1}, 17), mat2str(den{1, 1}, 17));
