@@ -63,8 +63,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 20));
   std::string n4sid_order;
   app.add_option("--n4sid-order", n4sid_order,
-                 "N4SID state dimension N, or 'auto' (largest singular-value gap); default: na "
-                 "when --na or --search is given, else auto");
+                 "N4SID state dimension N, or 'auto' (largest gap of the log canonical "
+                 "correlations); default: na when --na or --search is given, else auto");
   std::string weighting = "moesp";
   app.add_option("--weighting", weighting,
                  "N4SID weighting of the oblique projection: moesp (default), n4sid or cva")
