@@ -17,7 +17,9 @@ function(digitus_add_catch_test name)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  set(_props LABELS "${T_LABELS}")
+  # A test that checks nothing because its data, a vendor or a permission is missing says
+  # `WARN("SKIPPED: <why>")` and returns: CTest then reports it as skipped, not passed.
+  set(_props LABELS "${T_LABELS}" SKIP_REGULAR_EXPRESSION "SKIPPED: ")
   if(T_SERIAL)
     list(APPEND _props RUN_SERIAL TRUE)
   endif()

@@ -82,12 +82,12 @@ bool fifo_permitted() {
 TEST_CASE("ProducerLock: a SCHED_FIFO waiter lets a lower-priority holder on its CPU finish",
           "[bus][realtime]") {
   if (!fifo_permitted()) {
-    WARN("SCHED_FIFO not permitted (not root, RLIMIT_RTPRIO < 20): nothing checked");
+    WARN("SKIPPED: SCHED_FIFO not permitted (not root, RLIMIT_RTPRIO < 20): nothing checked");
     return;
   }
   const auto [cpu, watcher_cpu] = two_allowed_cpus();
   if (watcher_cpu < 0) {
-    WARN("one CPU only: the watching thread could not run beside the two: nothing checked");
+    WARN("SKIPPED: one CPU only: the watching thread could not run beside the two: nothing checked");
     return;
   }
   // This thread watches from the other CPU, so the FIFO threads never starve it.

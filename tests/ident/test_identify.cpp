@@ -108,7 +108,7 @@ TEST_CASE("real DC motor recording: all four methods identify the speed plant",
           "[identify][real]") {
   const std::string path = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
   if (!std::ifstream(path)) {
-    WARN("shared data missing, test skipped: " << path);
+    WARN("SKIPPED: shared data missing: " << path);
     return;
   }
   const Dataset all = read_csv(path);

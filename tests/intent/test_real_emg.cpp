@@ -13,7 +13,7 @@ TEST_CASE("every classifier is far above chance across sessions of real EMG", "[
   const std::string s1 = dir + "/uci_emg_gestures_subject_sample_series1.txt";
   const std::string s2 = dir + "/uci_emg_gestures_subject_sample_series2.txt";
   if (!std::ifstream(s1) || !std::ifstream(s2)) {
-    WARN("UCI EMG files not found in " << dir << "; skipped");
+    WARN("SKIPPED: UCI EMG files not found in " << dir);
     return;
   }
   const std::vector<Recording> train = {read_uci_emg(s1)};

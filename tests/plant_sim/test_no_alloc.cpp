@@ -15,7 +15,7 @@ using namespace digitus::plant_sim;
 
 TEST_CASE("step() does not allocate", "[plant][realtime]") {
   if (!digitus::testing::allocation_counting_available()) {
-    WARN("allocation counting is off under AddressSanitizer");
+    WARN("SKIPPED: allocation counting is off under AddressSanitizer");
     return;
   }
   auto hp = default_hand_params();

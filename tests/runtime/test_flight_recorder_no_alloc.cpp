@@ -14,7 +14,7 @@ using digitus::node::Hop;
 TEST_CASE("mark, lateness, sample_rusage, incident, poll and the dump do not allocate",
           "[flight][realtime]") {
   if (!digitus::testing::allocation_counting_available()) {
-    WARN("allocation counting is off under AddressSanitizer");
+    WARN("SKIPPED: allocation counting is off under AddressSanitizer");
     return;
   }
   // An unbuffered stream (like stderr): stdio then allocates no buffer when the dump writes.
