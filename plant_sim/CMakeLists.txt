@@ -7,4 +7,4 @@ digitus_add_library(plant_sim
     src/hand.cpp
   PUBLIC digitus::common
   PRIVATE yaml-cpp)
-install(FILES config/hand_default.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus)
+install(FILES config/hand_default.yaml config/hand_ability.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus)

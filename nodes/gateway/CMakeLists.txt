@@ -1,7 +1,7 @@
 # The PSYONIC Ability Hand's serial protocol and a raw termios port (no bus, no DDS): used by
 # the gateway's ability-hand backend and by digitus-hand-emulator (docs/hardware.md).
 digitus_add_library(ability_hand
-  SOURCES src/ability_hand_codec.cpp
+  SOURCES src/ability_hand_codec.cpp src/serial_port.cpp
   PUBLIC digitus::common)
 
 # digitus-gateway: command validation and safety (three pure parts composed by GatewayCore,

@@ -326,6 +326,26 @@ HandParams default_hand_params() {
   return h;
 }
 
+HandParams ability_hand_params() {
+  HandParams h = default_hand_params();
+  for (std::size_t i = 0; i < kNumFingers; ++i) {
+    FingerParams& f = h.fingers[i];
+    const bool rotator = i == 5;  // thumb_abduction = the thumb rotator
+    // ICD: 649:1 worm gears on the five flexions, 162.45:1 on the rotator.
+    f.gear_ratio = rotator ? 162.45 : 649.0;
+    // Estimate: a motor with a lower Kt = Ke (3 mV s/rad) behind the 649:1 worm gear keeps
+    // the no-load speed of a flexion near the default finger's (about 2 deg/s per % duty),
+    // as the real hand closes in a few tenths of a second; the rotator keeps the default motor.
+    if (!rotator) {
+      f.torque_constant_nm_per_a = 3e-3;
+      f.back_emf_v_s_per_rad = 3e-3;
+    }
+    // The API's position unit, 150/32767 deg, as the encoder's quantum.
+    f.counts_per_turn = 78641;
+  }
+  return h;
+}
+
 HandParams parse_hand_params(const std::string& yaml_text, const std::string& where) {
   YAML::Node root;
   try {

@@ -95,6 +95,12 @@ bool operator==(const HandParams& a, const HandParams& b);
 
 /// The embedded defaults (identical to plant_sim/config/hand_default.yaml).
 HandParams default_hand_params();
+/// The PSYONIC Ability Hand as a parameter set (digitus-hand-emulator; docs/hardware.md):
+/// gear ratios from its ICD (649:1 thumb flexor and the four digits, 162.45:1 thumb rotator),
+/// the position resolution of its API (150/32767 deg: 78641 counts per turn); the rest are
+/// documented estimates (plant_sim/config/hand_ability.yaml), not measurements.
+HandParams ability_hand_params();
+
 /// YAML file -> defaults overridden by the file's keys; validated. Unknown keys, wrong types
 /// and out-of-range values throw ConfigError naming file, line and key; a missing or
 /// unparsable file throws FileError.
