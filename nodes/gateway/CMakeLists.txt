@@ -8,8 +8,9 @@ digitus_add_library(ability_hand
 # bus-free) + the node wiring.
 digitus_add_library(gateway
   SOURCES src/command_validator.cpp src/ownership_tracker.cpp src/finger_fsm.cpp src/gateway_core.cpp
-          src/gateway_node.cpp
-  PUBLIC digitus::bus digitus::node_runtime digitus::common digitus::controller)
+          src/gateway_node.cpp src/ability_hand_backend.cpp
+  PUBLIC digitus::bus digitus::node_runtime digitus::common digitus::controller
+         digitus::ability_hand)
 
 add_executable(digitus-gateway src/main.cpp)
 target_link_libraries(digitus-gateway PRIVATE digitus::gateway digitus::warnings)

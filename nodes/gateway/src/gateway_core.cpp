@@ -36,6 +36,8 @@ const char* to_string(SafeCause c) {
       return "liveliness";
     case SafeCause::kEmergencyStop:
       return "estop";
+    case SafeCause::kPlantLost:
+      return "plant_lost";
   }
   return "?";
 }
@@ -223,6 +225,18 @@ int GatewayCore::on_liveliness_lost(std::uint64_t writer) noexcept {
     go_safe(s, SafeCause::kLiveliness);
   }
   return owned;
+}
+
+int GatewayCore::on_plant_lost() noexcept {
+  int n = 0;
+  for (std::size_t f = 0; f < kFingers; ++f) {
+    FingerSlot& s = fingers_[f];
+    if (!config_.active[f] || s.fsm.mode() != FingerMode::kActive) continue;
+    go_safe(s, SafeCause::kPlantLost);
+    s.pending = false;  // no tick is waiting: the plant, not the controller, is missing
+    ++n;
+  }
+  return n;
 }
 
 void GatewayCore::on_estop(bool engaged) noexcept {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "digitus/common/error.hpp"
+#include "digitus/gateway/ability_hand_backend.hpp"
 
 namespace digitus::gateway {
 namespace {
@@ -48,14 +49,119 @@ std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, node::Execut
   return std::make_unique<SimBackend>(p, exec);
 }
 
-void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeOptions& o) {
+BackendKind parse_backend(const std::string& s) {
+  if (s == "sim") return BackendKind::kSim;
+  if (s == "ability-hand") return BackendKind::kAbilityHand;
+  throw ConfigError("backend '" + s + "' is unknown; allowed: sim, ability-hand");
+}
+const char* to_string(BackendKind k) { return k == BackendKind::kSim ? "sim" : "ability-hand"; }
+
+void apply_backend_calibration(BackendKind k, GatewayConfig& c,
+                               const std::array<bool, kFingers>& calibrated_in_file) {
+  if (k != BackendKind::kAbilityHand) return;
+  for (std::size_t f = 0; f < kFingers; ++f)
+    if (!calibrated_in_file[f]) c.deg_per_count[f] = ahand::kDegPerPositionUnit;
+}
+
+void validate_node_options(const GatewayConfig& c, const GatewayNodeOptions& o) {
+  if (o.backend != BackendKind::kAbilityHand) return;
+  validate_device(o.hand.device);
+  validate_baud(o.hand.baud);
+  validate_address(o.hand.address);
+  validate_reply_variant(o.hand.reply_variant);
+  if (c.mode != ClockMode::kWall)
+    throw ConfigError("mode: the ability-hand backend needs 'wall' (a real hand does not wait "
+                      "for lockstep)");
+}
+
+std::unique_ptr<PlantBackend> make_backend(const GatewayConfig& c, const GatewayNodeOptions& o,
+                                           node::Executor& exec) {
+  if (o.backend != BackendKind::kAbilityHand) return nullptr;
+  AbilityHandOptions h;
+  h.device = o.hand.device;
+  h.baud = o.hand.baud;
+  h.address = o.hand.address;
+  h.reply_variant = o.hand.reply_variant;
+  h.stuffing = o.hand.stuffing;
+  h.link_timeout_ts = c.deadline_ts;  // the plant's deadline is the controllers' one
+  auto b = std::make_unique<AbilityHandBackend>(h, c.ts_s, &exec);
+  b->start();
+  return b;
+}
+
+void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeOptions& o,
+                         const std::string& backend, std::array<bool, kFingers>* calibrated) {
   const YAML::Node root = node::load_yaml(path);
   node::yaml_check_node_keys(
       root,
       {"mode", "ts", "fingers", "duty_limit_pct", "rate_limit_pct_per_tick", "joint_guard",
-       "deadline_ts", "startup_grace_s", "recover_count", "status_period_s", "name", "calibration"},
+       "deadline_ts", "startup_grace_s", "recover_count", "status_period_s", "name", "calibration",
+       "backend", "ability_hand"},
       path);
-  if (!root || root.IsNull()) return;
+  std::array<bool, kFingers> in_file{};
+  struct Finish {  // the backend's calibration defaults, once the backend is known
+    GatewayConfig& c;
+    GatewayNodeOptions& o;
+    const std::string& flag;
+    std::array<bool, kFingers>& in_file;
+    std::array<bool, kFingers>* out;
+    void operator()() const {
+      if (!flag.empty()) o.backend = parse_backend(flag);
+      apply_backend_calibration(o.backend, c, in_file);
+      if (out != nullptr) *out = in_file;
+    }
+  } finish{c, o, backend, in_file, calibrated};
+  if (!root || root.IsNull()) {
+    finish();
+    return;
+  }
+  if (const YAML::Node v = root["backend"]) {
+    try {
+      o.backend = parse_backend(get<std::string>(path, v, "backend"));
+    } catch (const ConfigError& e) {
+      throw ConfigError("gateway config " + where(path, v, "backend") + ": " + e.what());
+    }
+  }
+  if (const YAML::Node h = root["ability_hand"]) {
+    if (!h.IsMap())
+      throw ConfigError("gateway config " + where(path, h, "ability_hand") +
+                        ": must be a map {device, baud, address, reply, stuffing}");
+    node::yaml_check_keys(h, {"device", "baud", "address", "reply", "stuffing"}, path);
+    // Each field through the validator its flag uses too.
+    auto field = [&](const char* key, auto&& apply) {
+      if (const YAML::Node v = h[key]) {
+        try {
+          apply(v);
+        } catch (const ConfigError& e) {
+          throw ConfigError("gateway config " + where(path, v, std::string("ability_hand.") + key) +
+                            ": " + e.what());
+        }
+      }
+    };
+    field("device", [&](const YAML::Node& v) {
+      o.hand.device = get<std::string>(path, v, "ability_hand.device");
+      validate_device(o.hand.device);
+    });
+    field("baud", [&](const YAML::Node& v) {
+      o.hand.baud = get<int>(path, v, "ability_hand.baud");
+      validate_baud(o.hand.baud);
+    });
+    field("address", [&](const YAML::Node& v) {
+      o.hand.address = parse_address(get<std::string>(path, v, "ability_hand.address"));
+    });
+    field("reply", [&](const YAML::Node& v) {
+      o.hand.reply_variant = get<int>(path, v, "ability_hand.reply");
+      validate_reply_variant(o.hand.reply_variant);
+    });
+    field("stuffing", [&](const YAML::Node& v) {
+      // YAML 1.1 reads a bare on/off as a boolean; both spellings are taken.
+      bool b = true;
+      if (YAML::convert<bool>::decode(v, b))
+        o.hand.stuffing = b;
+      else
+        o.hand.stuffing = parse_stuffing(get<std::string>(path, v, "ability_hand.stuffing"));
+    });
+  }
   std::string mode;
   node::yaml_get(root, "mode", mode, path);
   if (!mode.empty()) {
@@ -91,6 +197,7 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
       const std::size_t f =
           finger_index(fk.first.as<std::string>(), where(path, fk.first, "calibration"));
       node::yaml_check_keys(fk.second, {"deg_per_count", "min_deg", "max_deg"}, path);
+      in_file[f] = static_cast<bool>(fk.second["deg_per_count"]);
       node::yaml_get(fk.second, "deg_per_count", c.deg_per_count[f], path);
       node::yaml_get(fk.second, "min_deg", c.min_deg[f], path);
       node::yaml_get(fk.second, "max_deg", c.max_deg[f], path);
@@ -99,8 +206,9 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
   if (!(o.status_period_s > 0.0 && o.status_period_s <= 10.0))
     throw ConfigError("gateway config '" + path +
                       "': 'status_period_s' out of range; allowed: (0, 10] s");
+  finish();
   try {
-    c.validate();
+    c.validate();  // validate_node_options: by the caller, after the flags (--device)
   } catch (const ConfigError& e) {
     throw ConfigError("'" + path + "': " + e.what());
   }
@@ -121,7 +229,10 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
     << "\nrate_limit_pct_per_tick: " << c.rate_limit_pct_per_tick
     << "\njoint_guard: " << (c.joint_guard ? "true" : "false") << "\ndeadline_ts: " << c.deadline_ts
     << "\nstartup_grace_s: " << c.startup_grace_s << "\nrecover_count: " << c.recover_count
-    << "\nstatus_period_s: " << o.status_period_s << "\ncalibration:\n";
+    << "\nstatus_period_s: " << o.status_period_s << "\nbackend: " << to_string(o.backend)
+    << "\nability_hand: {device: '" << o.hand.device << "', baud: " << o.hand.baud
+    << ", address: " << o.hand.address << ", reply: " << o.hand.reply_variant
+    << ", stuffing: " << (o.hand.stuffing ? "on" : "off") << "}\ncalibration:\n";
   for (std::size_t f = 0; f < kFingers; ++f)
     s << "  " << bus::finger_name(static_cast<std::uint8_t>(f))
       << ": {deg_per_count: " << c.deg_per_count[f] << ", min_deg: " << c.min_deg[f]
@@ -168,7 +279,9 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
     : core_(config),
       options_(std::move(options)),
       exec_(p, executor_options(config, options_, dispatch)),
-      backend_(backend ? std::move(backend) : make_sim_backend(p, exec_)),
+      backend_(backend                                 ? std::move(backend)
+               : options_.backend == BackendKind::kSim ? make_sim_backend(p, exec_)
+                                                       : make_backend(config, options_, exec_)),
       commands_(p, exec_.input(command_opts(config.ts_s, &command_queue_, &liveliness_lost_,
                                             &liveliness_overflow_))),
       estop_(p, exec_.input(bus::ReaderOptions<bus::EmergencyStop>{})),
@@ -224,6 +337,7 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
       fr.mark(enc.tick, node::Hop::kEncoderReceived, rx);
     fr.mark(enc.tick, node::Hop::kStepStart, now_ns);
     if (core_.on_encoder(enc, now_ns, state_buf_)) {
+      backend_->refine_states(state_buf_);  // e.g. the hand's own velocity
       if (repeat && lockstep && sent_for_tick_) send_actuation(now_ns);  // the plant missed it
       if (!repeat) {
         sent_for_tick_ = false;
@@ -272,6 +386,21 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
     for (std::size_t f = 0; f < kFingers; ++f)
       (void)core_.on_liveliness_lost(core_.ownership(f).owner_writer());
     changed = true;
+  }
+  // The plant link (a hardware backend): lost -> every ACTIVE finger SAFE at once; back ->
+  // they recover as after any SAFE episode (recover_count fresh ticks: the hysteresis).
+  if (const bool ok = backend_->link_ok(now_ns); ok != link_ok_) {
+    link_ok_ = ok;
+    if (!ok) {
+      ++plant_losses_;
+      const int n = core_.on_plant_lost();
+      fr.incident(core_.tick(), "plant link lost", now_ns);
+      changed = true;
+      if (options_.verbose)
+        std::fprintf(stderr, "[%s] plant link LOST (%d fingers SAFE)\n", options_.name.c_str(), n);
+    } else if (options_.verbose) {
+      std::fprintf(stderr, "[%s] plant link back\n", options_.name.c_str());
+    }
   }
   if (core_.check_deadlines(now_ns) > 0) changed = true;
   for (std::size_t f = 0; f < kFingers; ++f) {
@@ -322,11 +451,14 @@ void GatewayNode::fill_status(bus::NodeStatus& n) noexcept {
   for (std::size_t f = 0; f < kFingers; ++f) any_safe |= core_.mode(f) == FingerMode::kSafe;
   n.mode = core_.estop() || any_safe ? bus::NodeStatus::kDegraded : bus::NodeStatus::kRunning;
   char text[128];
-  std::snprintf(text, sizeof text, "tick %llu invalid %llu stale %llu deadline %llu%s",
+  char link[64];
+  backend_->describe(link, sizeof link);
+  std::snprintf(text, sizeof text, "tick %llu invalid %llu stale %llu deadline %llu%s%s%s",
                 static_cast<unsigned long long>(core_.tick()),
                 static_cast<unsigned long long>(g.invalid_commands),
                 static_cast<unsigned long long>(g.stale_commands),
-                static_cast<unsigned long long>(g.deadline_misses), core_.estop() ? " ESTOP" : "");
+                static_cast<unsigned long long>(g.deadline_misses), core_.estop() ? " ESTOP" : "",
+                link[0] != '\0' ? " " : "", link);
   (void)n.text.assign(text);
 }
 

@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "digitus/common/error.hpp"
+#include "digitus/gateway/ability_hand_backend.hpp"
 #include "digitus/gateway/gateway_node.hpp"
 
 int main(int argc, char** argv) {
@@ -15,9 +16,38 @@ int main(int argc, char** argv) {
   cli.app().add_option("--mode", mode, "wall | lockstep (overrides the config)");
   cli.app().add_option("--ts", ts, "sample time in s (overrides the config)");
   cli.app().add_option("--fingers", fingers, "active fingers, comma separated (overrides the config)");
+  // The plant side (docs/hardware.md); the same keys as the config's backend / ability_hand.
+  std::string backend, stuffing, address;
+  std::optional<std::string> device;
+  std::optional<int> baud, reply;
+  cli.app().add_option("--backend", backend, "sim | ability-hand (overrides the config)");
+  cli.app().add_option("--device", device, "ability-hand: serial device (or the emulator's pty)");
+  cli.app().add_option("--baud", baud, "ability-hand: baud rate (default 460800)");
+  cli.app().add_option("--address", address, "ability-hand: slave address (default 0x50)");
+  cli.app().add_option("--reply", reply, "ability-hand: reply variant 1 | 2 | 3 (default 2)");
+  cli.app().add_option("--stuffing", stuffing, "ability-hand: PPP byte stuffing on | off (default on)");
   auto configure = [&](const std::string& path, gateway::GatewayConfig& c,
                        gateway::GatewayNodeOptions& o) {
-    gateway::load_gateway_config(path, c, o);
+    gateway::load_gateway_config(path, c, o, backend);
+    node::override_field("--device", device, o.hand.device,
+                         [&] { gateway::validate_device(o.hand.device); });
+    node::override_field("--baud", baud, o.hand.baud, [&] { gateway::validate_baud(o.hand.baud); });
+    node::override_field("--reply", reply, o.hand.reply_variant,
+                         [&] { gateway::validate_reply_variant(o.hand.reply_variant); });
+    if (!address.empty()) {
+      try {
+        o.hand.address = gateway::parse_address(address);
+      } catch (const ConfigError& e) {
+        throw ConfigError("--address " + address + ": " + e.what());
+      }
+    }
+    if (!stuffing.empty()) {
+      try {
+        o.hand.stuffing = gateway::parse_stuffing(stuffing);
+      } catch (const ConfigError& e) {
+        throw ConfigError("--stuffing " + stuffing + ": " + e.what());
+      }
+    }
     if (!mode.empty()) c.mode = gateway::parse_clock_mode(mode);
     node::override_field("--ts", ts, c.ts_s, [&] { c.validate(); });
     if (!fingers.empty()) {
@@ -36,6 +66,7 @@ int main(int argc, char** argv) {
       }
     }
     c.validate();
+    gateway::validate_node_options(c, o);
   };
   cli.set_config_printer([&](const std::string& path) {
     gateway::GatewayConfig c;
@@ -50,7 +81,12 @@ int main(int argc, char** argv) {
     bus::Participant p(ctx.participant_config(c.ts_s));
     gateway::GatewayNode g(p, c, o, nullptr, ctx.dispatch);
     std::cerr << "[" << o.name << "] " << to_string(c.mode) << " mode, Ts " << c.ts_s
-              << " s, on " << to_string(p.vendor()) << " domain " << p.domain_id() << "\n";
+              << " s, on " << to_string(p.vendor()) << " domain " << p.domain_id() << ", plant "
+              << to_string(o.backend);
+    if (o.backend == gateway::BackendKind::kAbilityHand)
+      std::cerr << " on " << o.hand.device << " at " << o.hand.baud << " baud, reply variant "
+                << o.hand.reply_variant << ", stuffing " << (o.hand.stuffing ? "on" : "off");
+    std::cerr << "\n";
     return g.run(ctx.stop);
   });
 }

@@ -77,6 +77,11 @@ class GatewayCore {
   /// DDS writer `writer` lost liveliness: every ACTIVE finger it owns goes SAFE at once.
   /// Returns how many fingers it owned (0: not an owner's writer, or writer 0 = unknown).
   int on_liveliness_lost(std::uint64_t writer) noexcept;
+  /// The plant link is lost (a hardware backend saw no valid reply within its timeout, or a
+  /// hang-up): every ACTIVE finger SAFE at once. It recovers like any SAFE finger, over
+  /// `recover_count` commands for consecutive fresh ticks once samples flow again. Returns how
+  /// many fingers went SAFE.
+  int on_plant_lost() noexcept;
   /// Emergency stop engaged: every finger SAFE and held there until it is released.
   void on_estop(bool engaged) noexcept;
   /// Deadline supervision: an ACTIVE finger that has not answered a plant tick within

@@ -28,22 +28,71 @@ class PlantBackend {
   [[nodiscard]] virtual std::uint64_t received() const noexcept = 0;
   /// When the newest sample arrived (now_ns clock; 0 = unknown), for the flight recorder.
   [[nodiscard]] virtual std::uint64_t last_receive_ns() const noexcept { return 0; }
+  /// False while the link to a hardware plant is lost (no valid reply within its timeout, a
+  /// hang-up): the gateway puts every ACTIVE finger SAFE (SafeCause::kPlantLost).
+  [[nodiscard]] virtual bool link_ok(std::uint64_t now_ns) const noexcept {
+    (void)now_ns;
+    return true;
+  }
+  /// Refines the FingerStates the core built from the sample take_encoder() returned last
+  /// (a hand that measures velocity itself). Never allocates.
+  virtual void refine_states(std::array<bus::FingerState, kFingers>& states) const noexcept {
+    (void)states;
+  }
+  /// A short text for NodeStatus (link health); empty by default.
+  virtual void describe(char* text, std::size_t n) const noexcept {
+    if (n > 0) text[0] = '\0';
+  }
 };
 
 /// Backend for the simulated hand (digitus-plant) over plant/encoder and plant/actuation; the
 /// encoder reader is an input of `exec` (it wakes or steps the gateway).
 std::unique_ptr<PlantBackend> make_sim_backend(bus::Participant& p, node::Executor& exec);
 
+/// Which plant the gateway drives: "sim" (digitus-plant over the bus) or "ability-hand".
+enum class BackendKind : std::uint8_t { kSim, kAbilityHand };
+/// "sim" | "ability-hand"; ConfigError listing both.
+BackendKind parse_backend(const std::string& s);
+const char* to_string(BackendKind k);
+
+/// The Ability Hand's link settings (ability_hand_backend.hpp validates them).
+struct HandLinkOptions {
+  std::string device;
+  int baud = 460800;
+  int address = 0x50;
+  int reply_variant = 2;
+  bool stuffing = true;
+};
+
 /// Node options besides the core's config.
 struct GatewayNodeOptions {
   std::string name = "gateway";
   double status_period_s = 0.1;
   bool verbose = true;  ///< log SAFE transitions and the first rejections to stderr
+  BackendKind backend = BackendKind::kSim;
+  HandLinkOptions hand;
 };
 
+/// The calibration a backend's counts need (deg_per_count, limits) for the fingers the
+/// config file does not calibrate itself: the Ability Hand's position unit is 150/32767 deg.
+void apply_backend_calibration(BackendKind k, GatewayConfig& c,
+                               const std::array<bool, kFingers>& calibrated_in_file);
+/// Checks the node options (backend, hand link) and their fit with the core config (the
+/// Ability Hand needs wall mode: a hand does not wait). ConfigError naming the field.
+void validate_node_options(const GatewayConfig& c, const GatewayNodeOptions& o);
+/// The backend of `o` (nullptr for sim: GatewayNode makes the bus backend itself).
+std::unique_ptr<PlantBackend> make_backend(const GatewayConfig& c, const GatewayNodeOptions& o,
+                                           node::Executor& exec);
+
 /// Config file (YAML) -> core config + node options. Unknown keys and bad values throw
-/// ConfigError naming file, line and key. Empty path: the embedded defaults.
-void load_gateway_config(const std::string& path, GatewayConfig& core, GatewayNodeOptions& node);
+/// ConfigError naming file, line and key. Empty path: the embedded defaults. `backend`
+/// (a --backend flag) overrides the file's before the backend's calibration defaults apply;
+/// `calibrated` (optional) tells which fingers the file calibrates. The fields of
+/// `ability_hand` are validated as read; validate_node_options (after the flags) checks that
+/// they fit together (a device given, wall mode).
+void load_gateway_config(const std::string& path, GatewayConfig& core, GatewayNodeOptions& node,
+                         const std::string& backend = "",
+                         std::array<bool, kFingers>* calibrated = nullptr);
 /// The effective configuration as YAML (--print-config).
 std::string to_yaml(const GatewayConfig& core, const GatewayNodeOptions& node);
 
@@ -51,7 +100,8 @@ std::string to_yaml(const GatewayConfig& core, const GatewayNodeOptions& node);
 /// sample, command, e-stop) and at least every Ts/4 (deadline checks).
 class GatewayNode {
  public:
-  /// backend = nullptr: the simulated-hand backend on p.
+  /// backend = nullptr: the backend options.backend names (the simulated hand on p, or the
+  /// Ability Hand on options.hand.device, started at once).
   GatewayNode(bus::Participant& p, const GatewayConfig& config, GatewayNodeOptions options,
               std::unique_ptr<PlantBackend> backend = nullptr,
               node::Dispatch dispatch = node::Dispatch::kThread);
@@ -65,6 +115,7 @@ class GatewayNode {
   void spin_once(std::uint64_t now_ns) noexcept;
 
   const GatewayCore& core() const { return core_; }
+  const PlantBackend& backend() const { return *backend_; }
   /// State-to-actuation latency summary (us) so far.
   node::StepStats::Summary latency() { return latency_.summary(); }
   std::uint64_t actuations_sent() const { return actuations_sent_; }
@@ -109,6 +160,8 @@ class GatewayNode {
   std::uint64_t status_seq_ = 0;
   std::uint64_t next_status_ns_ = 0;
   std::uint64_t rejections_logged_ = 0;
+  bool link_ok_ = true;  ///< the backend's link, as last seen
+  std::uint64_t plant_losses_ = 0;
 };
 
 }  // namespace digitus::gateway

@@ -24,7 +24,7 @@ enum class FingerMode : std::uint8_t {
 const char* to_string(FingerMode m);
 
 /// Why a finger went SAFE (last cause), for logs and status text.
-enum class SafeCause : std::uint8_t { kNone, kDeadline, kLiveliness, kEmergencyStop };
+enum class SafeCause : std::uint8_t { kNone, kDeadline, kLiveliness, kEmergencyStop, kPlantLost };
 const char* to_string(SafeCause c);
 
 /// Verdict on one MotorCommand. Everything but kAccepted* is a rejection: counted, never
