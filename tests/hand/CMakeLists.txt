@@ -4,3 +4,8 @@ digitus_add_catch_test(test_hand_codec
   SOURCES test_hand_codec.cpp
   LIBS digitus::ability_hand
   LABELS unit)
+# Over a real pty with the emulator in-process (wall clock, about 5 s): label hand, not unit.
+digitus_add_catch_test(test_hand_backend
+  SOURCES test_hand_backend.cpp
+  LIBS digitus::gateway digitus::hand_emulator digitus_test_support
+  LABELS hand)

@@ -212,6 +212,7 @@ ExchangeTiming AbilityHandBackend::exchange_once() noexcept {
   }
   const std::uint64_t t_rx = monotonic_ns();
   publish(r, t_rx);
+  last_reply_ns_.store(t0);  // the link deadline runs from this tick's start
   t.ok = true;
   t.round_trip_ns = t_rx - t_written;
   t.busy_ns = (t_written - t0) + (monotonic_ns() - t_rx);
@@ -306,7 +307,6 @@ void AbilityHandBackend::publish(const ahand::Reply& r, std::uint64_t rx_ns) noe
     sample_new_ = true;
   }
   ++stats_.replies;
-  last_reply_ns_.store(rx_ns);
   last_rx_ns_.store(rx_ns);
   received_.fetch_add(1);
   wake();
@@ -327,11 +327,13 @@ bus::WriteStatus AbilityHandBackend::send(const bus::Actuation& a) noexcept {
   return port_ok_.load() ? bus::WriteStatus::kOk : bus::WriteStatus::kError;
 }
 
+std::uint64_t AbilityHandBackend::link_timeout_ns() const noexcept {
+  return static_cast<std::uint64_t>((o_.link_timeout_ts + o_.reply_timeout_ts) * ts_s_ * 1e9);
+}
+
 bool AbilityHandBackend::link_ok(std::uint64_t now_ns) const noexcept {
-  if (!port_ok_.load()) return false;
-  const std::uint64_t last = last_reply_ns_.load();
-  const auto timeout = static_cast<std::uint64_t>(o_.link_timeout_ts * ts_s_ * 1e9);
-  return now_ns <= last + timeout;
+  if (!port_ok_.load()) return false;  // a hang-up: at once
+  return now_ns <= last_reply_ns_.load() + link_timeout_ns();
 }
 
 void AbilityHandBackend::refine_states(std::array<bus::FingerState, kFingerCount>& s) const noexcept {

@@ -32,8 +32,10 @@ struct AbilityHandOptions {
   /// A reply is awaited this fraction of Ts after its command; later bytes are a late reply,
   /// discarded before the next command.
   double reply_timeout_ts = 0.8;
-  /// The link is lost (every ACTIVE finger SAFE) when no valid reply came for this many Ts;
-  /// the gateway sets it to its deadline_ts.
+  /// The link is lost (every ACTIVE finger SAFE) when this many consecutive ticks had no valid
+  /// reply by their reply timeout: at (link_timeout_ts + reply_timeout_ts) Ts after the start
+  /// of the last tick with a valid reply, i.e. within 2 Ts of the first reply that did not
+  /// come (default). One missing reply is a hold. The gateway sets it to its deadline_ts.
   double link_timeout_ts = 2.0;
   /// Throws ConfigError naming the field.
   void validate() const;
@@ -112,6 +114,10 @@ class AbilityHandBackend final : public PlantBackend {
   void refine_states(std::array<bus::FingerState, kFingerCount>& s) const noexcept override;
   void describe(char* text, std::size_t n) const noexcept override;
 
+  /// Start (monotonic ns) of the last tick whose reply was valid: the link deadline's origin.
+  std::uint64_t last_valid_tick_ns() const noexcept { return last_reply_ns_.load(); }
+  /// The link deadline after last_valid_tick_ns(), ns.
+  std::uint64_t link_timeout_ns() const noexcept;
   /// The newest reading (false: none yet).
   bool latest(HandReading& out) const noexcept;
   const HandLinkStats& stats() const noexcept { return stats_; }

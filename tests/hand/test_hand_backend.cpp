@@ -1,0 +1,370 @@
+// The ability-hand backend against digitus-hand-emulator over a real pseudo-terminal, in every
+// fault the emulator injects: bad frames counted, dropped and resynchronised; a missing reply is
+// a hold; a disconnect puts the hand SAFE within 2 Ts of the last reply; after the reconnect the
+// fingers recover bumplessly once the hysteresis (recover_count fresh ticks) has passed.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "digitus/gateway/ability_hand_backend.hpp"
+#include "digitus/gateway/gateway_node.hpp"
+#include "digitus/hand_emulator/hand_emulator.hpp"
+#include "digitus/plant_sim/params.hpp"
+#include "fake_bus.hpp"
+
+using namespace digitus;
+using gateway::AbilityHandBackend;
+using gateway::AbilityHandOptions;
+using hand_emulator::Fault;
+using hand_emulator::HandEmulator;
+namespace ah = gateway::ahand;
+
+namespace {
+constexpr double kTs = 0.01;
+
+/// The emulator serving a pty on its own thread.
+struct EmulatedHand {
+  explicit EmulatedHand(bool stuffing) : emu(options(stuffing)) {
+    thread = std::thread([this] { (void)emu.run(pty.master(), stop); });
+  }
+  ~EmulatedHand() {
+    stop.store(true);
+    thread.join();
+  }
+  static hand_emulator::EmulatorOptions options(bool stuffing) {
+    hand_emulator::EmulatorOptions o;
+    o.stuffing = stuffing;
+    return o;
+  }
+  gateway::PtyPair pty;
+  HandEmulator emu;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+};
+
+AbilityHandOptions link(const std::string& dev, int variant, bool stuffing) {
+  AbilityHandOptions o;
+  o.device = dev;
+  o.reply_variant = variant;
+  o.stuffing = stuffing;
+  return o;
+}
+void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+}  // namespace
+
+TEST_CASE("hand backend: duties reach the hand and replies come back in Digitus ids and signs") {
+  for (bool stuffing : {true, false}) {
+    for (int variant : {1, 2, 3}) {
+      CAPTURE(stuffing, variant);
+      EmulatedHand hand(stuffing);
+      std::array<std::uint16_t, ah::kTouchSensors> touch{};
+      for (std::size_t i = 0; i < touch.size(); ++i) touch[i] = static_cast<std::uint16_t>(100 * i + 7);
+      hand.emu.set_touch(touch);
+      AbilityHandBackend b(link(hand.pty.slave_path(), variant, stuffing), kTs);
+      bus::Actuation a;
+      a.duty_pct = {30, 40, 0, -20, 0, 50};  // thumb, index, middle, ring, little, abduction
+      REQUIRE(b.send(a) == bus::WriteStatus::kOk);
+      int ok = 0;
+      for (int k = 0; k < 20; ++k) {
+        ok += b.exchange_once().ok ? 1 : 0;
+        sleep_ms(10);
+      }
+      CHECK(ok == 20);
+      CHECK(b.stats().bad_frames == 0);
+      // The hand applies exactly the commanded duties (to the 1/3546 of the wire)...
+      const auto duty = hand.emu.duty_pct();
+      for (std::size_t f = 0; f < 6; ++f) CHECK(duty[f] == Approx(a.duty_pct[f]).margin(100.0 / 3546));
+      // ...and the backend reads the hand's angles back with Digitus's sign (positive closes,
+      // the thumb rotator included) to the wire's resolution.
+      (void)b.exchange_once();
+      gateway::HandReading r;
+      REQUIRE(b.latest(r));
+      const auto pos = hand.emu.position_deg();
+      CHECK(pos[5] > 1.0);   // the rotator moved in its positive (closing) direction
+      CHECK(r.position_deg[5] > 1.0);
+      CHECK(r.position_deg[1] > 1.0);
+      CHECK(r.position_deg[0] > 1.0);
+      CHECK(r.position_deg[3] == Approx(0.0).margin(0.01));  // at the end stop: ring pushed open
+      for (std::size_t f = 0; f < 6; ++f)
+        CHECK(r.position_deg[f] == Approx(pos[f]).margin(0.5));  // the hand moved on since
+      CHECK(r.has_touch == (variant != 3));
+      CHECK(r.has_velocity == (variant != 1));
+      CHECK(r.has_current == (variant != 2));
+      if (r.has_touch) {
+        CHECK(r.touch_raw == touch);
+        CHECK(r.touch_force_n[10] ==
+              Approx(121591.0 / (33000.0 / (3.3 * 1007 / 4096.0) + 10000.0) + 0.878894));
+      }
+      if (r.has_velocity) {  // moving: joint speed from rotor speed / gear ratio
+        CHECK(r.velocity_deg_s[1] > 1.0);
+        CHECK(r.velocity_deg_s[5] > 1.0);
+        CHECK(r.velocity_deg_s[1] < 2000.0);
+      }
+      if (r.has_current) CHECK(r.current_a[1] > 0.0);
+      bus::EncoderSample e;
+      REQUIRE(b.take_encoder(e));
+      CHECK(e.counts[5] > 0);
+      CHECK(e.epoch != 0);
+    }
+  }
+}
+
+TEST_CASE("hand backend: bad frames are counted, dropped and the reader resynchronises") {
+  for (bool stuffing : {true, false}) {
+    CAPTURE(stuffing);
+    EmulatedHand hand(stuffing);
+    AbilityHandBackend b(link(hand.pty.slave_path(), 2, stuffing), kTs);
+    REQUIRE(b.exchange_once().ok);
+    SECTION("bad checksum") {
+      hand.emu.inject(Fault::kBadChecksum, 1);
+      CHECK_FALSE(b.exchange_once().ok);
+      CHECK(b.stats().bad_frames == 1);
+      CHECK(b.exchange_once().ok);
+    }
+    SECTION("garbage before the reply (a stray flag and escape among it)") {
+      hand.emu.inject(Fault::kGarbage, 1);
+      const bool first = b.exchange_once().ok;
+      // With stuffing the garbage's flag opens a frame that the reply's flag closes: one bad
+      // frame, then the reply after the next flag. Without, the reader slides to the header.
+      CHECK(first);
+      CHECK(b.stats().bad_frames >= 1);
+      CHECK(b.stats().dropped_bytes >= 1);
+      CHECK(b.exchange_once().ok);
+    }
+    SECTION("a frame split across reads") {
+      hand.emu.inject(Fault::kSplitFrame, 3);
+      for (int i = 0; i < 3; ++i) CHECK(b.exchange_once().ok);
+      CHECK(b.stats().bad_frames == 0);
+    }
+    SECTION("a late reply is discarded, never taken for the next command's") {
+      hand.emu.inject(Fault::kLateReply, 1);
+      CHECK_FALSE(b.exchange_once().ok);  // 15 ms > the 8 ms reply timeout
+      sleep_ms(12);
+      CHECK(b.exchange_once().ok);
+      CHECK(b.stats().late_bytes > 0);
+      CHECK(b.stats().missing_replies == 1);
+    }
+    SECTION("frozen values and over-limit bits") {
+      bus::Actuation a;
+      a.duty_pct = {0, 60, 0, 0, 0, 0};
+      (void)b.send(a);
+      (void)b.exchange_once();
+      sleep_ms(20);
+      gateway::HandReading before;
+      REQUIRE(b.exchange_once().ok);
+      REQUIRE(b.latest(before));
+      hand.emu.inject(Fault::kFrozen, 1);
+      hand.emu.inject(Fault::kOverLimit, 1);
+      sleep_ms(20);
+      REQUIRE(b.exchange_once().ok);
+      gateway::HandReading frozen;
+      REQUIRE(b.latest(frozen));
+      CHECK(frozen.position_deg == before.position_deg);  // the hand moved, the reply did not
+      CHECK(hand.emu.position_deg()[1] > before.position_deg[1] + 0.5);
+      // mask 0x21: wire bits 0 (index) and 5 (thumb rotator)
+      CHECK(frozen.over_limit_bits == 0x21);
+      CHECK(frozen.over_limit == std::array<bool, 6>{false, true, false, false, false, true});
+      CHECK(b.stats().over_limit_replies == 1);
+      REQUIRE(b.exchange_once().ok);
+      gateway::HandReading after;
+      REQUIRE(b.latest(after));
+      CHECK(after.over_limit_bits == 0);
+      CHECK(after.position_deg[1] > before.position_deg[1] + 0.5);
+    }
+  }
+}
+
+TEST_CASE("hand backend: a missing reply is a hold - no sample, the duty stays") {
+  EmulatedHand hand(true);
+  AbilityHandBackend b(link(hand.pty.slave_path(), 3, true), kTs);
+  bus::Actuation a;
+  a.duty_pct = {0, 25, 0, 0, 0, 0};
+  (void)b.send(a);
+  REQUIRE(b.exchange_once().ok);
+  bus::EncoderSample e;
+  REQUIRE(b.take_encoder(e));
+  hand.emu.inject(Fault::kDropReply, 1);
+  CHECK_FALSE(b.exchange_once().ok);
+  CHECK_FALSE(b.take_encoder(e));  // nothing new for the gateway: it holds its state
+  CHECK(b.stats().missing_replies == 1);
+  CHECK(hand.emu.duty_pct()[1] == Approx(25.0).margin(0.03));  // the hand holds the duty
+  REQUIRE(b.exchange_once().ok);
+  REQUIRE(b.take_encoder(e));
+}
+
+TEST_CASE("hand backend: leaving the backend sends 0 duty, then leaves API mode (0x7C)") {
+  EmulatedHand hand(true);
+  {
+    AbilityHandBackend b(link(hand.pty.slave_path(), 2, true), kTs);
+    bus::Actuation a;
+    a.duty_pct = {10, 10, 10, 10, 10, 10};
+    (void)b.send(a);
+    REQUIRE(b.exchange_once().ok);
+    CHECK(hand.emu.stats().api_mode.load());
+  }
+  sleep_ms(20);
+  CHECK(hand.emu.stats().exits == 1);
+  CHECK_FALSE(hand.emu.stats().api_mode.load());
+  for (double d : hand.emu.duty_pct()) CHECK(d == 0.0);
+}
+
+TEST_CASE("hand backend: options refused with the field named") {
+  AbilityHandOptions o;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ability_hand.device"));
+  o.device = "/dev/null";
+  o.baud = 12345;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ability_hand.baud"));
+  o.baud = 460800;
+  o.reply_variant = 0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("ability_hand.reply"));
+  CHECK_THROWS_WITH(gateway::parse_address("0x150"), Catch::Contains("ability_hand.address"));
+  CHECK(gateway::parse_address("0x51") == 0x51);
+  CHECK_THROWS_WITH(gateway::parse_stuffing("yes"), Catch::Contains("allowed: on, off"));
+}
+
+namespace {
+/// The gateway node with the ability-hand backend on the emulator's pty, and a stand-in
+/// controller on the fake bus: duty = 1.5 (20 deg - position), one command per FingerState.
+struct Stack {
+  explicit Stack(int domain)
+      : hand(true), p(test::fake_bus(domain)), node(p, config(), options(hand.pty.slave_path())),
+        cmd(p), states(p, state_opts()) {}
+  static gateway::GatewayConfig config() {
+    gateway::GatewayConfig c;
+    c.ts_s = kTs;
+    c.rate_limit_pct_per_tick = 5.0;  // makes the resumption from 0 visible
+    c.recover_count = 5;
+    // The hand's counts are its position unit (150/32767 deg), as the config loader sets it.
+    gateway::apply_backend_calibration(gateway::BackendKind::kAbilityHand, c, {});
+    return c;
+  }
+  static gateway::GatewayNodeOptions options(const std::string& dev) {
+    gateway::GatewayNodeOptions o;
+    o.verbose = false;
+    o.backend = gateway::BackendKind::kAbilityHand;
+    o.hand.device = dev;
+    o.hand.reply_variant = 2;
+    return o;
+  }
+  static bus::ReaderOptions<bus::FingerState> state_opts() {
+    bus::ReaderOptions<bus::FingerState> o;
+    o.queue_depth = 1024;
+    return o;
+  }
+  const AbilityHandBackend& backend() const {
+    return dynamic_cast<const AbilityHandBackend&>(node.backend());
+  }
+  /// One pass: the gateway at `now`, then the controller answers every new state.
+  void spin(std::uint64_t now) {
+    node.spin_once(now);
+    bus::FingerState s;
+    while (states.take(s)) {
+      last_tick = s.tick;
+      bus::MotorCommand c;
+      c.finger = s.finger;
+      c.tick = s.tick;
+      c.seq = ++seq;
+      c.controller_id = 7;
+      c.duty_pct = std::clamp(1.5 * (20.0 - s.position_deg), -40.0, 40.0);
+      (void)cmd.write(c);
+    }
+    node.spin_once(now);
+  }
+  /// Real time for `s` seconds, a pass every ms; records the largest step of the duties the
+  /// backend will send.
+  void run_for(double s) {
+    const std::uint64_t end = gateway::monotonic_ns() + static_cast<std::uint64_t>(s * 1e9);
+    while (gateway::monotonic_ns() < end) {
+      spin(gateway::monotonic_ns());
+      const auto d = backend().commanded_duty();
+      for (std::size_t f = 0; f < 6; ++f) max_step = std::max(max_step, std::abs(d[f] - prev[f]));
+      prev = d;
+      sleep_ms(1);
+    }
+  }
+  bool all(gateway::FingerMode m) const {
+    for (std::size_t f = 0; f < 6; ++f)
+      if (node.core().mode(f) != m) return false;
+    return true;
+  }
+  EmulatedHand hand;
+  bus::Participant p;
+  gateway::GatewayNode node;
+  bus::Writer<bus::MotorCommand> cmd;
+  bus::Reader<bus::FingerState> states;
+  std::uint64_t seq = 0;
+  std::uint64_t last_tick = 0;
+  std::array<double, 6> prev{};
+  double max_step = 0.0;
+};
+}  // namespace
+
+TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, bumpless recovery") {
+  Stack st(231);
+  st.run_for(1.0);
+  REQUIRE(st.all(gateway::FingerMode::kActive));
+  // The duties reached the hand: every finger moved towards 20 deg.
+  for (double x : st.hand.emu.position_deg()) CHECK(x > 5.0);
+  CHECK(st.max_step <= 5.0 + 1e-9);  // the core's rate limit holds on this backend too
+
+  // A dropped reply, a bad frame, a late reply (each on its own tick): a hold, counted;
+  // nothing goes SAFE.
+  const std::uint64_t missing0 = st.backend().stats().missing_replies;
+  st.hand.emu.inject(Fault::kDropReply, 1);
+  st.run_for(0.1);
+  st.hand.emu.inject(Fault::kBadChecksum, 1);
+  st.run_for(0.1);
+  st.hand.emu.inject(Fault::kGarbage, 1);
+  st.hand.emu.inject(Fault::kSplitFrame, 1);
+  st.run_for(0.1);
+  CHECK(st.backend().stats().missing_replies >= missing0 + 2);
+  CHECK(st.backend().stats().bad_frames >= 1);
+  CHECK(st.all(gateway::FingerMode::kActive));
+  for (std::size_t f = 0; f < 6; ++f) CHECK(st.node.core().counters(f).safe_transitions == 0);
+
+  // Disconnect (the line is dead for 0.3 s): wait without letting the gateway see time pass
+  // until the link deadline is behind; then it is exact: still ACTIVE 0.1 ms before it, SAFE
+  // (cause plant_lost) 0.1 ms after; and that is within 2 Ts of the first reply that did not
+  // come (due at the next tick's start after the last valid one).
+  st.hand.emu.inject(Fault::kDisconnect, 1, 0.3);
+  sleep_ms(40);
+  const std::uint64_t last = st.backend().last_valid_tick_ns();
+  const std::uint64_t deadline = last + st.backend().link_timeout_ns();
+  REQUIRE(gateway::monotonic_ns() > deadline);
+  const auto ts_ns = static_cast<std::uint64_t>(kTs * 1e9);
+  CHECK(deadline - (last + ts_ns) <= 2 * ts_ns);
+  st.spin(deadline - 100'000);
+  CHECK(st.all(gateway::FingerMode::kActive));
+  st.spin(deadline + 100'000);
+  CHECK(st.all(gateway::FingerMode::kSafe));
+  for (std::size_t f = 0; f < 6; ++f) CHECK(st.node.core().safe_cause(f) == gateway::SafeCause::kPlantLost);
+  for (double d : st.backend().commanded_duty()) CHECK(d == 0.0);  // 0 duty: the hand holds
+
+  // Reconnect: replies flow again, the controller answers, and after recover_count fresh
+  // ticks every finger is ACTIVE again, its duty resuming from 0 through the rate limit.
+  st.prev.fill(0.0);
+  st.max_step = 0.0;
+  st.run_for(0.6);
+  CHECK(st.all(gateway::FingerMode::kActive));
+  for (std::size_t f = 0; f < 6; ++f) {
+    CHECK(st.node.core().counters(f).recoveries == 1);
+    CHECK(st.node.core().counters(f).safe_transitions == 1);
+  }
+  CHECK(st.max_step <= 5.0 + 1e-9);  // bumpless: no jump from 0 back to the old duty
+  CHECK(st.backend().stats().replies > 100);
+}
+
+TEST_CASE("hand backend: the Ability Hand parameter set - file and function agree, ICD ratios") {
+  const plant_sim::HandParams f =
+      plant_sim::load_hand_params(DIGITUS_SOURCE_DIR "/plant_sim/config/hand_ability.yaml");
+  const plant_sim::HandParams p = plant_sim::ability_hand_params();
+  CHECK(f == p);
+  // The ICD's ratios (fact sheet), per Digitus finger: 649:1 everywhere but the rotator.
+  for (std::size_t i = 0; i < 5; ++i) CHECK(p.fingers[i].gear_ratio == 649.0);
+  CHECK(p.fingers[5].gear_ratio == 162.45);
+  // 150/32767 deg per count, the API's position unit, to 0.01 %.
+  CHECK(360.0 / p.fingers[1].counts_per_turn == Approx(150.0 / 32767.0).epsilon(1e-4));
+}
