@@ -9,3 +9,7 @@ digitus_add_catch_test(test_hand_backend
   SOURCES test_hand_backend.cpp
   LIBS digitus::gateway digitus::hand_emulator digitus_test_support
   LABELS hand)
+digitus_add_catch_test(test_hand_no_alloc
+  SOURCES test_hand_no_alloc.cpp
+  LIBS digitus::gateway digitus::hand_emulator digitus_test_alloc
+  LABELS hand)
