@@ -333,13 +333,14 @@ HandParams ability_hand_params() {
     const bool rotator = i == 5;  // thumb_abduction = the thumb rotator
     // ICD: 649:1 worm gears on the five flexions, 162.45:1 on the rotator.
     f.gear_ratio = rotator ? 162.45 : 649.0;
-    // Estimate: a motor with a lower Kt = Ke (3 mV s/rad) behind the 649:1 worm gear keeps
-    // the no-load speed of a flexion near the default finger's (about 2 deg/s per % duty),
-    // as the real hand closes in a few tenths of a second; the rotator keeps the default motor.
-    if (!rotator) {
-      f.torque_constant_nm_per_a = 3e-3;
-      f.back_emf_v_s_per_rad = 3e-3;
-    }
+    // Estimates: Kt = Ke = 3 mV s/rad behind the 649:1 worm gear keeps a flexion's no-load
+    // speed near the default finger's (K about 2.1 deg/s per % duty, the real hand closes in a
+    // few tenths of a second); 12 mV s/rad behind the rotator's 162.45:1 gives it the same
+    // linearised K and c (docs/hardware.md), so one design model serves all six DoF as on the
+    // default hand. The real rotator is faster: identify it before tuning a real hand.
+    const double k = rotator ? 12e-3 : 3e-3;
+    f.torque_constant_nm_per_a = k;
+    f.back_emf_v_s_per_rad = k;
     // The API's position unit, 150/32767 deg, as the encoder's quantum.
     f.counts_per_turn = 78641;
   }

@@ -64,6 +64,17 @@ if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
   endforeach()
 endif()
 
+# deploy/manifests/ability-hand-emulated.yaml: the stack on digitus-hand-emulator through the
+# gateway's ability-hand backend (docs/hardware.md); the wall-clock bounds of the simulated plant.
+if(TARGET digitus-gateway AND TARGET digitus-finger AND TARGET digitus-trajectory AND
+   TARGET digitus-sim AND TARGET digitus-launch AND TARGET digitus-hand-emulator)
+  add_test(NAME launch_hand-ability-cyclonedds
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh 169 hand-ability-cyclonedds 4.0 20.0 0)
+  set_tests_properties(launch_hand-ability-cyclonedds PROPERTIES LABELS integration TIMEOUT 90
+    RUN_SERIAL TRUE
+    ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
+
 # deploy/systemd: the unit template, instantiated, passes systemd-analyze verify (the node's
 # real-time setting comes from its args, docs/realtime.md); skipped (77) without systemd.
 add_test(NAME systemd_units_verify

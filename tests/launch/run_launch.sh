@@ -6,7 +6,7 @@
 #   sigint:   SIGINT to the launcher stops every child
 #   monitor:  digitus-bus-probe writers (Fast DDS and Cyclone DDS) -> the report
 #   hand-MODE-VENDOR: a shipped manifest with the real nodes (hand-wall, hand-lockstep,
-#             hand-emg; split = two-board.yaml), tolerances as arguments
+#             hand-emg; split = two-board.yaml; ability = ability-hand-emulated.yaml), tolerances as arguments
 set -uo pipefail
 source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
@@ -171,12 +171,13 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   MAX_RMSE=$3 MAX_ERR=$4 MAX_SAFE=${5:-0}
   M="$DIGITUS_SOURCE_DIR/deploy/manifests/hand-$MODE.yaml"
   [[ $MODE == split ]] && M="$DIGITUS_SOURCE_DIR/deploy/manifests/two-board.yaml"
+  [[ $MODE == ability ]] && M="$DIGITUS_SOURCE_DIR/deploy/manifests/ability-hand-emulated.yaml"
   FLAGS=(--domain "$DOMAIN" --build-dir "$BUILD_DIR" --report report.json --quiet)
   # Wall clock: the run ends at 10 s whatever the fingers are doing, so a SAFE episode in its
   # last ticks (a machine stall, counted below with its cause) cannot recover before the end;
   # the launcher's end-of-run rule (--critical-fingers) is for users, the checks below apply
   # the stall attribution. Lockstep keeps the rule (every finger must end ACTIVE).
-  [[ $MODE == wall || $MODE == split || $MODE == emg ]] && FLAGS+=(--duration 10 --critical-fingers none)
+  [[ $MODE == wall || $MODE == split || $MODE == emg || $MODE == ability ]] && FLAGS+=(--duration 10 --critical-fingers none)
   [[ $VENDOR != mixed ]] && FLAGS+=(--dds "$VENDOR")
   # Real time comes from the manifests' realtime: entries (the launcher itself and its
   # one-shot jobs run at SCHED_OTHER).

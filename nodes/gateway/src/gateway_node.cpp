@@ -288,6 +288,10 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
       states_(p),
       gw_status_(p) {
   last_mode_.fill(FingerMode::kOff);
+  if (backend_->owns_clock()) {
+    clock_ = std::make_unique<bus::Writer<bus::SimClock>>(p);
+    actuation_mirror_ = std::make_unique<bus::Writer<bus::Actuation>>(p);
+  }
   exec_.set_ready([this] { return inputs_received() != seen_inputs_; });
   exec_.set_step([this](const node::StepContext& c) {
     seen_inputs_ = inputs_received();
@@ -309,6 +313,7 @@ void GatewayNode::send_actuation(std::uint64_t now_ns) noexcept {
   a.stamp_ns = now_ns;
   a.seq = ++actuation_seq_;
   if (backend_->send(a) == bus::WriteStatus::kOk) ++actuations_sent_;
+  if (actuation_mirror_) (void)actuation_mirror_->write(a);
   exec_.recorder().mark(a.tick, node::Hop::kActuationWritten, node::now_ns());
   if (!latency_taken_) {
     latency_taken_ = true;
@@ -343,6 +348,15 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
         sent_for_tick_ = false;
         latency_taken_ = false;
         state_sent_ns_ = now_ns;
+      }
+      if (clock_ && !repeat) {  // a hardware plant's tick is the stack's clock
+        bus::SimClock clk;
+        clk.stamp_ns = now_ns;
+        clk.seq = ++clock_seq_;
+        clk.tick = enc.tick;
+        clk.epoch = enc.epoch;
+        clk.sim_time_s = static_cast<double>(enc.tick) * core_.config().ts_s;
+        (void)clock_->write(clk);
       }
       for (std::size_t f = 0; f < kFingers; ++f) {
         if (!core_.config().active[f]) continue;

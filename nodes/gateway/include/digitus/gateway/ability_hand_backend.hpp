@@ -113,6 +113,7 @@ class AbilityHandBackend final : public PlantBackend {
   bool link_ok(std::uint64_t now_ns) const noexcept override;
   void refine_states(std::array<bus::FingerState, kFingerCount>& s) const noexcept override;
   void describe(char* text, std::size_t n) const noexcept override;
+  bool owns_clock() const noexcept override { return true; }
 
   /// Start (monotonic ns) of the last tick whose reply was valid: the link deadline's origin.
   std::uint64_t last_valid_tick_ns() const noexcept { return last_reply_ns_.load(); }

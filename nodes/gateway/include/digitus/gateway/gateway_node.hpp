@@ -39,6 +39,10 @@ class PlantBackend {
   virtual void refine_states(std::array<bus::FingerState, kFingers>& states) const noexcept {
     (void)states;
   }
+  /// True for a hardware plant: its ticks are the stack's clock. The gateway then publishes
+  /// SimClock{k} for every new sample (the trajectory node's clock) and mirrors every
+  /// Actuation on plant/actuation (monitors and recorders; there is no digitus-plant).
+  [[nodiscard]] virtual bool owns_clock() const noexcept { return false; }
   /// A short text for NodeStatus (link health); empty by default.
   virtual void describe(char* text, std::size_t n) const noexcept {
     if (n > 0) text[0] = '\0';
@@ -160,6 +164,10 @@ class GatewayNode {
   std::uint64_t status_seq_ = 0;
   std::uint64_t next_status_ns_ = 0;
   std::uint64_t rejections_logged_ = 0;
+  /// Hardware backends (owns_clock): the stack's clock and the actuation record on the bus.
+  std::unique_ptr<bus::Writer<bus::SimClock>> clock_;
+  std::unique_ptr<bus::Writer<bus::Actuation>> actuation_mirror_;
+  std::uint64_t clock_seq_ = 0;
   bool link_ok_ = true;  ///< the backend's link, as last seen
   std::uint64_t plant_losses_ = 0;
 };
