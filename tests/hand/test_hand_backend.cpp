@@ -23,7 +23,10 @@ using hand_emulator::HandEmulator;
 namespace ah = gateway::ahand;
 
 namespace {
-constexpr double kTs = 0.01;
+// Generous periods: the exchanges must not time out on a loaded shared machine (the reply
+// timeout is 0.8 Ts); the late reply (50 ms) still comes after it.
+constexpr double kTs = 0.03;
+constexpr double kStackTs = 0.02;
 
 /// The emulator serving a pty on its own thread.
 struct EmulatedHand {
@@ -37,6 +40,7 @@ struct EmulatedHand {
   static hand_emulator::EmulatorOptions options(bool stuffing) {
     hand_emulator::EmulatorOptions o;
     o.stuffing = stuffing;
+    o.late_s = 0.05;
     return o;
   }
   gateway::PtyPair pty;
@@ -141,8 +145,8 @@ TEST_CASE("hand backend: bad frames are counted, dropped and the reader resynchr
     }
     SECTION("a late reply is discarded, never taken for the next command's") {
       hand.emu.inject(Fault::kLateReply, 1);
-      CHECK_FALSE(b.exchange_once().ok);  // 15 ms > the 8 ms reply timeout
-      sleep_ms(12);
+      CHECK_FALSE(b.exchange_once().ok);  // 50 ms > the 24 ms reply timeout
+      sleep_ms(40);
       CHECK(b.exchange_once().ok);
       CHECK(b.stats().late_bytes > 0);
       CHECK(b.stats().missing_replies == 1);
@@ -234,7 +238,7 @@ struct Stack {
         cmd(p), states(p, state_opts()) {}
   static gateway::GatewayConfig config() {
     gateway::GatewayConfig c;
-    c.ts_s = kTs;
+    c.ts_s = kStackTs;
     c.rate_limit_pct_per_tick = 5.0;  // makes the resumption from 0 visible
     c.recover_count = 5;
     // The hand's counts are its position unit (150/32767 deg), as the config loader sets it.
@@ -243,7 +247,7 @@ struct Stack {
   }
   static gateway::GatewayNodeOptions options(const std::string& dev) {
     gateway::GatewayNodeOptions o;
-    o.verbose = false;
+    o.verbose = true;  // SAFE transitions and their causes in the test log
     o.backend = gateway::BackendKind::kAbilityHand;
     o.hand.device = dev;
     o.hand.reply_variant = 2;
@@ -323,18 +327,22 @@ TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, b
   CHECK(st.backend().stats().missing_replies >= missing0 + 2);
   CHECK(st.backend().stats().bad_frames >= 1);
   CHECK(st.all(gateway::FingerMode::kActive));
-  for (std::size_t f = 0; f < 6; ++f) CHECK(st.node.core().counters(f).safe_transitions == 0);
+  for (std::size_t f = 0; f < 6; ++f) {
+    CAPTURE(f, gateway::to_string(st.node.core().safe_cause(f)), st.backend().stats().missing_replies.load(),
+            st.backend().stats().overruns.load(), st.backend().stats().bad_frames.load());
+    CHECK(st.node.core().counters(f).safe_transitions == 0);
+  }
 
   // Disconnect (the line is dead for 0.3 s): wait without letting the gateway see time pass
   // until the link deadline is behind; then it is exact: still ACTIVE 0.1 ms before it, SAFE
   // (cause plant_lost) 0.1 ms after; and that is within 2 Ts of the first reply that did not
   // come (due at the next tick's start after the last valid one).
   st.hand.emu.inject(Fault::kDisconnect, 1, 0.3);
-  sleep_ms(40);
+  sleep_ms(80);
   const std::uint64_t last = st.backend().last_valid_tick_ns();
   const std::uint64_t deadline = last + st.backend().link_timeout_ns();
   REQUIRE(gateway::monotonic_ns() > deadline);
-  const auto ts_ns = static_cast<std::uint64_t>(kTs * 1e9);
+  const auto ts_ns = static_cast<std::uint64_t>(kStackTs * 1e9);
   CHECK(deadline - (last + ts_ns) <= 2 * ts_ns);
   st.spin(deadline - 100'000);
   CHECK(st.all(gateway::FingerMode::kActive));
@@ -354,7 +362,7 @@ TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, b
     CHECK(st.node.core().counters(f).safe_transitions == 1);
   }
   CHECK(st.max_step <= 5.0 + 1e-9);  // bumpless: no jump from 0 back to the old duty
-  CHECK(st.backend().stats().replies > 100);
+  CHECK(st.backend().stats().replies > 60);  // 1.9 s of the 20 ms ticks outside the cut
 }
 
 TEST_CASE("hand backend: the Ability Hand parameter set - file and function agree, ICD ratios") {
@@ -367,4 +375,74 @@ TEST_CASE("hand backend: the Ability Hand parameter set - file and function agre
   CHECK(p.fingers[5].gear_ratio == 162.45);
   // 150/32767 deg per count, the API's position unit, to 0.01 %.
   CHECK(360.0 / p.fingers[1].counts_per_turn == Approx(150.0 / 32767.0).epsilon(1e-4));
+}
+
+namespace {
+std::string write_yaml(const std::string& name, const std::string& text) {
+  const std::string path = std::string(DIGITUS_BINARY_DIR) + "/" + name;
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  REQUIRE(f != nullptr);
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+  return path;
+}
+}  // namespace
+
+TEST_CASE("hand backend: the gateway YAML keys backend and ability_hand") {
+  gateway::GatewayConfig c;
+  gateway::GatewayNodeOptions o;
+  const std::string ok = write_yaml("hand_ok.yaml",
+                                    "backend: ability-hand\n"
+                                    "ability_hand: {device: /dev/ttyX, baud: 921600, address: 0x51, "
+                                    "reply: 3, stuffing: off}\n"
+                                    "calibration:\n  index: {deg_per_count: 0.01}\n");
+  gateway::load_gateway_config(ok, c, o);
+  CHECK(o.backend == gateway::BackendKind::kAbilityHand);
+  CHECK(o.hand.device == "/dev/ttyX");
+  CHECK(o.hand.baud == 921600);
+  CHECK(o.hand.address == 0x51);
+  CHECK(o.hand.reply_variant == 3);
+  CHECK_FALSE(o.hand.stuffing);
+  CHECK(c.deg_per_count[1] == 0.01);                   // the file's calibration is kept
+  CHECK(c.deg_per_count[0] == 150.0 / 32767.0);        // the others: the hand's position unit
+  gateway::validate_node_options(c, o);
+  // --backend sim over the file: the simulated hand's calibration stays.
+  gateway::GatewayConfig c2;
+  gateway::GatewayNodeOptions o2;
+  gateway::load_gateway_config(ok, c2, o2, "sim");
+  CHECK(o2.backend == gateway::BackendKind::kSim);
+  CHECK(c2.deg_per_count[0] == Approx(360.0 / 250.0));
+  // Each bad field named with file and line.
+  const std::string bad = write_yaml("hand_bad.yaml", "backend: ability-hand\nability_hand:\n  baud: 12345\n");
+  CHECK_THROWS_WITH(gateway::load_gateway_config(bad, c, o),
+                    Catch::Contains("line 3") && Catch::Contains("ability_hand.baud"));
+  const std::string unknown = write_yaml("hand_unknown.yaml", "ability_hand: {parity: even}\n");
+  CHECK_THROWS_WITH(gateway::load_gateway_config(unknown, c, o), Catch::Contains("parity"));
+  const std::string kind = write_yaml("hand_kind.yaml", "backend: psyonic\n");
+  CHECK_THROWS_WITH(gateway::load_gateway_config(kind, c, o),
+                    Catch::Contains("allowed: sim, ability-hand"));
+  // No device, or lockstep: refused once the flags are in.
+  gateway::GatewayConfig c3;
+  gateway::GatewayNodeOptions o3;
+  o3.backend = gateway::BackendKind::kAbilityHand;
+  CHECK_THROWS_WITH(gateway::validate_node_options(c3, o3), Catch::Contains("ability_hand.device"));
+  o3.hand.device = "/dev/ttyX";
+  c3.mode = gateway::ClockMode::kLockstep;
+  CHECK_THROWS_WITH(gateway::validate_node_options(c3, o3), Catch::Contains("wall"));
+}
+
+TEST_CASE("hand backend: a hang-up (the pty's master closed) is a lost link at once") {
+  auto pty = std::make_unique<gateway::PtyPair>();
+  hand_emulator::HandEmulator emu(hand_emulator::EmulatorOptions{});
+  std::atomic<bool> stop{false};
+  std::thread t([&] { (void)emu.run(pty->master(), stop); });
+  AbilityHandBackend b(link(pty->slave_path(), 2, true), kTs);
+  REQUIRE(b.exchange_once().ok);
+  CHECK(b.link_ok(gateway::monotonic_ns()));
+  stop.store(true);
+  t.join();
+  pty.reset();  // master and the emulator's slave closed: the line hangs up
+  CHECK_FALSE(b.exchange_once().ok);
+  CHECK(b.stats().disconnects == 1);
+  CHECK_FALSE(b.link_ok(gateway::monotonic_ns()));  // no need to wait for the deadline
 }

@@ -199,9 +199,14 @@ ExchangeTiming AbilityHandBackend::exchange_once() noexcept {
   }
   const auto timeout = static_cast<std::uint64_t>(o_.reply_timeout_ts * ts_s_ * 1e9);
   const std::uint64_t deadline = t0 + timeout;
-  if (!port_.write_all(out, k, deadline)) {
+  if (const IoStatus w = port_.write_all(out, k, deadline); w != IoStatus::kOk) {
     ++stats_.write_failures;
     ++stats_.missing_replies;
+    if (w == IoStatus::kClosed) {
+      ++stats_.disconnects;
+      port_.close();
+      port_ok_.store(false);
+    }
     return t;
   }
   const std::uint64_t t_written = monotonic_ns();

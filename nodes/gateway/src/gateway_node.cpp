@@ -229,10 +229,12 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
     << "\nrate_limit_pct_per_tick: " << c.rate_limit_pct_per_tick
     << "\njoint_guard: " << (c.joint_guard ? "true" : "false") << "\ndeadline_ts: " << c.deadline_ts
     << "\nstartup_grace_s: " << c.startup_grace_s << "\nrecover_count: " << c.recover_count
-    << "\nstatus_period_s: " << o.status_period_s << "\nbackend: " << to_string(o.backend)
-    << "\nability_hand: {device: '" << o.hand.device << "', baud: " << o.hand.baud
-    << ", address: " << o.hand.address << ", reply: " << o.hand.reply_variant
-    << ", stuffing: " << (o.hand.stuffing ? "on" : "off") << "}\ncalibration:\n";
+    << "\nstatus_period_s: " << o.status_period_s << "\nbackend: " << to_string(o.backend);
+  if (o.backend == BackendKind::kAbilityHand)
+    s << "\nability_hand: {device: '" << o.hand.device << "', baud: " << o.hand.baud
+      << ", address: " << o.hand.address << ", reply: " << o.hand.reply_variant
+      << ", stuffing: " << (o.hand.stuffing ? "on" : "off") << "}";
+  s << "\ncalibration:\n";
   for (std::size_t f = 0; f < kFingers; ++f)
     s << "  " << bus::finger_name(static_cast<std::uint8_t>(f))
       << ": {deg_per_count: " << c.deg_per_count[f] << ", min_deg: " << c.min_deg[f]

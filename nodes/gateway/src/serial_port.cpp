@@ -107,24 +107,25 @@ bool SerialPort::try_open(const std::string& path, int baud) noexcept {
   }
 }
 
-bool SerialPort::write_all(const std::uint8_t* b, std::size_t n, std::uint64_t deadline_ns) noexcept {
+IoStatus SerialPort::write_all(const std::uint8_t* b, std::size_t n,
+                               std::uint64_t deadline_ns) noexcept {
   std::size_t done = 0;
   while (done < n) {
-    if (fd_ < 0) return false;
+    if (fd_ < 0) return IoStatus::kClosed;
     const ssize_t w = ::write(fd_, b + done, n - done);
     if (w > 0) {
       done += static_cast<std::size_t>(w);
       continue;
     }
     if (w < 0 && errno == EINTR) continue;
-    if (w < 0 && errno != EAGAIN) return false;
+    if (w < 0 && errno != EAGAIN) return IoStatus::kClosed;  // EIO, ENXIO, ENODEV: hang-up
     pollfd p{fd_, POLLOUT, 0};
     const int ms = poll_ms(deadline_ns);
-    if (ms == 0) return false;
-    if (::poll(&p, 1, ms) < 0 && errno != EINTR) return false;
-    if ((p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0) return false;
+    if (ms == 0) return IoStatus::kTimeout;
+    if (::poll(&p, 1, ms) < 0 && errno != EINTR) return IoStatus::kClosed;
+    if ((p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0) return IoStatus::kClosed;
   }
-  return true;
+  return IoStatus::kOk;
 }
 
 IoStatus SerialPort::read_some(std::uint8_t* b, std::size_t cap, std::uint64_t deadline_ns,
@@ -146,8 +147,15 @@ IoStatus SerialPort::read_some(std::uint8_t* b, std::size_t cap, std::uint64_t d
     const int pr = ::poll(&p, 1, ms);
     if (pr < 0 && errno != EINTR) return IoStatus::kClosed;
     if (pr == 0 && monotonic_ns() >= deadline_ns) return IoStatus::kTimeout;
-    if ((p.revents & POLLIN) == 0 && (p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0)
+    if ((p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0) {
+      // Hang-up: what is still buffered is delivered first, then the link is gone.
+      const ssize_t last = ::read(fd_, b, cap);
+      if (last > 0) {
+        n = static_cast<std::size_t>(last);
+        return IoStatus::kOk;
+      }
       return IoStatus::kClosed;
+    }
   }
 }
 

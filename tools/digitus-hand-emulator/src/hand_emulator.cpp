@@ -263,8 +263,12 @@ int HandEmulator::run(int fd, const std::atomic<bool>& stop) {
       }
     }
     // Idle-line framing: a full-length command at once, a truncated one after an idle gap.
-    if (!o_.stuffing && raw_len > 0 &&
-        (raw_len >= ah::kCommandBytes || now >= raw_last_ns + idle_gap)) {
+    while (!o_.stuffing && raw_len >= ah::kCommandBytes) {
+      on_frame(fd, raw.data(), ah::kCommandBytes, now);
+      for (std::size_t j = ah::kCommandBytes; j < raw_len; ++j) raw[j - ah::kCommandBytes] = raw[j];
+      raw_len -= ah::kCommandBytes;
+    }
+    if (!o_.stuffing && raw_len > 0 && now >= raw_last_ns + idle_gap) {
       on_frame(fd, raw.data(), raw_len, now);
       raw_len = 0;
     }

@@ -45,9 +45,8 @@ class SerialPort {
   [[nodiscard]] int fd() const noexcept { return fd_; }
   [[nodiscard]] const char* error() const noexcept { return error_; }
 
-  /// Writes all n bytes, waiting (poll) until deadline_ns (CLOCK_MONOTONIC, node::now_ns);
-  /// false on a timeout or an error.
-  bool write_all(const std::uint8_t* b, std::size_t n, std::uint64_t deadline_ns) noexcept;
+  /// Writes all n bytes, waiting (poll) until deadline_ns (CLOCK_MONOTONIC, node::now_ns).
+  IoStatus write_all(const std::uint8_t* b, std::size_t n, std::uint64_t deadline_ns) noexcept;
   /// Reads what is there, or waits for bytes until deadline_ns. n: bytes read.
   IoStatus read_some(std::uint8_t* b, std::size_t cap, std::uint64_t deadline_ns,
                      std::size_t& n) noexcept;
