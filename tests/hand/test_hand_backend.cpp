@@ -363,6 +363,15 @@ TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, b
   }
   CHECK(st.max_step <= 5.0 + 1e-9);  // bumpless: no jump from 0 back to the old duty
   CHECK(st.backend().stats().replies > 60);  // 1.9 s of the 20 ms ticks outside the cut
+
+  // E-stop: every finger SAFE, and the hand itself gets 0 duty with the next frame.
+  bus::Writer<bus::EmergencyStop> estop(st.p);
+  bus::EmergencyStop es;
+  es.engaged = true;
+  REQUIRE(estop.write(es) == bus::WriteStatus::kOk);
+  st.run_for(0.1);
+  CHECK(st.all(gateway::FingerMode::kSafe));
+  for (double d : st.hand.emu.duty_pct()) CHECK(d == 0.0);
 }
 
 TEST_CASE("hand backend: the Ability Hand parameter set - file and function agree, ICD ratios") {
