@@ -75,8 +75,8 @@ void run_case(const char* name, double rate_hz, int variant, int baud, double se
       "%-28s ticks %zu ok %zu | backend own time p50 %7.1f us p99 %7.1f us | whole tick "
       "p50 %7.1f us p99 %7.1f us | pty round trip p50 %7.1f us p99 %7.1f us | + line time at "
       "%d baud %.0f us (%zu + %zu bytes stuffed, min)\n",
-      name, n, ok, pct(busy, 0.5), pct(busy, 0.99), pct(tick, 0.5), pct(tick, 0.99),
-      pct(rtt, 0.5), pct(rtt, 0.99), baud, line_us, cmd, reply);
+      name, n, ok, pct(busy, 0.5), pct(busy, 0.99), pct(tick, 0.5), pct(tick, 0.99), pct(rtt, 0.5),
+      pct(rtt, 0.99), baud, line_us, cmd, reply);
 }
 }  // namespace
 

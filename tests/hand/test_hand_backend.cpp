@@ -65,7 +65,8 @@ TEST_CASE("hand backend: duties reach the hand and replies come back in Digitus 
       CAPTURE(stuffing, variant);
       EmulatedHand hand(stuffing);
       std::array<std::uint16_t, ah::kTouchSensors> touch{};
-      for (std::size_t i = 0; i < touch.size(); ++i) touch[i] = static_cast<std::uint16_t>(100 * i + 7);
+      for (std::size_t i = 0; i < touch.size(); ++i)
+        touch[i] = static_cast<std::uint16_t>(100 * i + 7);
       hand.emu.set_touch(touch);
       AbilityHandBackend b(link(hand.pty.slave_path(), variant, stuffing), kTs);
       bus::Actuation a;
@@ -80,14 +81,15 @@ TEST_CASE("hand backend: duties reach the hand and replies come back in Digitus 
       CHECK(b.stats().bad_frames == 0);
       // The hand applies exactly the commanded duties (to the 1/3546 of the wire)...
       const auto duty = hand.emu.duty_pct();
-      for (std::size_t f = 0; f < 6; ++f) CHECK(duty[f] == Approx(a.duty_pct[f]).margin(100.0 / 3546));
+      for (std::size_t f = 0; f < 6; ++f)
+        CHECK(duty[f] == Approx(a.duty_pct[f]).margin(100.0 / 3546));
       // ...and the backend reads the hand's angles back with Digitus's sign (positive closes,
       // the thumb rotator included) to the wire's resolution.
       (void)b.exchange_once();
       gateway::HandReading r;
       REQUIRE(b.latest(r));
       const auto pos = hand.emu.position_deg();
-      CHECK(pos[5] > 1.0);   // the rotator moved in its positive (closing) direction
+      CHECK(pos[5] > 1.0);  // the rotator moved in its positive (closing) direction
       CHECK(r.position_deg[5] > 1.0);
       CHECK(r.position_deg[1] > 1.0);
       CHECK(r.position_deg[0] > 1.0);
@@ -234,8 +236,11 @@ namespace {
 /// controller on the fake bus: duty = 1.5 (20 deg - position), one command per FingerState.
 struct Stack {
   explicit Stack(int domain)
-      : hand(true), p(test::fake_bus(domain)), node(p, config(), options(hand.pty.slave_path())),
-        cmd(p), states(p, state_opts()) {}
+      : hand(true),
+        p(test::fake_bus(domain)),
+        node(p, config(), options(hand.pty.slave_path())),
+        cmd(p),
+        states(p, state_opts()) {}
   static gateway::GatewayConfig config() {
     gateway::GatewayConfig c;
     c.ts_s = kStackTs;
@@ -328,8 +333,9 @@ TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, b
   CHECK(st.backend().stats().bad_frames >= 1);
   CHECK(st.all(gateway::FingerMode::kActive));
   for (std::size_t f = 0; f < 6; ++f) {
-    CAPTURE(f, gateway::to_string(st.node.core().safe_cause(f)), st.backend().stats().missing_replies.load(),
-            st.backend().stats().overruns.load(), st.backend().stats().bad_frames.load());
+    CAPTURE(f, gateway::to_string(st.node.core().safe_cause(f)),
+            st.backend().stats().missing_replies.load(), st.backend().stats().overruns.load(),
+            st.backend().stats().bad_frames.load());
     CHECK(st.node.core().counters(f).safe_transitions == 0);
   }
 
@@ -348,7 +354,8 @@ TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, b
   CHECK(st.all(gateway::FingerMode::kActive));
   st.spin(deadline + 100'000);
   CHECK(st.all(gateway::FingerMode::kSafe));
-  for (std::size_t f = 0; f < 6; ++f) CHECK(st.node.core().safe_cause(f) == gateway::SafeCause::kPlantLost);
+  for (std::size_t f = 0; f < 6; ++f)
+    CHECK(st.node.core().safe_cause(f) == gateway::SafeCause::kPlantLost);
   for (double d : st.backend().commanded_duty()) CHECK(d == 0.0);  // 0 duty: the hand holds
 
   // Reconnect: replies flow again, the controller answers, and after recover_count fresh
@@ -361,7 +368,7 @@ TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, b
     CHECK(st.node.core().counters(f).recoveries == 1);
     CHECK(st.node.core().counters(f).safe_transitions == 1);
   }
-  CHECK(st.max_step <= 5.0 + 1e-9);  // bumpless: no jump from 0 back to the old duty
+  CHECK(st.max_step <= 5.0 + 1e-9);          // bumpless: no jump from 0 back to the old duty
   CHECK(st.backend().stats().replies > 60);  // 1.9 s of the 20 ms ticks outside the cut
 
   // E-stop: every finger SAFE, and the hand itself gets 0 duty with the next frame.
@@ -400,11 +407,12 @@ std::string write_yaml(const std::string& name, const std::string& text) {
 TEST_CASE("hand backend: the gateway YAML keys backend and ability_hand") {
   gateway::GatewayConfig c;
   gateway::GatewayNodeOptions o;
-  const std::string ok = write_yaml("hand_ok.yaml",
-                                    "backend: ability-hand\n"
-                                    "ability_hand: {device: /dev/ttyX, baud: 921600, address: 0x51, "
-                                    "reply: 3, stuffing: off}\n"
-                                    "calibration:\n  index: {deg_per_count: 0.01}\n");
+  const std::string ok =
+      write_yaml("hand_ok.yaml",
+                 "backend: ability-hand\n"
+                 "ability_hand: {device: /dev/ttyX, baud: 921600, address: 0x51, "
+                 "reply: 3, stuffing: off}\n"
+                 "calibration:\n  index: {deg_per_count: 0.01}\n");
   gateway::load_gateway_config(ok, c, o);
   CHECK(o.backend == gateway::BackendKind::kAbilityHand);
   CHECK(o.hand.device == "/dev/ttyX");
@@ -412,8 +420,8 @@ TEST_CASE("hand backend: the gateway YAML keys backend and ability_hand") {
   CHECK(o.hand.address == 0x51);
   CHECK(o.hand.reply_variant == 3);
   CHECK_FALSE(o.hand.stuffing);
-  CHECK(c.deg_per_count[1] == 0.01);                   // the file's calibration is kept
-  CHECK(c.deg_per_count[0] == 150.0 / 32767.0);        // the others: the hand's position unit
+  CHECK(c.deg_per_count[1] == 0.01);             // the file's calibration is kept
+  CHECK(c.deg_per_count[0] == 150.0 / 32767.0);  // the others: the hand's position unit
   gateway::validate_node_options(c, o);
   // --backend sim over the file: the simulated hand's calibration stays.
   gateway::GatewayConfig c2;
@@ -422,7 +430,8 @@ TEST_CASE("hand backend: the gateway YAML keys backend and ability_hand") {
   CHECK(o2.backend == gateway::BackendKind::kSim);
   CHECK(c2.deg_per_count[0] == Approx(360.0 / 250.0));
   // Each bad field named with file and line.
-  const std::string bad = write_yaml("hand_bad.yaml", "backend: ability-hand\nability_hand:\n  baud: 12345\n");
+  const std::string bad =
+      write_yaml("hand_bad.yaml", "backend: ability-hand\nability_hand:\n  baud: 12345\n");
   CHECK_THROWS_WITH(gateway::load_gateway_config(bad, c, o),
                     Catch::Contains("line 3") && Catch::Contains("ability_hand.baud"));
   const std::string unknown = write_yaml("hand_unknown.yaml", "ability_hand: {parity: even}\n");

@@ -33,13 +33,15 @@ std::uint32_t draw_epoch() noexcept {
 
 void validate_device(const std::string& device) {
   if (device.empty())
-    throw ConfigError("ability_hand.device: required with backend ability-hand (the serial "
-                      "device, e.g. /dev/ttyUSB0, or the emulator's pty)");
+    throw ConfigError(
+        "ability_hand.device: required with backend ability-hand (the serial "
+        "device, e.g. /dev/ttyUSB0, or the emulator's pty)");
 }
 void validate_baud(int baud) {
   if (!baud_supported(baud))
-    throw ConfigError("ability_hand.baud: " + std::to_string(baud) + " is not supported; allowed: " +
-                      supported_bauds() + " (the hand: 460800 on UART, 921600/1000000 on RS485)");
+    throw ConfigError("ability_hand.baud: " + std::to_string(baud) +
+                      " is not supported; allowed: " + supported_bauds() +
+                      " (the hand: 460800 on UART, 921600/1000000 on RS485)");
 }
 void validate_address(int address) {
   if (address < 0 || address > 0xFF)
@@ -91,7 +93,8 @@ AbilityHandBackend::AbilityHandBackend(const AbilityHandOptions& o, double ts_s,
   if (exec != nullptr) {
     // The executor's wake-up for an input: a trigger (thread dispatch) or a callback that
     // steps the gateway on the calling thread (listener dispatch).
-    bus::ReaderOptions<bus::EncoderSample> w = exec->input(bus::ReaderOptions<bus::EncoderSample>{});
+    bus::ReaderOptions<bus::EncoderSample> w =
+        exec->input(bus::ReaderOptions<bus::EncoderSample>{});
     trigger_ = w.trigger;
     listener_ = std::move(w.on_sample);
   }
@@ -254,7 +257,8 @@ bool AbilityHandBackend::read_reply(std::uint64_t deadline_ns, ahand::Reply& r) 
       // reader slides by one byte to the next plausible header.
       if (raw_len_ < raw_.size()) raw_[raw_len_++] = b;
       while (raw_len_ >= want) {
-        if (ahand::decode_reply(raw_.data(), want, o_.reply_variant, r) == ahand::DecodeStatus::kOk) {
+        if (ahand::decode_reply(raw_.data(), want, o_.reply_variant, r) ==
+            ahand::DecodeStatus::kOk) {
           raw_len_ = 0;
           return true;
         }
@@ -289,10 +293,10 @@ void AbilityHandBackend::publish(const ahand::Reply& r, std::uint64_t rx_ns) noe
     h.current_a[f] = r.has_current ? sign * r.current[w] / o_.current_units_per_amp : 0.0;
     s.current_a[f] = h.current_a[f];
     // Joint speed = rotor speed / gear ratio (ICD: int16 / 4 rad/s at the rotor).
-    h.velocity_deg_s[f] = r.has_velocity ? sign * r.rotor_velocity[w] *
-                                               ahand::kRotorRadPerSPerUnit /
-                                               ahand::kWireGearRatio[w] * kRadToDeg
-                                         : 0.0;
+    h.velocity_deg_s[f] = r.has_velocity
+                              ? sign * r.rotor_velocity[w] * ahand::kRotorRadPerSPerUnit /
+                                    ahand::kWireGearRatio[w] * kRadToDeg
+                              : 0.0;
     h.over_limit[f] = (r.over_limit >> w) & 1U;
   }
   if (r.has_touch)
@@ -341,7 +345,8 @@ bool AbilityHandBackend::link_ok(std::uint64_t now_ns) const noexcept {
   return now_ns <= last_reply_ns_.load() + link_timeout_ns();
 }
 
-void AbilityHandBackend::refine_states(std::array<bus::FingerState, kFingerCount>& s) const noexcept {
+void AbilityHandBackend::refine_states(
+    std::array<bus::FingerState, kFingerCount>& s) const noexcept {
   std::lock_guard<std::mutex> g(mutex_);
   for (std::size_t f = 0; f < kFingerCount; ++f) {
     if (taken_.has_velocity) s[f].velocity_deg_s = taken_.velocity_deg_s[f];
@@ -355,8 +360,7 @@ void AbilityHandBackend::describe(char* text, std::size_t n) const noexcept {
     std::lock_guard<std::mutex> g(mutex_);
     ol = reading_.over_limit_bits;
   }
-  std::snprintf(text, n, "hand %s bad %llu miss %llu ol 0x%02X",
-                port_ok_.load() ? "up" : "down",
+  std::snprintf(text, n, "hand %s bad %llu miss %llu ol 0x%02X", port_ok_.load() ? "up" : "down",
                 static_cast<unsigned long long>(stats_.bad_frames.load()),
                 static_cast<unsigned long long>(stats_.missing_replies.load()), ol);
 }

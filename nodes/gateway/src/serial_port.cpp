@@ -19,9 +19,9 @@ struct BaudEntry {
   int baud;
   speed_t code;
 };
-constexpr BaudEntry kBauds[] = {{9600, B9600},     {19200, B19200},     {38400, B38400},
-                                {57600, B57600},   {115200, B115200},   {230400, B230400},
-                                {460800, B460800}, {921600, B921600},   {1000000, B1000000},
+constexpr BaudEntry kBauds[] = {{9600, B9600},      {19200, B19200},   {38400, B38400},
+                                {57600, B57600},    {115200, B115200}, {230400, B230400},
+                                {460800, B460800},  {921600, B921600}, {1000000, B1000000},
                                 {2000000, B2000000}};
 speed_t baud_code(int baud) noexcept {
   for (const auto& e : kBauds)
@@ -58,7 +58,7 @@ void configure_raw(int fd, int baud, const std::string& what) {
     throw RunTimeError(what + ": tcgetattr: " + errno_text(errno) + " (not a serial device?)");
   ::cfmakeraw(&t);  // no echo, no canonical mode, no signals, no CR/LF mapping, 8 bit
   t.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | PARENB | CRTSCTS | CSIZE);
-  t.c_cflag |= CS8 | CLOCAL | CREAD;                      // 8N1, ignore modem lines
+  t.c_cflag |= CS8 | CLOCAL | CREAD;                          // 8N1, ignore modem lines
   t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);  // no software flow control
   t.c_cc[VMIN] = 0;  // read() returns what is there: the deadline lives in poll()
   t.c_cc[VTIME] = 0;
@@ -84,9 +84,9 @@ void SerialPort::open(const std::string& path, int baud) {
   close();
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0)
-    throw RunTimeError("serial device '" + path + "': " + errno_text(errno) +
-                       (errno == EACCES ? " (add the user to the dialout group, docs/hardware.md)"
-                                        : ""));
+    throw RunTimeError(
+        "serial device '" + path + "': " + errno_text(errno) +
+        (errno == EACCES ? " (add the user to the dialout group, docs/hardware.md)" : ""));
   try {
     configure_raw(fd, baud, "serial device '" + path + "'");
   } catch (...) {

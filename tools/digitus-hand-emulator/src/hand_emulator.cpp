@@ -13,7 +13,7 @@
 
 namespace digitus::hand_emulator {
 namespace {
-constexpr const char* kFaultNames[] = {"bad-checksum", "drop",   "late",   "garbage",
+constexpr const char* kFaultNames[] = {"bad-checksum", "drop",       "late",   "garbage",
                                        "split",        "disconnect", "frozen", "over-limit"};
 std::int16_t sat16(double v) noexcept {
   if (!std::isfinite(v)) return 0;
@@ -46,7 +46,8 @@ HandEmulator::HandEmulator(EmulatorOptions o, const plant_sim::HandParams& hand)
     : o_(std::move(o)), hand_(hand, o_.seed), rng_(o_.seed * 0x9E3779B97F4A7C15ULL + 1) {
   if (!o_.log_path.empty()) {
     log_ = std::fopen(o_.log_path.c_str(), "w");
-    if (log_ == nullptr) throw FileError("hand emulator: cannot write the log '" + o_.log_path + "'");
+    if (log_ == nullptr)
+      throw FileError("hand emulator: cannot write the log '" + o_.log_path + "'");
     std::fprintf(log_, "t,finger,setpoint,position,duty,current,energy\n");
   }
 }
@@ -88,7 +89,8 @@ bool HandEmulator::take_fault(Fault f) noexcept {
 
 void HandEmulator::advance(std::uint64_t now_ns) noexcept {
   if (last_ns_ == 0) last_ns_ = now_ns;
-  if (stats_.api_mode.load() && now_ns > last_valid_ns_ + static_cast<std::uint64_t>(o_.watchdog_s * 1e9)) {
+  if (stats_.api_mode.load() &&
+      now_ns > last_valid_ns_ + static_cast<std::uint64_t>(o_.watchdog_s * 1e9)) {
     // The hand's own watchdog: out of API mode, motors unpowered (the worm gears hold).
     stats_.api_mode.store(false);
     ++stats_.watchdog_exits;

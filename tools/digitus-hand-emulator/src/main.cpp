@@ -30,7 +30,8 @@ ScheduledFault parse_schedule(const std::string& s) {
   using digitus::ConfigError;
   const auto at = s.find('@');
   if (at == std::string::npos)
-    throw ConfigError("--fault '" + s + "': expected NAME[:COUNT]@SECONDS (disconnect: NAME:SECONDS@SECONDS)");
+    throw ConfigError("--fault '" + s +
+                      "': expected NAME[:COUNT]@SECONDS (disconnect: NAME:SECONDS@SECONDS)");
   std::string head = s.substr(0, at);
   ScheduledFault f;
   try {
@@ -56,8 +57,9 @@ ScheduledFault parse_schedule(const std::string& s) {
 
 int main(int argc, char** argv) {
   using namespace digitus;
-  CLI::App app("digitus-hand-emulator: a PSYONIC Ability Hand (UART API, byte for byte) driven by "
-               "plant_sim's hand with Ability Hand parameters, on a pty or a serial device");
+  CLI::App app(
+      "digitus-hand-emulator: a PSYONIC Ability Hand (UART API, byte for byte) driven by "
+      "plant_sim's hand with Ability Hand parameters, on a pty or a serial device");
   std::string device, link, hand_file, stuffing = "on", address_s = "0x50";
   int baud = 460800;
   double duration = 0.0;
@@ -69,14 +71,16 @@ int main(int argc, char** argv) {
   app.add_option("--address", address_s, "slave address")->capture_default_str();
   app.add_option("--stuffing", stuffing, "PPP byte stuffing: on | off")->capture_default_str();
   app.add_option("--hand", hand_file, "plant_sim hand YAML (default: the Ability Hand set)");
-  app.add_option("--log", o.log_path, "plant CSV log (t,finger,setpoint,position,duty,current,energy)");
+  app.add_option("--log", o.log_path,
+                 "plant CSV log (t,finger,setpoint,position,duty,current,energy)");
   app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT/SIGTERM)");
   app.add_option("--fault", faults,
                  "inject NAME[:COUNT]@T (T s after start; disconnect: NAME:SECONDS@T); names: "
                  "bad-checksum, drop, late, garbage, split, disconnect, frozen, over-limit");
   app.add_option("--late", o.late_s, "delay of a late reply, s")->capture_default_str();
   app.add_option("--seed", o.seed, "seed of the garbage bytes and the plant noise");
-  if (const int rc = parse_command_line(app, argc, argv, "digitus-hand-emulator"); rc >= 0) return rc;
+  if (const int rc = parse_command_line(app, argc, argv, "digitus-hand-emulator"); rc >= 0)
+    return rc;
   return run_main("digitus-hand-emulator", [&]() -> int {
     if (stuffing != "on" && stuffing != "off")
       throw ConfigError("--stuffing '" + stuffing + "': allowed: on, off");
@@ -94,8 +98,8 @@ int main(int argc, char** argv) {
     if (!(duration >= 0)) throw ConfigError("--duration must be >= 0");
     std::vector<ScheduledFault> schedule;
     for (const auto& f : faults) schedule.push_back(parse_schedule(f));
-    const plant_sim::HandParams params =
-        hand_file.empty() ? plant_sim::ability_hand_params() : plant_sim::load_hand_params(hand_file);
+    const plant_sim::HandParams params = hand_file.empty() ? plant_sim::ability_hand_params()
+                                                           : plant_sim::load_hand_params(hand_file);
     hand_emulator::HandEmulator emu(o, params);
 
     std::unique_ptr<gateway::PtyPair> pty;

@@ -23,11 +23,11 @@ namespace digitus::gateway {
 /// The link's settings (YAML `ability_hand:` and the flags --device, --baud, --address,
 /// --reply, --stuffing; the same validators below for both).
 struct AbilityHandOptions {
-  std::string device;          ///< serial device (a pty for the emulator); required
-  int baud = 460800;           ///< the hand's UART default
+  std::string device;  ///< serial device (a pty for the emulator); required
+  int baud = 460800;   ///< the hand's UART default
   int address = ahand::kDefaultAddress;
-  int reply_variant = 2;       ///< 1: position+current+touch, 2: position+velocity+touch, 3: no touch
-  bool stuffing = true;        ///< PPP framing (hand settings 46 and 47 enabled)
+  int reply_variant = 2;  ///< 1: position+current+touch, 2: position+velocity+touch, 3: no touch
+  bool stuffing = true;   ///< PPP framing (hand settings 46 and 47 enabled)
   double current_units_per_amp = ahand::kDefaultCurrentUnitsPerAmp;
   /// A reply is awaited this fraction of Ts after its command; later bytes are a late reply,
   /// discarded before the next command.
@@ -79,10 +79,10 @@ struct HandLinkStats {
   std::atomic<std::uint64_t> late_bytes{0};       ///< bytes of late replies, discarded
   std::atomic<std::uint64_t> dropped_bytes{0};    ///< out-of-sync bytes (resynchronisation)
   std::atomic<std::uint64_t> write_failures{0};
-  std::atomic<std::uint64_t> disconnects{0};      ///< hang-ups / read errors (port reopened)
-  std::atomic<std::uint64_t> link_losses{0};      ///< link_timeout passed without a reply
+  std::atomic<std::uint64_t> disconnects{0};  ///< hang-ups / read errors (port reopened)
+  std::atomic<std::uint64_t> link_losses{0};  ///< link_timeout passed without a reply
   std::atomic<std::uint64_t> over_limit_replies{0};
-  std::atomic<std::uint64_t> overruns{0};         ///< ticks started later than Ts/2
+  std::atomic<std::uint64_t> overruns{0};  ///< ticks started later than Ts/2
 };
 
 /// One exchange's timing, for the benchmark.

@@ -107,12 +107,11 @@ struct Command {
   std::size_t values = 0;  ///< motor values present (a frame may be truncated)
   std::array<std::int16_t, kDof> wire{};
 };
-enum class [[nodiscard]] DecodeStatus : std::uint8_t {
-  kOk,
-  kBadChecksum,
-  kBadLength,    ///< not the length the header implies
-  kBadHeader,    ///< not a reply of the expected variant / not a known command
-  kWrongAddress  ///< a command for another slave
+enum class [[nodiscard]] DecodeStatus : std::uint8_t{
+    kOk, kBadChecksum,
+    kBadLength,    ///< not the length the header implies
+    kBadHeader,    ///< not a reply of the expected variant / not a known command
+    kWrongAddress  ///< a command for another slave
 };
 const char* to_string(DecodeStatus s) noexcept;
 /// One unstuffed command frame (address, header, 0..6 int16, checksum).
@@ -123,9 +122,9 @@ DecodeStatus decode_command(const std::uint8_t* b, std::size_t n, std::uint8_t a
 struct Reply {
   std::uint8_t header = 0;
   int variant = 0;
-  std::array<std::int16_t, kDof> position{};        ///< int16 * 150 / 32767 deg
-  std::array<std::int16_t, kDof> current{};         ///< variants 1, 3: int16 / C A
-  std::array<std::int16_t, kDof> rotor_velocity{};  ///< variants 2, 3: int16 / 4 rad/s
+  std::array<std::int16_t, kDof> position{};         ///< int16 * 150 / 32767 deg
+  std::array<std::int16_t, kDof> current{};          ///< variants 1, 3: int16 / C A
+  std::array<std::int16_t, kDof> rotor_velocity{};   ///< variants 2, 3: int16 / 4 rad/s
   std::array<std::uint16_t, kTouchSensors> touch{};  ///< variants 1, 2: 12-bit ADC values
   std::uint8_t over_limit = 0;  ///< bit w set: wire slot w is not following its command
   bool has_current = false;

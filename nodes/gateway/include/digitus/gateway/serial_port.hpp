@@ -21,10 +21,10 @@ const char* supported_bauds() noexcept;
 void configure_raw(int fd, int baud, const std::string& what);
 
 /// Result of one bounded read.
-enum class [[nodiscard]] IoStatus : std::uint8_t {
-  kOk,       ///< bytes read (n > 0)
-  kTimeout,  ///< the deadline passed with nothing to read
-  kClosed    ///< hang-up or an error: the link is gone (close and reopen)
+enum class [[nodiscard]] IoStatus : std::uint8_t{
+    kOk,       ///< bytes read (n > 0)
+    kTimeout,  ///< the deadline passed with nothing to read
+    kClosed    ///< hang-up or an error: the link is gone (close and reopen)
 };
 
 class SerialPort {

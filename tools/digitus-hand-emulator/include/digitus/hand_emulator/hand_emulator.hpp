@@ -38,13 +38,13 @@ Fault parse_fault(const std::string& name);
 
 struct EmulatorOptions {
   std::uint8_t address = ah::kDefaultAddress;
-  bool stuffing = true;              ///< PPP framing of commands and replies (settings 46/47)
-  double watchdog_s = 0.3;           ///< API mode left this long after the last valid frame
+  bool stuffing = true;     ///< PPP framing of commands and replies (settings 46/47)
+  double watchdog_s = 0.3;  ///< API mode left this long after the last valid frame
   double current_units_per_amp = ah::kDefaultCurrentUnitsPerAmp;
-  double idle_gap_s = 0.0005;        ///< without stuffing: a frame ends after this idle time
-  double late_s = 0.015;             ///< kLateReply delay
-  double split_pause_s = 0.002;      ///< kSplitFrame pause between the halves
-  std::size_t garbage_bytes = 7;     ///< kGarbage
+  double idle_gap_s = 0.0005;           ///< without stuffing: a frame ends after this idle time
+  double late_s = 0.015;                ///< kLateReply delay
+  double split_pause_s = 0.002;         ///< kSplitFrame pause between the halves
+  std::size_t garbage_bytes = 7;        ///< kGarbage
   std::uint8_t over_limit_mask = 0x21;  ///< kOverLimit (wire bits)
   std::string log_path;  ///< plant CSV (t,finger,setpoint,position,duty,current,energy), "" none
   std::uint64_t seed = 1;
@@ -52,11 +52,11 @@ struct EmulatorOptions {
 
 /// Counters (read from any thread).
 struct EmulatorStats {
-  std::atomic<std::uint64_t> frames{0};       ///< valid command frames
-  std::atomic<std::uint64_t> bad_frames{0};   ///< checksum / length / header / address
+  std::atomic<std::uint64_t> frames{0};      ///< valid command frames
+  std::atomic<std::uint64_t> bad_frames{0};  ///< checksum / length / header / address
   std::atomic<std::uint64_t> replies{0};
-  std::atomic<std::uint64_t> faults{0};       ///< replies a fault changed or suppressed
-  std::atomic<std::uint64_t> exits{0};        ///< 0x7C frames
+  std::atomic<std::uint64_t> faults{0};  ///< replies a fault changed or suppressed
+  std::atomic<std::uint64_t> exits{0};   ///< 0x7C frames
   std::atomic<std::uint64_t> watchdog_exits{0};
   std::atomic<bool> api_mode{false};
 };
