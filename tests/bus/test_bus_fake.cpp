@@ -29,7 +29,7 @@ TEST_CASE("fake: a written sample reaches latest() and take_new() once", "[bus][
   REQUIRE(r.take_new(got));
   CHECK(got.finger == 2);
   CHECK(got.tick == 7);
-  CHECK(got.position_deg == 1.5 * 2 + 7);
+  CHECK(got.position_deg == sent.position_deg);
   CHECK_FALSE(r.take_new(got));  // nothing new
   REQUIRE(r.latest(got));        // but the latest value stays
   CHECK(got.tick == 7);

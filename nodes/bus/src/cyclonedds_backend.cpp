@@ -60,42 +60,35 @@ bool get(C in, V& v) {
   return true;
 }
 
-// Every message both ways, from the one field list (messages.hpp).
-#define DIGITUS_PUT_(n) put(p.n, g.n);
-#define DIGITUS_GET_(n) ok = get(g.n, p.n) && ok;
-#define DIGITUS_CONVERT_(T)                          \
-  void to_c(const T& p, digitus_msg_##T& g) {        \
-    DIGITUS_FIELDS_##T(DIGITUS_PUT_)                 \
-  }                                                  \
-  bool from_c(const digitus_msg_##T& g, T& p) {      \
-    bool ok = true; /* false: over a bound */        \
-    DIGITUS_FIELDS_##T(DIGITUS_GET_) return ok;      \
-  }
-DIGITUS_MESSAGE_TYPES(DIGITUS_CONVERT_)
-#undef DIGITUS_CONVERT_
-#undef DIGITUS_GET_
-#undef DIGITUS_PUT_
-
+// Every message's C type, descriptor and field pairs, from the one field list (messages.def):
+// CType<T>::each(p, c, op) calls op(p.field, c.field) for each field.
 template <class P>
 struct CType;
-#define DIGITUS_CTYPE(T)                                                            \
-  template <>                                                                       \
-  struct CType<T> {                                                                 \
-    using type = digitus_msg_##T;                                                   \
-    static const dds_topic_descriptor_t* desc() { return &digitus_msg_##T##_desc; } \
-  };
-DIGITUS_CTYPE(EmgFrame)
-DIGITUS_CTYPE(GraspIntent)
-DIGITUS_CTYPE(TrajectoryWindow)
-DIGITUS_CTYPE(MotorCommand)
-DIGITUS_CTYPE(FingerState)
-DIGITUS_CTYPE(Actuation)
-DIGITUS_CTYPE(EncoderSample)
-DIGITUS_CTYPE(SimClock)
-DIGITUS_CTYPE(NodeStatus)
-DIGITUS_CTYPE(GatewayStatus)
-DIGITUS_CTYPE(EmergencyStop)
-#undef DIGITUS_CTYPE
+#define DIGITUS_MESSAGE(Name)                                                          \
+  template <>                                                                          \
+  struct CType<Name> {                                                                 \
+    using type = digitus_msg_##Name;                                                   \
+    static const dds_topic_descriptor_t* desc() { return &digitus_msg_##Name##_desc; } \
+    template <class PP, class CC, class Op>                                            \
+    static void each(PP& p, CC& c, Op&& op) {
+#define DIGITUS_ANY_FIELD(name) op(p.name, c.name);
+#define DIGITUS_END_MESSAGE() \
+  }                           \
+  }                           \
+  ;
+#include "digitus/bus/messages.def"
+
+// Both ways for every message: one generic conversion over the field pairs.
+template <class P>
+void to_c(const P& p, typename CType<P>::type& g) {
+  CType<P>::each(p, g, [](const auto& from, auto& to) { put(from, to); });
+}
+template <class P>
+bool from_c(const typename CType<P>::type& g, P& p) {
+  bool ok = true;  // false: over a bound
+  CType<P>::each(p, g, [&ok](auto& to, const auto& from) { ok = get(from, to) && ok; });
+  return ok;
+}
 
 // ---- errors, QoS, status --------------------------------------------------------------
 [[noreturn]] void fail(const std::string& what, dds_return_t rc) {

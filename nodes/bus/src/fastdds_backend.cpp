@@ -76,49 +76,46 @@ bool get(V in, V& v) {
   return true;
 }
 
-// Every message both ways, from the one field list (messages.hpp): g.name() is fastddsgen's
-// accessor, a reference on a non-const object.
-#define DIGITUS_PUT_(n) put(p.n, g.n());
-#define DIGITUS_GET_(n) ok = get(g.n(), p.n) && ok;
-#define DIGITUS_CONVERT_(T)                         \
-  void to_gen(const T& p, gen::T& g) {              \
-    DIGITUS_FIELDS_##T(DIGITUS_PUT_)                \
-  }                                                 \
-  bool from_gen(const gen::T& g, T& p) {            \
-    bool ok = true; /* false: over a bound */       \
-    DIGITUS_FIELDS_##T(DIGITUS_GET_) return ok;     \
-  }
-DIGITUS_MESSAGE_TYPES(DIGITUS_CONVERT_)
-#undef DIGITUS_CONVERT_
-#undef DIGITUS_GET_
-#undef DIGITUS_PUT_
-
+// Every message's generated class and field pairs, from the one field list (messages.def):
+// GenType<T>::each(p, g, op) calls op(p.field, g.field()) for each field (g.name() is
+// fastddsgen's accessor, a reference on a non-const object).
 template <class P>
 struct GenType;
-#define DIGITUS_GEN(T)                 \
-  template <>                          \
-  struct GenType<T> {                  \
-    using type = gen::T;               \
-    using pubsub = gen::T##PubSubType; \
-  };
-DIGITUS_GEN(EmgFrame)
-DIGITUS_GEN(GraspIntent)
-DIGITUS_GEN(TrajectoryWindow)
-DIGITUS_GEN(MotorCommand)
-DIGITUS_GEN(FingerState)
-DIGITUS_GEN(Actuation)
-DIGITUS_GEN(EncoderSample)
-DIGITUS_GEN(SimClock)
-DIGITUS_GEN(NodeStatus)
-DIGITUS_GEN(GatewayStatus)
-DIGITUS_GEN(EmergencyStop)
-#undef DIGITUS_GEN
+#define DIGITUS_MESSAGE(Name)               \
+  template <>                               \
+  struct GenType<Name> {                    \
+    using type = gen::Name;                 \
+    using pubsub = gen::Name##PubSubType;   \
+    template <class PP, class GG, class Op> \
+    static void each(PP& p, GG& g, Op&& op) {
+#define DIGITUS_ANY_FIELD(name) op(p.name, g.name());
+#define DIGITUS_END_MESSAGE() \
+  }                           \
+  }                           \
+  ;
+#include "digitus/bus/messages.def"
 
-// Preallocates the bounded sequences so that to_gen never allocates.
-void reserve(gen::EmgFrame& g) { g.data().reserve(kMaxEmgValues); }
-void reserve(gen::TrajectoryWindow& g) { g.setpoints_deg().reserve(kMaxWindow); }
-template <class G>
-void reserve(G&) {}
+// Both ways for every message: one generic conversion over the field pairs.
+template <class P>
+void to_gen(const P& p, typename GenType<P>::type& g) {
+  GenType<P>::each(p, g, [](const auto& from, auto& to) { put(from, to); });
+}
+template <class P>
+bool from_gen(const typename GenType<P>::type& g, P& p) {
+  bool ok = true;  // false: over a bound
+  GenType<P>::each(p, g, [&ok](auto& to, const auto& from) { ok = get(from, to) && ok; });
+  return ok;
+}
+
+// Preallocates the bounded sequences of a generated sample, so that to_gen never allocates.
+template <class P>
+void reserve(typename GenType<P>::type& g) {
+  P plain{};
+  GenType<P>::each(plain, g, [](const auto& from, auto& to) {
+    if constexpr (IsBounded<std::decay_t<decltype(from)>>::value)
+      to.reserve(std::decay_t<decltype(from)>::kCapacity);
+  });
+}
 
 // ---- QoS, status ---------------------------------------------------------------------------
 Duration_t duration(std::int64_t ns) {
@@ -258,7 +255,7 @@ class FastWriter final : public WriterBackend {
  public:
   FastWriter(dds::Publisher* pub, dds::Topic* topic, const EndpointSpec& spec, Graveyard& graves)
       : pub_(pub), spec_(spec), graves_(graves), listener_(std::make_shared<Listener>(spec_)) {
-    reserve(sample_);
+    reserve<P>(sample_);
     dds::DataWriterQos qos = pub->get_default_datawriter_qos();
     apply_common(spec.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(spec.qos.ownership_strength);
@@ -323,7 +320,7 @@ class FastReader final : public ReaderBackend {
              Graveyard& graves)
       : sub_(sub), spec_(spec), graves_(graves), listener_(std::make_shared<Listener>(*this)),
         sink_(sink) {
-    reserve(sample_);
+    reserve<P>(sample_);
     dds::DataReaderQos qos = sub->get_default_datareader_qos();
     apply_common(spec.qos, qos);
     reader_ = sub->create_datareader(topic, qos, listener_.get(), dds::StatusMask::all());

@@ -113,19 +113,6 @@ const char* to_string(WriteStatus s) {
   return "?";
 }
 
-namespace detail {
-bool within_bounds(TypeId t, const void* msg) {
-  switch (t) {
-    case TypeId::kEmgFrame:
-      return static_cast<const EmgFrame*>(msg)->data.valid();
-    case TypeId::kTrajectoryWindow:
-      return static_cast<const TrajectoryWindow*>(msg)->setpoints_deg.valid();
-    default:
-      return true;  // fixed-size or FixedString (bounded by construction)
-  }
-}
-}  // namespace detail
-
 Participant::Participant(ParticipantConfig config) : config_(std::move(config)) {
   config_.validate();
   switch (config_.vendor) {

@@ -1,9 +1,10 @@
 #pragma once
 // Deterministic test samples: every field of every type is a function of (key, seq), so a
 // reader in another process (or vendor) can rebuild what the writer must have sent and
-// compare field by field. Bounded sequences are filled to their bound.
+// compare field by field. Bounded sequences and strings are filled to their bound.
 #include <cstdint>
 #include <string>
+#include <type_traits>
 
 #include "digitus/bus/messages.hpp"
 #include "digitus/bus/topics.hpp"
@@ -16,82 +17,70 @@ inline int key_count(TypeId t) {
   return topic_info(t).keyed ? static_cast<int>(kFingerCount) : 1;
 }
 
-inline void fill(EmgFrame& m, int, std::uint64_t s) {
-  m.channels = 8;
-  m.samples = 64;
-  m.sample_rate_hz = 1000.0F;
-  m.data.size = kMaxEmgValues;
-  for (std::size_t i = 0; i < kMaxEmgValues; ++i)
-    m.data[i] = static_cast<float>(s % 97) + 0.25F * static_cast<float>(i);
-}
-inline void fill(GraspIntent& m, int, std::uint64_t s) {
-  m.grasp_id = static_cast<std::uint16_t>(s % 7);
-  (void)m.grasp_name.assign("grasp_" + std::to_string(s % 7));
-  m.confidence = 0.5F;
-  m.strength = 0.25F;
-  (void)m.source.assign("probe");
-}
-inline void fill(TrajectoryWindow& m, int k, std::uint64_t s) {
-  m.finger = static_cast<std::uint8_t>(k);
-  m.tick = s;
-  m.dt = 0.01;
-  m.setpoints_deg.size = kMaxWindow;
-  for (std::size_t i = 0; i < kMaxWindow; ++i)
-    m.setpoints_deg[i] = 10.0 * k + 0.5 * static_cast<double>(i) + static_cast<double>(s);
-}
-inline void fill(MotorCommand& m, int k, std::uint64_t s) {
-  m.finger = static_cast<std::uint8_t>(k);
-  m.tick = s;
-  m.duty_pct = k - 50.5 + static_cast<double>(s % 10);
-  m.controller_id = 100U + static_cast<std::uint32_t>(k);
-}
-inline void fill(FingerState& m, int k, std::uint64_t s) {
-  m.finger = static_cast<std::uint8_t>(k);
-  m.tick = s;
-  m.position_deg = 1.5 * k + static_cast<double>(s);
-  m.velocity_deg_s = -static_cast<double>(s);
-  m.current_a = 0.125 * k;
-  m.applied_duty_pct = -0.25 * static_cast<double>(s % 400);
-}
-inline void fill(Actuation& m, int, std::uint64_t s) {
-  m.tick = s;
-  for (std::size_t i = 0; i < kFingerCount; ++i)
-    m.duty_pct[i] = 10.0 * static_cast<double>(i) - 25.0 + static_cast<double>(s % 5);
-  m.flags = static_cast<std::uint32_t>(s % 4);
-}
-inline void fill(EncoderSample& m, int, std::uint64_t s) {
-  m.tick = s;
-  for (std::size_t i = 0; i < kFingerCount; ++i) {
-    m.counts[i] = -1000 * static_cast<std::int32_t>(i) + static_cast<std::int32_t>(s % 1000);
-    m.current_a[i] = 0.5 * static_cast<double>(i);
+// One generic filler over visit_fields: a new message or field needs nothing here.
+//   finger = key (per-finger topics), node = "node_<key>" (system/status), seq and tick = seq,
+//   stamp_ns = 0 (the writer stamps it); any other number a function of (seq, key, field
+//   index, element index), exact in its type and signed where the type is; bool alternates;
+//   strings and bounded sequences filled to their bound.
+struct Filler {
+  int key;
+  std::uint64_t seq;
+  std::uint64_t field = 0;
+
+  template <class V>
+  void operator()(const char* name, V& v) {
+    ++field;
+    const std::string n(name);
+    if constexpr (std::is_arithmetic_v<V>) {
+      if (n == "finger") {
+        v = static_cast<V>(key);
+        return;
+      }
+      if (n == "seq" || n == "tick") {
+        v = static_cast<V>(seq);
+        return;
+      }
+      if (n == "stamp_ns") return;
+    }
+    if constexpr (std::is_same_v<V, FixedString<31>>) {
+      if (n == "node") {
+        (void)v.assign("node_" + std::to_string(key));
+        return;
+      }
+    }
+    value(v, 0);
   }
-}
-inline void fill(SimClock& m, int, std::uint64_t s) {
-  m.tick = s;
-  m.sim_time_s = 0.01 * static_cast<double>(s);
-}
-inline void fill(NodeStatus& m, int k, std::uint64_t s) {
-  (void)m.node.assign("node_" + std::to_string(k));
-  m.mode = static_cast<std::uint8_t>(s % 5);
-  m.step_median_us = 1.5;
-  m.step_p99_us = 2.5;
-  m.step_max_us = 3.5 + static_cast<double>(s % 3);
-  m.deadline_misses = s;
-  (void)m.text.assign("status text " + std::to_string(s));
-}
-inline void fill(GatewayStatus& m, int, std::uint64_t s) {
-  for (std::size_t i = 0; i < kFingerCount; ++i) m.mode[i] = static_cast<std::uint8_t>((i + s) % 3);
-  m.stale_commands = s;
-  m.invalid_commands = s + 1;
-  m.deadline_misses = s + 2;
-  m.liveliness_losses = s + 3;
-  m.clamped_commands = s + 4;
-}
-inline void fill(EmergencyStop& m, int, std::uint64_t s) {
-  m.engaged = (s % 2) == 1;
-  (void)m.source.assign("probe");
-  (void)m.reason.assign("reason " + std::to_string(s));
-}
+  std::uint64_t base(std::size_t element) const {
+    return (seq * 7 + field * 31 + static_cast<std::uint64_t>(key) * 5 + element * 3) % 200;
+  }
+  template <class V>
+  void value(V& v, std::size_t element) const {
+    if constexpr (std::is_same_v<V, bool>) {
+      v = (base(element) % 2) == 1;
+    } else if constexpr (std::is_floating_point_v<V>) {
+      v = static_cast<V>(static_cast<double>(base(element)) - 99.75);  // exact in a float
+    } else if constexpr (std::is_signed_v<V>) {
+      v = static_cast<V>(static_cast<std::int64_t>(base(element)) - 100);
+    } else {
+      v = static_cast<V>(base(element));  // < 200: fits an octet
+    }
+  }
+  template <std::size_t N>
+  void value(FixedString<N>& s, std::size_t) const {
+    std::string text(N, 'a');
+    for (std::size_t c = 0; c < N; ++c) text[c] = static_cast<char>('a' + base(c) % 26);
+    (void)s.assign(text);
+  }
+  template <class T, std::size_t N>
+  void value(Bounded<T, N>& b, std::size_t) const {
+    b.size = static_cast<std::uint32_t>(N);
+    for (std::size_t i = 0; i < N; ++i) value(b.data[i], i);
+  }
+  template <class T, std::size_t N>
+  void value(std::array<T, N>& a, std::size_t) const {
+    for (std::size_t i = 0; i < N; ++i) value(a[i], i);
+  }
+};
 
 /// The key index of a received sample (finger, or K of "node_K"), -1 when unexpected.
 template <class T>
@@ -111,8 +100,7 @@ int key_of(const T& m) {
 template <class T>
 T make_sample(int key, std::uint64_t seq) {
   T m{};
-  m.seq = seq;
-  fill(m, key, seq);
+  visit_fields(m, Filler{key, seq});
   return m;
 }
 

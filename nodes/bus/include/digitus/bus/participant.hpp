@@ -124,8 +124,6 @@ class ParticipantBackend {
   virtual std::unique_ptr<ReaderBackend> create_reader(const EndpointSpec& spec,
                                                        SampleSink* sink) = 0;
 };
-/// True when every bounded field of msg (struct of type t) is within its bound.
-bool within_bounds(TypeId t, const void* msg);
 }  // namespace detail
 
 /// A member of one DDS domain. Throws ConfigError / FileError on bad configuration.
@@ -167,7 +165,7 @@ class Writer {
   }
   /// Sends msg. kTooLong (nothing sent) when a bounded field exceeds its bound.
   [[nodiscard]] WriteStatus write(const T& msg) noexcept {
-    if (!detail::within_bounds(TypeOf<T>::kId, &msg)) return WriteStatus::kTooLong;
+    if (!within_bounds(msg)) return WriteStatus::kTooLong;
     return impl_->write(&msg);
   }
   /// Asserts liveliness without writing (manual liveliness kinds; a write also asserts it).

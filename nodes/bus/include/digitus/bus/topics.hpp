@@ -12,18 +12,10 @@
 
 namespace digitus::bus {
 
+/// One id per message of messages.def, in its order (the topic table's order).
 enum class TypeId : std::uint8_t {
-  kEmgFrame,
-  kGraspIntent,
-  kTrajectoryWindow,
-  kMotorCommand,
-  kFingerState,
-  kActuation,
-  kEncoderSample,
-  kSimClock,
-  kNodeStatus,
-  kGatewayStatus,
-  kEmergencyStop,
+#define DIGITUS_MESSAGE(Name) k##Name,
+#include "digitus/bus/messages.def"
   kCount
 };
 inline constexpr std::size_t kTypeCount = static_cast<std::size_t>(TypeId::kCount);
@@ -72,52 +64,26 @@ std::optional<TypeId> find_topic(std::string_view name);
 /// Maps a message struct to its TypeId.
 template <class T>
 struct TypeOf;
-#define DIGITUS_BUS_TYPE(T)                     \
-  template <>                                   \
-  struct TypeOf<T> {                            \
-    static constexpr TypeId kId = TypeId::k##T; \
+#define DIGITUS_MESSAGE(Name)                      \
+  template <>                                      \
+  struct TypeOf<Name> {                            \
+    static constexpr TypeId kId = TypeId::k##Name; \
   };
-DIGITUS_BUS_TYPE(EmgFrame)
-DIGITUS_BUS_TYPE(GraspIntent)
-DIGITUS_BUS_TYPE(TrajectoryWindow)
-DIGITUS_BUS_TYPE(MotorCommand)
-DIGITUS_BUS_TYPE(FingerState)
-DIGITUS_BUS_TYPE(Actuation)
-DIGITUS_BUS_TYPE(EncoderSample)
-DIGITUS_BUS_TYPE(SimClock)
-DIGITUS_BUS_TYPE(NodeStatus)
-DIGITUS_BUS_TYPE(GatewayStatus)
-DIGITUS_BUS_TYPE(EmergencyStop)
-#undef DIGITUS_BUS_TYPE
+#include "digitus/bus/messages.def"
 
-/// Calls f(T{}) style: f.template operator()<T>() for the message struct of a TypeId.
+/// Calls f(T{}) with a value of the message struct of a TypeId (f's result is returned; an id
+/// out of range gets the last type, as the table never holds one).
 template <class F>
 decltype(auto) visit_type(TypeId id, F&& f) {
   switch (id) {
-    case TypeId::kEmgFrame:
-      return f(EmgFrame{});
-    case TypeId::kGraspIntent:
-      return f(GraspIntent{});
-    case TypeId::kTrajectoryWindow:
-      return f(TrajectoryWindow{});
-    case TypeId::kMotorCommand:
-      return f(MotorCommand{});
-    case TypeId::kFingerState:
-      return f(FingerState{});
-    case TypeId::kActuation:
-      return f(Actuation{});
-    case TypeId::kEncoderSample:
-      return f(EncoderSample{});
-    case TypeId::kSimClock:
-      return f(SimClock{});
-    case TypeId::kNodeStatus:
-      return f(NodeStatus{});
-    case TypeId::kGatewayStatus:
-      return f(GatewayStatus{});
-    case TypeId::kEmergencyStop:
+#define DIGITUS_MESSAGE(Name) \
+  case TypeId::k##Name:       \
+    return f(Name{});
+#include "digitus/bus/messages.def"
     default:
-      return f(EmergencyStop{});
+      break;
   }
+  return f(EmergencyStop{});
 }
 
 }  // namespace digitus::bus
