@@ -371,3 +371,36 @@ TEST_CASE("stall watch: runs and stops and reports what it could see") {
     CHECK(r["watch"].get<std::string>().find("not permitted") != std::string::npos);
   for (const auto& s : r["stalls"]) CHECK(s["ms"].get<double>() > 2.0);
 }
+
+TEST_CASE("monitor: touch samples and the largest force per finger, only when hand/touch has data") {
+  bus::Participant p = fake(167);
+  launch::Monitor mon(p, launch::MonitorOptions{});
+  bus::Writer<bus::FingerState> ws(p);
+  bus::Writer<bus::HandTouch> wt(p);
+  for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
+    bus::FingerState s;
+    s.finger = f;
+    s.tick = 1;
+    REQUIRE(ws.write(s) == bus::WriteStatus::kOk);
+  }
+  {
+    const auto r = mon.report({}, nullptr);
+    CHECK_FALSE(r.at("fingers").at("index").contains("touch_samples"));  // no data: no keys
+  }
+  // Sensor i (wire order: six each for index, middle, ring, little, thumb) carries i + 0.5 N
+  // in the first sample and 100 N on the index's third sensor in the second.
+  bus::HandTouch t;
+  for (std::size_t i = 0; i < bus::HandTouch::kSensors; ++i) t.force_n[i] = i + 0.5;
+  REQUIRE(wt.write(t) == bus::WriteStatus::kOk);
+  t.force_n[2] = 100.0;
+  REQUIRE(wt.write(t) == bus::WriteStatus::kOk);
+  const auto r = mon.report({}, nullptr);
+  const auto& fj = r.at("fingers");
+  CHECK(fj.at("index").at("touch_samples") == 2);
+  CHECK(fj.at("index").at("touch_max_force_n") == 100.0);
+  CHECK(fj.at("middle").at("touch_max_force_n") == 11.5);  // sensors 6..11
+  CHECK(fj.at("ring").at("touch_max_force_n") == 17.5);
+  CHECK(fj.at("little").at("touch_max_force_n") == 23.5);
+  CHECK(fj.at("thumb").at("touch_max_force_n") == 29.5);   // sensors 24..29
+  CHECK_FALSE(fj.at("thumb_abduction").contains("touch_samples"));  // the rotator has none
+}

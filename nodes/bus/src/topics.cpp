@@ -29,6 +29,9 @@ std::array<TopicInfo, kTypeCount> make_table() {
   grasp.ownership = Ownership::kExclusive;
   grasp.lease_ns = kGraspLeaseNs;        // a dead primary classifier is replaced within ~lease
   grasp.deadline_ns = kGraspDeadlineNs;  // Fast DDS hands ownership over at a missed deadline
+  Qos touch;
+  touch.reliability = Reliability::kBestEffort;
+  touch.depth = 1;
   Qos command = control_stream();
   command.lease_ns = kCommandLeaseTs * kTs;
   return {{
@@ -51,6 +54,11 @@ std::array<TopicInfo, kTypeCount> make_table() {
        false},
       {TypeId::kGatewayStatus, "system/gateway", "digitus::msg::GatewayStatus", false,
        reliable_last(true), false},
+      // Best effort, keep last 1, volatile, no deadline: a sensor stream at Ts where only the
+      // newest value matters (a lost sample is replaced one tick later, a retransmission would
+      // be stale); no deadline because a hand without touch data (reply variant 3) or between
+      // replies is not a fault, and its readers only observe.
+      {TypeId::kHandTouch, "hand/touch", "digitus::msg::HandTouch", false, touch, false},
       {TypeId::kEmergencyStop, "system/estop", "digitus::msg::EmergencyStop", false,
        reliable_last(true), false},
   }};

@@ -3,6 +3,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -164,7 +165,7 @@ void AbilityHandBackend::loop() noexcept {
         raw_len_ = 0;
       } else {
         ++stats_.ticks;
-        ++stats_.missing_replies;
+        note_missing(now + static_cast<std::uint64_t>(o_.reply_timeout_ts * ts_s_ * 1e9));
         std::lock_guard<std::mutex> g(mutex_);
         ++tick_;  // the tick clock runs on: the controllers see a gap, not a restart
       }
@@ -204,7 +205,7 @@ ExchangeTiming AbilityHandBackend::exchange_once() noexcept {
   const std::uint64_t deadline = t0 + timeout;
   if (const IoStatus w = port_.write_all(out, k, deadline); w != IoStatus::kOk) {
     ++stats_.write_failures;
-    ++stats_.missing_replies;
+    note_missing(deadline);
     if (w == IoStatus::kClosed) {
       ++stats_.disconnects;
       port_.close();
@@ -215,12 +216,16 @@ ExchangeTiming AbilityHandBackend::exchange_once() noexcept {
   const std::uint64_t t_written = monotonic_ns();
   ahand::Reply r;
   if (!read_reply(deadline, r)) {
-    ++stats_.missing_replies;  // a hold: the hand keeps the last duty, the gateway its state
+    note_missing(deadline);  // a hold: the hand keeps the last duty, the gateway its state
     return t;
   }
   const std::uint64_t t_rx = monotonic_ns();
+  // The link is good again before the sample is out, so the gateway never takes a sample
+  // with a stale link verdict.
+  missing_streak_ = 0;
+  lost_at_ns_.store(0);
+  last_reply_ns_.store(t0);
   publish(r, t_rx);
-  last_reply_ns_.store(t0);  // the link deadline runs from this tick's start
   t.ok = true;
   t.round_trip_ns = t_rx - t_written;
   t.busy_ns = (t_written - t0) + (monotonic_ns() - t_rx);
@@ -336,13 +341,34 @@ bus::WriteStatus AbilityHandBackend::send(const bus::Actuation& a) noexcept {
   return port_ok_.load() ? bus::WriteStatus::kOk : bus::WriteStatus::kError;
 }
 
-std::uint64_t AbilityHandBackend::link_timeout_ns() const noexcept {
-  return static_cast<std::uint64_t>((o_.link_timeout_ts + o_.reply_timeout_ts) * ts_s_ * 1e9);
+void AbilityHandBackend::note_missing(std::uint64_t reply_deadline_ns) noexcept {
+  ++stats_.missing_replies;
+  // Counted in exchanges, not in wall time: a tick this thread starts late (a loaded machine)
+  // is not a tick the hand left unanswered. The link_timeout-th missing reply in a row loses
+  // the link from its reply deadline on.
+  if (++missing_streak_ == link_timeout_ticks() && lost_at_ns_.load() == 0) {
+    lost_at_ns_.store(reply_deadline_ns);
+    ++stats_.link_losses;
+  }
+}
+
+std::uint32_t AbilityHandBackend::link_timeout_ticks() const noexcept {
+  return static_cast<std::uint32_t>(std::ceil(o_.link_timeout_ts - 1e-9));
 }
 
 bool AbilityHandBackend::link_ok(std::uint64_t now_ns) const noexcept {
   if (!port_ok_.load()) return false;  // a hang-up: at once
-  return now_ns <= last_reply_ns_.load() + link_timeout_ns();
+  const std::uint64_t lost_at = lost_at_ns_.load();
+  if (lost_at != 0 && now_ns >= lost_at) return false;
+  // Backstop for a stalled I/O thread (no exchange at all): after the hand's own API
+  // watchdog the hand is out of API mode, so the link is gone whatever was counted.
+  return now_ns <= last_reply_ns_.load() + stalled_link_ns();
+}
+
+std::uint64_t AbilityHandBackend::stalled_link_ns() const noexcept {
+  const auto ticks = static_cast<std::uint64_t>(
+      static_cast<double>(link_timeout_ticks() + 1) * ts_s_ * 1e9);
+  return std::max(kApiWatchdogNs, ticks);
 }
 
 void AbilityHandBackend::refine_states(
@@ -350,8 +376,18 @@ void AbilityHandBackend::refine_states(
   std::lock_guard<std::mutex> g(mutex_);
   for (std::size_t f = 0; f < kFingerCount; ++f) {
     if (taken_.has_velocity) s[f].velocity_deg_s = taken_.velocity_deg_s[f];
+    s[f].over_limit = taken_.over_limit[f];  // collision or temperature: not following
     // The core copied the sample's current already (0 when the variant has none).
   }
+}
+
+bool AbilityHandBackend::touch(bus::HandTouch& out) const noexcept {
+  static_assert(bus::HandTouch::kSensors == ahand::kTouchSensors);
+  std::lock_guard<std::mutex> g(mutex_);
+  if (!taken_.has_touch) return false;
+  out.raw = taken_.touch_raw;
+  out.force_n = taken_.touch_force_n;
+  return true;
 }
 
 void AbilityHandBackend::describe(char* text, std::size_t n) const noexcept {

@@ -294,6 +294,7 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
     clock_ = std::make_unique<bus::Writer<bus::SimClock>>(p);
     actuation_mirror_ = std::make_unique<bus::Writer<bus::Actuation>>(p);
   }
+  if (backend_->provides_touch()) touch_ = std::make_unique<bus::Writer<bus::HandTouch>>(p);
   exec_.set_ready([this] { return inputs_received() != seen_inputs_; });
   exec_.set_step([this](const node::StepContext& c) {
     seen_inputs_ = inputs_received();
@@ -344,7 +345,9 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
       fr.mark(enc.tick, node::Hop::kEncoderReceived, rx);
     fr.mark(enc.tick, node::Hop::kStepStart, now_ns);
     if (core_.on_encoder(enc, now_ns, state_buf_)) {
-      backend_->refine_states(state_buf_);  // e.g. the hand's own velocity
+      backend_->refine_states(state_buf_);  // e.g. the hand's own velocity, over-limit bits
+      if (!repeat)
+        for (std::size_t f = 0; f < kFingers; ++f) over_limit_ticks_[f] += state_buf_[f].over_limit;
       if (repeat && lockstep && sent_for_tick_) send_actuation(now_ns);  // the plant missed it
       if (!repeat) {
         sent_for_tick_ = false;
@@ -359,6 +362,16 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
         clk.epoch = enc.epoch;
         clk.sim_time_s = static_cast<double>(enc.tick) * core_.config().ts_s;
         (void)clock_->write(clk);
+      }
+      if (touch_ && !repeat) {  // every tick whose reply carried the touch sensors
+        bus::HandTouch t;
+        if (backend_->touch(t)) {
+          t.stamp_ns = now_ns;
+          t.seq = ++touch_seq_;
+          t.tick = enc.tick;
+          t.epoch = enc.epoch;
+          (void)touch_->write(t);
+        }
       }
       for (std::size_t f = 0; f < kFingers; ++f) {
         if (!core_.config().active[f]) continue;
@@ -454,6 +467,7 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
 void GatewayNode::publish_gateway_status(std::uint64_t now_ns) noexcept {
   bus::GatewayStatus g;
   core_.status(g);
+  g.over_limit = over_limit_ticks_;  // the plant's report, not a verdict of the core
   g.stamp_ns = now_ns;
   g.seq = ++status_seq_;
   (void)gw_status_.write(g);

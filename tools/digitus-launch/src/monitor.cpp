@@ -88,6 +88,9 @@ struct Monitor::Store {
   std::function<std::uint64_t()> clock;
   std::uint64_t samples = 0;
   std::uint64_t last_state_rx = 0;  // any finger
+  // hand/touch: samples seen and the largest force estimate per finger (its six sensors).
+  std::uint64_t touch_samples = 0;
+  std::array<double, bus::kFingerCount> touch_max_n{};
 };
 
 struct Monitor::Readers {
@@ -126,6 +129,15 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
       if (m.mode[f] == 2 && fs.gw_mode == 1) fs.safe_rx.push_back(rx);
       fs.gw_mode = m.mode[f];
       fs.ever_active = fs.ever_active || m.mode[f] == 1;
+    }
+  });
+  r.add<bus::HandTouch>(participant, [&s](const bus::HandTouch& m) {
+    std::lock_guard<std::mutex> lk(s.mu);
+    ++s.samples;
+    ++s.touch_samples;
+    for (std::size_t i = 0; i < bus::HandTouch::kSensors; ++i) {
+      const std::uint8_t f = bus::HandTouch::kGroupFinger[i / bus::HandTouch::kSensorsPerFinger];
+      s.touch_max_n[f] = std::max(s.touch_max_n[f], m.force_n[i]);
     }
   });
   const double thr = options_.motion_threshold_deg;
@@ -384,6 +396,11 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
       f["iae"] = f["rmse"] = f["max_abs_error"] = nullptr;
     }
     f["energy_j"] = nullptr;
+    // Touch sensors (hand/touch), when the topic had data; the thumb rotator has none.
+    if (s.touch_samples > 0 && id != static_cast<std::uint8_t>(bus::Finger::kThumbAbduction)) {
+      f["touch_samples"] = s.touch_samples;
+      f["touch_max_force_n"] = s.touch_max_n[id];
+    }
     fingers[name] = f;
   }
   if (plant) {  // energy from the plant log; tracking too where the bus saw nothing

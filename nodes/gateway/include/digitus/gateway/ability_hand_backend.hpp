@@ -32,10 +32,12 @@ struct AbilityHandOptions {
   /// A reply is awaited this fraction of Ts after its command; later bytes are a late reply,
   /// discarded before the next command.
   double reply_timeout_ts = 0.8;
-  /// The link is lost (every ACTIVE finger SAFE) when this many consecutive ticks had no valid
-  /// reply by their reply timeout: at (link_timeout_ts + reply_timeout_ts) Ts after the start
-  /// of the last tick with a valid reply, i.e. within 2 Ts of the first reply that did not
-  /// come (default). One missing reply is a hold. The gateway sets it to its deadline_ts.
+  /// The link is lost (every ACTIVE finger SAFE) when this many consecutive exchanges
+  /// (rounded up) had no valid reply by their reply timeout, from the reply deadline of the
+  /// last of them: on schedule (link_timeout_ts - 1 + reply_timeout_ts) Ts after the first
+  /// reply that did not come, i.e. within 2 Ts (default). Counted in exchanges, not wall time:
+  /// a tick the I/O thread starts late is not a reply the hand missed. One missing reply is a
+  /// hold. The gateway sets it to its deadline_ts.
   double link_timeout_ts = 2.0;
   /// Throws ConfigError naming the field.
   void validate() const;
@@ -50,8 +52,8 @@ bool parse_stuffing(const std::string& s);
 /// "0x50" / "80" -> 0..255; ConfigError otherwise.
 int parse_address(const std::string& s);
 
-/// The newest reply, converted to Digitus ids, signs and units. A plain struct for a future
-/// touch topic (issue 13 part 3).
+/// The newest reply, converted to Digitus ids, signs and units (its touch sensors go out on
+/// hand/touch through touch()).
 struct HandReading {
   std::uint64_t tick = 0;
   std::uint64_t rx_ns = 0;
@@ -80,7 +82,7 @@ struct HandLinkStats {
   std::atomic<std::uint64_t> dropped_bytes{0};    ///< out-of-sync bytes (resynchronisation)
   std::atomic<std::uint64_t> write_failures{0};
   std::atomic<std::uint64_t> disconnects{0};  ///< hang-ups / read errors (port reopened)
-  std::atomic<std::uint64_t> link_losses{0};  ///< link_timeout passed without a reply
+  std::atomic<std::uint64_t> link_losses{0};  ///< link_timeout_ticks missing replies in a row
   std::atomic<std::uint64_t> over_limit_replies{0};
   std::atomic<std::uint64_t> overruns{0};  ///< ticks started later than Ts/2
 };
@@ -114,11 +116,21 @@ class AbilityHandBackend final : public PlantBackend {
   void refine_states(std::array<bus::FingerState, kFingerCount>& s) const noexcept override;
   void describe(char* text, std::size_t n) const noexcept override;
   bool owns_clock() const noexcept override { return true; }
+  bool provides_touch() const noexcept override { return o_.reply_variant != 3; }
+  bool touch(bus::HandTouch& out) const noexcept override;
 
-  /// Start (monotonic ns) of the last tick whose reply was valid: the link deadline's origin.
+  /// Start (monotonic ns) of the last tick whose reply was valid.
   std::uint64_t last_valid_tick_ns() const noexcept { return last_reply_ns_.load(); }
-  /// The link deadline after last_valid_tick_ns(), ns.
-  std::uint64_t link_timeout_ns() const noexcept;
+  /// When the link was lost (the reply deadline of the link_timeout-th missing reply in a
+  /// row, monotonic ns); 0 while it is not.
+  std::uint64_t link_lost_at_ns() const noexcept { return lost_at_ns_.load(); }
+  /// Consecutive missing replies that lose the link (link_timeout_ts rounded up).
+  std::uint32_t link_timeout_ticks() const noexcept;
+  /// No valid exchange for this long after the last valid tick's start (the I/O thread
+  /// stalled, nothing counted) is a lost link too: the hand's own API watchdog (300 ms) has
+  /// let go of it by then; at least (link_timeout_ticks + 1) Ts for a slow loop.
+  std::uint64_t stalled_link_ns() const noexcept;
+  static constexpr std::uint64_t kApiWatchdogNs = 300'000'000;
   /// The newest reading (false: none yet).
   bool latest(HandReading& out) const noexcept;
   const HandLinkStats& stats() const noexcept { return stats_; }
@@ -129,6 +141,7 @@ class AbilityHandBackend final : public PlantBackend {
   void loop() noexcept;
   bool read_reply(std::uint64_t deadline_ns, ahand::Reply& r) noexcept;
   void publish(const ahand::Reply& r, std::uint64_t rx_ns) noexcept;
+  void note_missing(std::uint64_t reply_deadline_ns) noexcept;
   void wake() noexcept;
   void leave_api_mode() noexcept;
 
@@ -154,6 +167,8 @@ class AbilityHandBackend final : public PlantBackend {
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> last_rx_ns_{0};
   std::atomic<std::uint64_t> last_reply_ns_{0};
+  std::uint32_t missing_streak_ = 0;           // the I/O thread's (or exchange_once's caller's)
+  std::atomic<std::uint64_t> lost_at_ns_{0};  // 0: the link is not lost
   std::atomic<bool> port_ok_{false};
   std::atomic<bool> running_{false};
   std::thread thread_;

@@ -1,7 +1,8 @@
 #pragma once
 // The gateway process's behaviour over the bus: a plant backend (simulated hand over
 // plant/encoder + plant/actuation now, a hardware driver later), the command, e-stop and
-// liveliness inputs, FingerState / Actuation / GatewayStatus / NodeStatus outputs.
+// liveliness inputs, FingerState / Actuation / GatewayStatus / NodeStatus outputs (and
+// SimClock, the Actuation mirror and HandTouch for a hardware plant).
 // docs/gateway.md.
 #include <atomic>
 #include <cstdint>
@@ -35,9 +36,18 @@ class PlantBackend {
     return true;
   }
   /// Refines the FingerStates the core built from the sample take_encoder() returned last
-  /// (a hand that measures velocity itself). Never allocates.
+  /// (a hand that measures velocity itself, or reports a finger over a limit: over_limit,
+  /// counted per finger in GatewayStatus). Never allocates.
   virtual void refine_states(std::array<bus::FingerState, kFingers>& states) const noexcept {
     (void)states;
+  }
+  /// True when the plant has touch sensors: the gateway then publishes hand/touch.
+  [[nodiscard]] virtual bool provides_touch() const noexcept { return false; }
+  /// The touch sensors of the sample take_encoder() returned last (raw and force_n; the
+  /// gateway stamps it); false when that reply carried none. Never allocates.
+  [[nodiscard]] virtual bool touch(bus::HandTouch& out) const noexcept {
+    (void)out;
+    return false;
   }
   /// True for a hardware plant: its ticks are the stack's clock. The gateway then publishes
   /// SimClock{k} for every new sample (the trajectory node's clock) and mirrors every
@@ -167,9 +177,13 @@ class GatewayNode {
   /// Hardware backends (owns_clock): the stack's clock and the actuation record on the bus.
   std::unique_ptr<bus::Writer<bus::SimClock>> clock_;
   std::unique_ptr<bus::Writer<bus::Actuation>> actuation_mirror_;
+  std::unique_ptr<bus::Writer<bus::HandTouch>> touch_;  ///< a plant with touch sensors
+  std::uint64_t touch_seq_ = 0;
   std::uint64_t clock_seq_ = 0;
   bool link_ok_ = true;  ///< the backend's link, as last seen
   std::uint64_t plant_losses_ = 0;
+  /// Per finger: ticks whose FingerState the backend marked over_limit (GatewayStatus).
+  std::array<std::uint64_t, kFingers> over_limit_ticks_{};
 };
 
 }  // namespace digitus::gateway
