@@ -144,6 +144,16 @@ topic)  # digitus-topic: list, pub -> echo across vendors, hz, bad JSON
   start pub2.log "$TOPIC_TOOL" --dds "$VB" pub finger/command '{"finger": 1}' --rate 100 --count 800
   finish $H hz.log
   grep -q "Hz" hz.log
+  # hand/touch (HandTouch): listed, and its 30 raw values cross vendors unchanged
+  grep -q "hand/touch" list.log
+  start echo2.log "$TOPIC_TOOL" --dds "$VB" echo hand/touch --count 1 --timeout-s 20
+  E2=$LAST
+  start pub3.log "$TOPIC_TOOL" --dds "$VA" pub hand/touch \
+    "{\"tick\": 9, \"raw\": [$(seq -s, 4066 4095)]}" --rate 50 --count 400
+  P3=$LAST
+  finish $E2 echo2.log
+  kill "$P3"
+  grep -q '"raw": *\[4066,4067,' echo2.log && grep -q '4095\]' echo2.log
   set +e
   expect_fail "exceeds its bound 64" "$TOPIC_TOOL" --dds "$VA" pub trajectory/window \
     "{\"setpoints_deg\": [$(seq -s, 1 65)]}" --count 1

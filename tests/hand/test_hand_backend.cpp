@@ -457,7 +457,8 @@ TEST_CASE("hand backend in the gateway: touch sensors reach hand/touch unchanged
   Stack st(232);
   // Hand-built 12-bit values, distinct per sensor, both extremes and mid-scale among them.
   std::array<std::uint16_t, ah::kTouchSensors> raw{};
-  for (std::size_t i = 0; i < raw.size(); ++i) raw[i] = static_cast<std::uint16_t>((i * 137 + 11) % 4096);
+  for (std::size_t i = 0; i < raw.size(); ++i)
+    raw[i] = static_cast<std::uint16_t>((i * 137 + 11) % 4096);
   raw[0] = 0;
   raw[7] = 2048;
   raw[29] = 4095;

@@ -372,7 +372,8 @@ TEST_CASE("stall watch: runs and stops and reports what it could see") {
   for (const auto& s : r["stalls"]) CHECK(s["ms"].get<double>() > 2.0);
 }
 
-TEST_CASE("monitor: touch samples and the largest force per finger, only when hand/touch has data") {
+TEST_CASE("monitor: touch samples and the largest force per finger, only when hand/touch has "
+          "data") {
   bus::Participant p = fake(167);
   launch::Monitor mon(p, launch::MonitorOptions{});
   bus::Writer<bus::FingerState> ws(p);
