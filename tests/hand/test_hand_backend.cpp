@@ -452,7 +452,7 @@ TEST_CASE("hand backend in the gateway: faults, a disconnect SAFE within 2 Ts, b
   for (double d : st.hand.emu.duty_pct()) CHECK(d == 0.0);
 }
 
-TEST_CASE("hand backend in the gateway: touch sensors reach hand/touch unchanged; over-limit "
+TEST_CASE("hand backend in the gateway: touch sensors reach hand/touch unchanged - over-limit "
           "bits reach FingerState and GatewayStatus") {
   Stack st(232);
   // Hand-built 12-bit values, distinct per sensor, both extremes and mid-scale among them.
