@@ -28,9 +28,12 @@ nodes:
     bus_args: false
     oneshot: true
     critical: true
-  # The hand: a pty linked at a fixed path; its CSV log is the plant log (energy).
+  # The hand: a pty linked at a fixed path; its CSV log is the plant log (energy). It stands
+  # for hardware, whose replies the host's load cannot delay: real time above every node, so
+  # that a late reply here is the link's fault the backend must handle, not the test machine's.
   - name: hand
     executable: digitus-hand-emulator
+    realtime: {policy: fifo, priority: 26}
     args: [--link, "${OUT_DIR}/hand.pty", --log, "${OUT_DIR}/plant.csv",
            --hand, "${SOURCE_DIR}/plant_sim/config/hand_ability.yaml"]
     bus_args: false
