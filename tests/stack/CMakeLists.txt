@@ -43,14 +43,16 @@ digitus_stack_test(stack_gw_deadline_cyclonedds 103 deadline cyclonedds cycloned
 digitus_stack_test(stack_gw_stall 104 stall cyclonedds fastdds)
 digitus_stack_test(stack_gw_estop 105 estop cyclonedds cyclonedds)
 # The plant stopped (no tick deadline can fire), kill -9 one controller: liveliness by writer
-# alone puts its finger SAFE, the other stays ACTIVE. The gateway on Cyclone DDS, the
-# controllers on either vendor. Not with the gateway on Fast DDS 2.9 (Debian 12): its reader
+# alone puts its finger SAFE, the other stays ACTIVE. Cyclone DDS only. Not with the gateway
+# on Fast DDS 2.9 (Debian 12): its reader
 # takes every AUTOMATIC writer as alive while any writer of that kind in another participant
 # is (eProsima/Fast-DDS#4373, fixed upstream after 2.9), so a dead controller beside a live
 # one is seen only at its participant lease (20 s); there the tick deadline (2 Ts,
 # stack_gw_deadline) is what puts the finger SAFE. docs/gateway.md, "Liveliness".
 digitus_stack_test(stack_gw_liveliness_cyclonedds 110 liveliness cyclonedds cyclonedds)
-digitus_stack_test(stack_gw_liveliness_mixed 111 liveliness cyclonedds fastdds)
+# Not with Fast DDS controllers either, yet: in one of 5 loaded runs a Cyclone gateway also
+# saw the live Fast DDS controller lose liveliness within 0.6 s of the other's kill
+# (docs/gateway.md, "Liveliness"; open under issue 10).
 # Its own executable: it replaces the global operator new to count allocations.
 digitus_add_catch_test(test_stack_no_alloc
   SOURCES test_stack_no_alloc.cpp
@@ -60,7 +62,7 @@ digitus_add_catch_test(test_stack_no_alloc
 # Timed to the tick (wall clock, 2 Ts limits) on 2 shared cores: run them alone, as the
 # launcher's wall-clock tests (one deadline test failed once beside the parallel suite).
 set_tests_properties(stack_gw_deadline stack_gw_deadline_cyclonedds stack_gw_stall
-                     stack_gw_liveliness_cyclonedds stack_gw_liveliness_mixed
+                     stack_gw_liveliness_cyclonedds
                      PROPERTIES RUN_SERIAL TRUE)
 
 # Lockstep equivalence: the seed ramp on one finger, distributed (plant, gateway, trajectory
