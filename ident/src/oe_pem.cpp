@@ -157,6 +157,24 @@ LmResult levenberg_marquardt(const LmProblem& prob, Eigen::VectorXd theta, const
   return out;
 }
 
+// What every Levenberg-Marquardt fit reports beside its polynomials: delay, iterations,
+// conditioning, covariance, noise variance (cost / N) and the warnings, one more when the
+// search did not converge.
+void fill_fit(Estimate& out, const LmResult& r, int nk, std::size_t n,
+              const std::vector<std::string>& warnings, const char* method, int max_iterations) {
+  out.nk = nk;
+  out.iterations = r.iterations;
+  out.condition = r.condition;
+  out.covariance = r.covariance;
+  out.noise_variance = r.cost / static_cast<double>(n);
+  out.warnings = warnings;
+  if (!r.converged) {
+    out.warnings.push_back(std::string(method) + ": no convergence in " +
+                           std::to_string(max_iterations) + " iterations");
+  }
+}
+
+
 void check_sizes(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure& s, int extra,
                  const char* who) {
   s.validate();
@@ -207,16 +225,7 @@ Estimate oe(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Structure&
   out.a.tail(nf) = r.theta.head(nf);
   out.b = r.theta.tail(nb);
   out.c = out.a;  // OE noise model H = 1, written as C = A in A y = B u + C e
-  out.nk = nk;
-  out.iterations = r.iterations;
-  out.condition = r.condition;
-  out.covariance = r.covariance;
-  out.noise_variance = r.cost / static_cast<double>(y.size());
-  out.warnings = warnings;
-  if (!r.converged) {
-    out.warnings.push_back("oe: no convergence in " + std::to_string(opt.max_iterations) +
-                           " iterations");
-  }
+  fill_fit(out, r, nk, y.size(), warnings, "oe", opt.max_iterations);
   return out;
 }
 
@@ -288,16 +297,7 @@ Estimate pem_armax(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const Str
   out.b = r.theta.segment(na, nb);
   out.c = Poly::Ones(nc + 1);
   out.c.tail(nc) = r.theta.tail(nc);
-  out.nk = nk;
-  out.iterations = r.iterations;
-  out.condition = r.condition;
-  out.covariance = r.covariance;
-  out.noise_variance = r.cost / static_cast<double>(y.size());
-  out.warnings = warnings;
-  if (!r.converged) {
-    out.warnings.push_back("pem: no convergence in " + std::to_string(opt.max_iterations) +
-                           " iterations");
-  }
+  fill_fit(out, r, nk, y.size(), warnings, "pem", opt.max_iterations);
   return out;
 }
 
@@ -385,16 +385,7 @@ Estimate box_jenkins(const Eigen::VectorXd& y, const Eigen::VectorXd& u, const S
   out.b = b;
   out.c = controller::conv(c, f);  // A y = B u + (C F / D) e with A = F
   out.d = d;
-  out.nk = nk;
-  out.iterations = r.iterations;
-  out.condition = r.condition;
-  out.covariance = r.covariance;
-  out.noise_variance = r.cost / static_cast<double>(y.size());
-  out.warnings = warnings;
-  if (!r.converged) {
-    out.warnings.push_back("bj: no convergence in " + std::to_string(opt.max_iterations) +
-                           " iterations");
-  }
+  fill_fit(out, r, nk, y.size(), warnings, "bj", opt.max_iterations);
   return out;
 }
 
