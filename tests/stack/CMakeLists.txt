@@ -50,7 +50,7 @@ digitus_stack_test(stack_gw_estop 105 estop cyclonedds cyclonedds)
 # one is seen only at its participant lease (20 s); there the tick deadline (2 Ts,
 # stack_gw_deadline) is what puts the finger SAFE. docs/gateway.md, "Liveliness".
 digitus_stack_test(stack_gw_liveliness_cyclonedds 110 liveliness cyclonedds cyclonedds)
-# Not with Fast DDS controllers either, yet: in one of 5 loaded runs a Cyclone gateway also
+# Not with Fast DDS controllers either, yet: in a loaded run a Cyclone gateway also
 # saw the live Fast DDS controller lose liveliness within 0.6 s of the other's kill
 # (docs/gateway.md, "Liveliness"; open under issue 10).
 # Its own executable: it replaces the global operator new to count allocations.
