@@ -14,6 +14,16 @@ stop_and_wait() {  # SIGTERM a node and wait for its clean exit
 }
 fail() { echo "FAIL: $*"; exit 1; }
 # RT (dds_isolation.sh): SCHED_FIFO 20 for the timed (wall) scenarios when allowed.
+# The timed scenarios' set-up: plant + gateway (wall, index and middle) on VA, controller A
+# (index, pid in $A) and B (middle) on VB, all real time; the plant's pid in $PL.
+start_two_controllers() {
+  start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
+  PL=$LAST
+  start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
+  start a.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers index --id 1 --duty 5
+  A=$LAST
+  start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
+}
 # Rows of one finger in the plant log: tick duty (tick = t / Ts).
 rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 / ts + 0.5, $5 }' "$1"; }
 
@@ -45,12 +55,7 @@ rogue)
   grep -Eq ',index,.*,-?5,' plant.csv || fail "the good controller never reached the plant"
   echo "ok: every rejected command counted, none reached the plant" ;;
 deadline)
-  start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
-  PL=$LAST
-  start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
-  start a.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers index --id 1 --duty 5
-  A=$LAST
-  start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
+  start_two_controllers
   wait_for_line a.log "sent index" 20 || exit 1
   wait_for_line b.log "sent middle" 20 || exit 1
   sleep 1
@@ -75,12 +80,7 @@ deadline)
   (( gaps * 50 <= total )) || fail "the other finger was affected ($gaps of $total ticks)"
   echo "ok: SAFE within 2 Ts of the deadline, other finger unaffected" ;;
 stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hysteresis)
-  start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
-  PL=$LAST
-  start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
-  start a.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers index --id 1 --duty 5
-  A=$LAST
-  start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
+  start_two_controllers
   wait_for_line a.log "sent index" 20 || exit 1
   wait_for_line b.log "sent middle" 20 || exit 1
   sleep 0.5
@@ -102,12 +102,7 @@ stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hyste
 liveliness)  # only liveliness can fire: the plant is stopped (no tick, so no tick deadline),
   # then one controller is killed: its writer's lease runs out, the gateway puts exactly the
   # fingers that writer owned SAFE, with cause liveliness; the other finger stays ACTIVE.
-  start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
-  PL=$LAST
-  start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
-  start a.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers index --id 1 --duty 5
-  A=$LAST
-  start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
+  start_two_controllers
   wait_for_line gw.log "finger index: mode 0 -> 1" 20 || exit 1
   wait_for_line gw.log "finger middle: mode 0 -> 1" 20 || exit 1
   sleep 0.3
