@@ -12,6 +12,9 @@ endif()
 
 include(GNUInstallDirs)
 include(CTest)  # defines BUILD_TESTING
+# install() without COMPONENT: the programs, their data and the board files, package "digitus"
+# (CPack at the end of this file); the libraries say COMPONENT libraries (digitus-dev).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME nodes)
 
 option(DIGITUS_BUILD_BENCH "Build the benchmark programs (bench/)" ON)
 option(DIGITUS_WITH_FASTDDS "Build the Fast DDS adapter of the bus" ON)
@@ -31,7 +34,7 @@ add_library(digitus_warnings INTERFACE)
 target_compile_options(digitus_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wold-style-cast -Wno-deprecated-copy)
 add_library(digitus::warnings ALIAS digitus_warnings)
-install(TARGETS digitus_warnings EXPORT digitusTargets)
+install(TARGETS digitus_warnings EXPORT digitusTargets COMPONENT libraries)
 # digitus_add_library(): one call per library folder (needs digitus::warnings, GNUInstallDirs).
 include(cmake/DigitusLibrary.cmake)
 
@@ -54,7 +57,8 @@ if(BUILD_TESTING)
 endif()
 
 include(CMakePackageConfigHelpers)
-install(EXPORT digitusTargets NAMESPACE digitus:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/digitus)
+install(EXPORT digitusTargets NAMESPACE digitus:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/digitus
+        COMPONENT libraries)
 configure_package_config_file(cmake/digitusConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/digitusConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/digitus)
@@ -62,4 +66,18 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/digitusConfigVersio
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/digitusConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/digitusConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/digitus)
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/digitus COMPONENT libraries)
+
+# What a board needs beside the programs (docs/deploy.md): the unit templates digitus-launch
+# --emit instantiates, the multi-board DDS XML and the manifests.
+install(FILES deploy/systemd/digitus@.service deploy/systemd/digitus.target
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus/systemd)
+install(FILES deploy/dds/cyclonedds-multiboard.xml deploy/dds/fastdds-multiboard.xml
+              deploy/dds/cyclonedds-loopback.xml deploy/dds/fastdds-loopback.xml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus/dds)
+install(FILES deploy/manifests/two-board.yaml deploy/manifests/hand-wall.yaml
+              deploy/manifests/hand-emg.yaml deploy/manifests/hand-lockstep.yaml
+              deploy/manifests/ability-hand-emulated.yaml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/digitus/manifests)
+
+include(cmake/DigitusPackage.cmake)  # CPack: packages digitus and digitus-dev

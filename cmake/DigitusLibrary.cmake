@@ -4,7 +4,7 @@
 # folder's include/ as the public (INTERFACE for header-only) include directory (the install
 # tree's include/ once installed), digitus::warnings linked privately (not for INTERFACE
 # libraries), PUBLIC/PRIVATE deps linked, and the target (export set digitusTargets) and the
-# folder's include/ installed. INTERFACE: header-only, no SOURCES, no PRIVATE deps, PUBLIC deps
+# folder's include/ installed (component "libraries", the digitus-dev package). INTERFACE: header-only, no SOURCES, no PRIVATE deps, PUBLIC deps
 # become INTERFACE. NO_INSTALL: neither the target nor include/ is installed (a tool's library
 # that is not part of the exported package). Anything else a folder needs (generated sources,
 # compile definitions, executables, install(FILES ...)) stays in its CMakeLists.txt.
@@ -35,6 +35,8 @@ function(digitus_add_library name)
     set(scope PUBLIC)
   endif()
   add_library(digitus::${name} ALIAS ${target})
+  # Installed as digitus::<name> too (find_package(digitus)), the same name as the alias here.
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
 
   target_include_directories(${target} ${scope}
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -47,7 +49,10 @@ function(digitus_add_library name)
   endif()
 
   if(NOT arg_NO_INSTALL)
-    install(TARGETS ${target} EXPORT digitusTargets)
-    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    # Component "libraries": the digitus-dev package (CPack, top-level CMakeLists.txt); the
+    # programs and their data are in the default component "nodes" (package digitus).
+    install(TARGETS ${target} EXPORT digitusTargets COMPONENT libraries)
+    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+            COMPONENT libraries)
   endif()
 endfunction()

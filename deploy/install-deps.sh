@@ -14,6 +14,13 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   # process tools the launcher and multi-process tests use (unshare, ip, pkill)
   util-linux iproute2 procps
+  # DDS Security (docs/security.md): tools/digitus-pki makes the CAs, certificates and the
+  # S/MIME-signed governance and permissions documents with the openssl command (libssl-dev:
+  # it hashes certificate subjects, docs/security.md)
+  openssl libssl-dev
+  # deploying (docs/deploy.md): package checks, loss between board namespaces, unit checks,
+  # and the added delay there (tests/boards nfq_delay: NFQUEUE, netem is not in these kernels)
+  lintian iptables systemd libnetfilter-queue-dev
   # fuzzing (preset fuzz, docs/testing.md): clang with libFuzzer and its sanitizer runtimes,
   # llvm-symbolizer for readable stacks (the gcc sanitizer presets need nothing more)
   clang libclang-rt-14-dev llvm-14

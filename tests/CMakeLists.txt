@@ -16,8 +16,13 @@ add_subdirectory(nodes_intent)
 add_subdirectory(stack)
 add_subdirectory(hand)
 add_subdirectory(launch)
+add_subdirectory(commission)
+add_subdirectory(security)
 add_subdirectory(runtime)
 add_subdirectory(fuzz)
+add_subdirectory(boards)
+add_subdirectory(package)
+add_subdirectory(cross)
 
 # A Catch2 test name with ';' is split by CMake's list handling in catch_discover_tests: each
 # half matches no test case and "passes" without running anything (ten such tests never ran

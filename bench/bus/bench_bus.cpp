@@ -45,6 +45,9 @@ struct Options {
   int base_domain = 90;
   bool json = false;
   int rt_priority = 0;
+  /// DDS Security (docs/security.md): digitus-pki output with identities bench_ping and
+  /// bench_pong (role bench); "" = off.
+  std::string security;
   // child roles
   std::string pong_vendor;
   std::string msg = "finger_state";
@@ -173,18 +176,19 @@ bus::Qos bench_qos(bus::TypeId t) {
   return q;
 }
 
-bus::ParticipantConfig config(bus::Vendor v, int domain) {
+bus::ParticipantConfig config(bus::Vendor v, int domain, const Options& o, const char* side) {
   bus::ParticipantConfig c;
   c.apply_environment();
   c.vendor = v;
   c.domain_id = domain;
   c.name = "digitus-bench-bus";
+  if (!o.security.empty()) c.security = o.security + "/" + side;
   return c;
 }
 
 template <class T>
 int dds_pong(const Options& o) {
-  bus::Participant p(config(bus::parse_vendor(o.pong_vendor), o.domain));
+  bus::Participant p(config(bus::parse_vendor(o.pong_vendor), o.domain, o, "bench_pong"));
   const bus::TypeId t = bus::TypeOf<T>::kId;
   bus::Writer<T> w(p, bus::WriterOptions{bench_qos(t), "bench/" + o.msg + "/pong", {}});
   bus::ReaderOptions<T> ro;
@@ -199,12 +203,14 @@ int dds_pong(const Options& o) {
 template <class T>
 std::vector<double> dds_ping(const Options& o, bus::Vendor ping, bus::Vendor pong, int domain,
                              const std::string& msg, std::string& note) {
-  const pid_t child = spawn_self(
-      {"--pong", bus::to_string(pong), "--msg", msg, "--domain", std::to_string(domain)});
+  std::vector<std::string> args = {"--pong", bus::to_string(pong), "--msg", msg, "--domain",
+                                   std::to_string(domain)};
+  if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
+  const pid_t child = spawn_self(args);
   std::vector<double> rtt;
   rtt.reserve(static_cast<std::size_t>(o.round_trips));
   {
-    bus::Participant p(config(ping, domain));
+    bus::Participant p(config(ping, domain, o, "bench_ping"));
     const bus::TypeId t = bus::TypeOf<T>::kId;
     bus::Writer<T> w(p, bus::WriterOptions{bench_qos(t), "bench/" + msg + "/ping", {}});
     std::mutex mutex;
@@ -284,6 +290,9 @@ int main(int argc, char** argv) {
   app.add_flag("--json", o.json, "print JSON (keys finger_state, trajectory_window)");
   app.add_option("--rt", o.rt_priority,
                  "run both ends under SCHED_FIFO at this priority (root only; 0 = off)");
+  app.add_option("--security", o.security,
+                 "DDS Security on every DDS path: a digitus-pki directory with identities "
+                 "bench_ping and bench_pong (role bench), docs/security.md");
   app.add_option("--pong", o.pong_vendor, "(internal) run the echo side on this vendor");
   app.add_option("--msg", o.msg, "(internal) finger_state | trajectory_window");
   app.add_option("--domain", o.domain, "(internal) domain of the echo side");

@@ -64,7 +64,8 @@ nodes:
     ready_log: "mode, Ts"
     realtime: {policy: fifo, priority: 24}
     args: [--mode, wall, --ts, "${TS:-0.01}", --backend, ability-hand,
-           --device, "${OUT_DIR}/hand.pty", --reply, "2", --stuffing, "on"]
+           --device, "${OUT_DIR}/hand.pty", --reply, "2", --stuffing, "on",
+           --config, "${SOURCE_DIR}/tools/digitus-hand-emulator/config/gateway-emulated-link.yaml"]
     depends_on: [trajectory, hand]
     restart: never
     critical: true

@@ -24,7 +24,7 @@ nodes:
   # synthetic EMG recording (8 channels, classes 1..6) and the LDA classifier trained on it.
   - name: model
     executable: digitus-sim
-    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
+    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear, --ts, "${TS:-0.01}",
            --model-out, "${OUT_DIR}/finger-model-emg.json"]
     bus_args: false
     oneshot: true

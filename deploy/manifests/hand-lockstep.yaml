@@ -16,7 +16,7 @@ bin_dirs:
 nodes:
   - name: model
     executable: digitus-sim
-    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
+    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear, --ts, "${TS:-0.01}",
            --model-out, "${OUT_DIR}/finger-model.json"]
     bus_args: false
     oneshot: true

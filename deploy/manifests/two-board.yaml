@@ -3,6 +3,8 @@
 # use deploy/dds/{vendor}-multiboard.xml (unicast peers) and start each board's part with
 # the systemd units of deploy/systemd. Mixed vendors: forearm on Cyclone, hand on Fast DDS.
 #   digitus-launch deploy/manifests/two-board.yaml --duration 10 --report out/report-split.json
+# One board's files (node configs, env files, units, DDS XML with unicast discovery to the
+# other board's address): digitus-launch two-board.yaml --board hand --emit DIR (docs/deploy.md).
 description: forearm board (EMG, intent, trajectory) + hand board (controllers, gateway, plant)
 domain: 0
 ts: 0.01
@@ -21,14 +23,16 @@ boards:
   forearm:
     dds: cyclonedds
     dds_profile: "${SOURCE_DIR}/deploy/dds/{vendor}-loopback.xml"
+    address: 10.200.0.1
   hand:
     dds: fastdds
     dds_profile: "${SOURCE_DIR}/deploy/dds/{vendor}-loopback.xml"
+    address: 10.200.0.2
 nodes:
   # hand board
   - name: model
     executable: digitus-sim
-    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear,
+    args: [--scenario, seed-ramp, --controllers, gpc, --model, linear, --ts, "${TS:-0.01}",
            --model-out, "${OUT_DIR}/finger-model.json"]
     bus_args: false
     oneshot: true
@@ -56,7 +60,12 @@ nodes:
     executable: digitus-finger
     ready_log: " up ("
     realtime: {policy: fifo, priority: 22}
-    args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview]
+    # The trajectory is on the other board: waiting for the window of each tick would hold
+    # every command by the link's round trip (2 ms each way: state->actuation p50 0.9 -> 4.9 ms,
+    # docs/deploy.md "Figures: boards"). The newest window, aligned, still holds the whole
+    # preview; a new intent's plan reaches the commands one tick later.
+    args: [--fingers, all, --model, "${OUT_DIR}/finger-model.json", --controller, gpc_preview,
+           --window-wait-s, "0"]
     depends_on: [model, gateway]
     restart: on-failure
     max_restarts: 5

@@ -4,6 +4,7 @@ digitus_add_library(finger
   SOURCES
     src/finger_channel.cpp
     src/finger_node.cpp
+    src/model_reload.cpp
   PUBLIC digitus::node_runtime digitus::bus digitus::controller digitus::trajectory)
 
 add_executable(digitus-finger src/main.cpp)

@@ -45,6 +45,11 @@ digitus_bus_shell_test(bus_fault_cyclonedds_to_fastdds 24 "integration;interop" 
 # A reader destroyed during its own data callback: the destructor waits for it, nothing runs
 # after it (both vendors).
 digitus_bus_shell_test(bus_reader_teardown 25 "integration" teardown fastdds cyclonedds)
+# Write batching (Writer::Send::kBatch + flush): held until the flush on Cyclone, into either
+# vendor's reader; sent at once by Fast DDS 2.9.
+digitus_bus_shell_test(bus_batch_cyclonedds 26 "integration" batch cyclonedds cyclonedds)
+digitus_bus_shell_test(bus_batch_cyclonedds_to_fastdds 27 "integration;interop" batch cyclonedds fastdds)
+digitus_bus_shell_test(bus_batch_fastdds 28 "integration" batch fastdds fastdds)
 # Exclusive ownership: the next-strongest live writer takes the keyed instance over.
 digitus_bus_shell_test(bus_owner_fastdds 31 "integration" owner fastdds fastdds)
 digitus_bus_shell_test(bus_owner_cyclonedds 32 "integration" owner cyclonedds cyclonedds)

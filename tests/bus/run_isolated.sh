@@ -30,6 +30,15 @@ interop)  # every type, every key, VA writes, VB reads
   R=$LAST
   start writer.log "$PROBE" --dds "$VA" --role writer --topic all --timeout-s 40
   finish $R reader.log ;;
+batch)  # VA writes six keyed samples per round with Send::kBatch and flushes 150 ms later:
+  # with a Cyclone writer they wait for the flush and arrive together; Fast DDS 2.9 has no
+  # batching and sends each at once (docs/bus.md)
+  HELD=$([[ $VA == cyclonedds ]] && echo yes || echo no)
+  start reader.log "$PROBE" --dds "$VB" --role batch-reader --expect-held "$HELD" --timeout-s 25
+  R=$LAST
+  wait_for_line reader.log READY 20 || exit 1
+  start writer.log "$PROBE" --dds "$VA" --role batch-writer --timeout-s 20
+  finish $R reader.log ;;
 fault)  # kill -9 the writer; deadline 50 ms, lease 100 ms, slack 150 ms
   Q=(--topic finger/command --topic-name test/fault --deadline-ms 50 --lease-ms 100)
   start reader.log "$PROBE" --dds "$VB" --role fault "${Q[@]}" --slack-ms 150 --timeout-s 25

@@ -1,12 +1,26 @@
 #pragma once
 // Test helpers: an independent difference-equation simulator (written out, not the library's)
 // and seeded signals.
+#include <fstream>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
+#include <catch2/catch.hpp>
 
 namespace digitus::ident::test {
+
+#ifdef DIGITUS_SHARED_DATA
+/// The real DC-motor PRBS recording of ../shared/data, or "" after a visible skip
+/// ("SKIPPED: ...", which CTest reports as skipped) when it is missing.
+inline std::string dcmotor_recording_or_skip() {
+  const std::string path = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
+  if (std::ifstream(path)) return path;
+  WARN("SKIPPED: shared data missing: " << path);
+  return {};
+}
+#endif
 
 /// y(t) = -sum a_i y(t-i) + sum b_j u(t-nk-j) + v(t), a[0] = 1 assumed, zero initial state.
 inline Eigen::VectorXd diff_eq(const std::vector<double>& a, const std::vector<double>& b, int nk,

@@ -106,11 +106,8 @@ TEST_CASE("options are validated with the field named", "[identify]") {
 
 TEST_CASE("real DC motor recording: all four methods identify the speed plant",
           "[identify][real]") {
-  const std::string path = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
-  if (!std::ifstream(path)) {
-    WARN("SKIPPED: shared data missing: " << path);
-    return;
-  }
+  const std::string path = test::dcmotor_recording_or_skip();
+  if (path.empty()) return;
   const Dataset all = read_csv(path);
   CHECK(all.ts == Approx(0.02).epsilon(1e-6));
   const auto [id, val] = split(all, 2.0 / 3.0);

@@ -318,11 +318,8 @@ TEST_CASE("the fit from an estimated initial state removes a known initial trans
 }
 
 TEST_CASE("ARX equals GNU Octave's arx on the real DC motor", "[arx][real]") {
-  const std::string path = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
-  if (!std::ifstream(path)) {
-    WARN("SKIPPED: shared data missing: " << path);
-    return;
-  }
+  const std::string path = test::dcmotor_recording_or_skip();
+  if (path.empty()) return;
   const auto [id_raw, val_raw] = split(read_csv(path), 2.0 / 3.0);
   const Dataset id = detrend(id_raw);
   // Octave 7.3 / octave-control 3.4, arx(dat, 'na', 2, 'nb', 2) on the detrended first 2/3:

@@ -216,11 +216,8 @@ TEST_CASE("N4SID rejects bad input with a clear error", "[n4sid][errors]") {
 }
 
 TEST_CASE("MOESP reproduces GNU Octave's n4sid poles on the real DC motor", "[n4sid][real]") {
-  const std::string path = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
-  if (!std::ifstream(path)) {
-    WARN("SKIPPED: shared data missing: " << path);
-    return;
-  }
+  const std::string path = test::dcmotor_recording_or_skip();
+  if (path.empty()) return;
   const auto [id_raw, val_raw] = split(read_csv(path), 2.0 / 3.0);
   const Dataset id = detrend(id_raw);
   // Octave 7.3 / octave-control 3.4 (SLICOT), n4sid(dat, n) at its default horizon 2n:
@@ -259,11 +256,8 @@ TEST_CASE("MOESP reproduces GNU Octave's n4sid poles on the real DC motor", "[n4
 
 TEST_CASE("on the real DC motor at order 1 N4SID fits the validation data at least as well as "
           "Octave (80.7 %)", "[n4sid][real]") {
-  const std::string path = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
-  if (!std::ifstream(path)) {
-    WARN("SKIPPED: shared data missing: " << path);
-    return;
-  }
+  const std::string path = test::dcmotor_recording_or_skip();
+  if (path.empty()) return;
   const auto [id, val] = split(read_csv(path), 2.0 / 3.0);
   Options opt;
   opt.methods = {"n4sid"};

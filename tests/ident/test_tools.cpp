@@ -4,8 +4,10 @@
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iterator>
 #include <fstream>
@@ -15,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "digitus/controller/carima.hpp"
+#include "helpers.hpp"
 
 namespace {
 
@@ -30,11 +33,8 @@ nlohmann::json read_json(const std::string& path) {
 
 #ifdef DIGITUS_IDENT_TOOL
 TEST_CASE("digitus-ident identifies the DC motor with all five methods", "[tool]") {
-  const std::string data = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
-  if (!std::ifstream(data)) {
-    WARN("SKIPPED: shared data missing: " << data);
-    return;
-  }
+  const std::string data = digitus::ident::test::dcmotor_recording_or_skip();
+  if (data.empty()) return;
   const std::string out = std::string(DIGITUS_BINARY_DIR) + "/test_ident_tool";
   const std::string cmd = std::string("'") + DIGITUS_IDENT_TOOL + "' --data '" + data +
                           "' --method all --json '" + out + "_report.json' --model '" + out +
@@ -106,15 +106,26 @@ TEST_CASE("digitus-ident --integrating writes position fits and the plots", "[to
 #ifdef DIGITUS_IDENT_TOOL
 namespace {
 
+// The tool's output, one file per test process: CTest runs this executable's test cases as
+// separate tests in parallel (-j2), and a shared file let one case read the other's output.
+std::string tool_output_path() {
+  static const std::string path = std::string(DIGITUS_BINARY_DIR) + "/test_ident_tool_err." +
+                                  std::to_string(::getpid()) + ".txt";
+  static const struct RemoveAtExit {
+    ~RemoveAtExit() { std::remove(path.c_str()); }
+  } remove_at_exit;
+  return path;
+}
+
 int run_tool(const std::string& args) {
   const std::string cmd = std::string("'") + DIGITUS_IDENT_TOOL + "' " + args + " > '" +
-                          DIGITUS_BINARY_DIR + "/test_ident_tool_err.txt' 2>&1";
+                          tool_output_path() + "' 2>&1";
   const int st = std::system(cmd.c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 std::string tool_output() {
-  std::ifstream in(std::string(DIGITUS_BINARY_DIR) + "/test_ident_tool_err.txt");
+  std::ifstream in(tool_output_path());
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
@@ -138,11 +149,8 @@ double prbs_like(int k) { return ((k * 7919 + (k >> 3) * 104729) % 13) < 6 ? -1.
 
 TEST_CASE("digitus-ident N4SID options: weighting, horizon, feedthrough, x0, report keys",
           "[tool][n4sid]") {
-  const std::string data = std::string(DIGITUS_SHARED_DATA) + "/dcmotor_prbs_open_exp.csv";
-  if (!std::ifstream(data)) {
-    WARN("SKIPPED: shared data missing: " << data);
-    return;
-  }
+  const std::string data = digitus::ident::test::dcmotor_recording_or_skip();
+  if (data.empty()) return;
   const std::string rep = std::string(DIGITUS_BINARY_DIR) + "/test_ident_n4sid.json";
   REQUIRE(run_tool("--data '" + data + "' --method n4sid --n4sid-order 1 --weighting cva "
                    "--horizon 4 --x0 estimate --json '" + rep + "'") == 0);

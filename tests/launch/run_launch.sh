@@ -13,7 +13,13 @@ shift
 DOMAIN=$1 SCENARIO=$2
 isolation_enter "$DOMAIN" launch
 LPID=
-isolation_on_exit() { [[ -n "$LPID" ]] && kill -9 "$LPID" 2>/dev/null && wait "$LPID" 2>/dev/null; }
+isolation_on_exit() {  # a launcher still running (a failed check): its own stop path ends
+  [[ -n "$LPID" ]] || return 0  # its children; SIGKILL only if it does not within 10 s
+  kill -INT "$LPID" 2>/dev/null
+  for _ in $(seq 100); do kill -0 "$LPID" 2>/dev/null || break; sleep 0.1; done
+  kill -9 "$LPID" 2>/dev/null
+  wait "$LPID" 2>/dev/null
+}
 fail() { echo "FAIL: $*"; exit 1; }
 dead() {  # dead PIDFILE...: every pid written there is gone
   for f in "$@"; do
@@ -133,10 +139,12 @@ nodes:
 YAML
   LAUNCH_RT=()
   [[ $(id -u) -eq 0 ]] && LAUNCH_RT=(chrt -f 10)  # the launcher's own policy, to not inherit
+  # No fixed duration: the checks below run while the nodes are up, however slowly a loaded
+  # machine starts them, and SIGINT ends the run (the launcher's own stop path).
   "${LAUNCH_RT[@]}" "$LAUNCH" rt.yaml --no-monitor --dds "${SCENARIO#realtime-}" --domain "$DOMAIN" \
-    --duration 4 > out.log 2>&1 &
+    --duration 120 > out.log 2>&1 &
   LPID=$!
-  for _ in $(seq 200); do
+  for _ in $(seq 1200); do
     [[ -s plain.pid && -s batch.pid && -s plant.pid ]] && grep -q 'realtime:' logs/plant.log 2>/dev/null && break
     sleep 0.05
   done
@@ -160,6 +168,7 @@ YAML
   else
     grep -q 'NOT applied' logs/plant.log || fail "not root, but no 'NOT applied' line"
   fi
+  kill -INT "$LPID"
   wait "$LPID"; rc=$?; LPID=
   cat out.log
   [[ $rc -eq 0 ]] || fail "launcher exit $rc"
@@ -189,38 +198,20 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   # Per finger: rmse, max_abs_error below the tolerances; energy known; no ACTIVE->SAFE
   # transition except those a machine stall explains (a CPU that did not run at all: the
   # launcher's StallWatch, docs/realtime.md; they are printed); (wall clock) at most MAX_MISS
-  # deadline misses outside machine stalls and the start-up; no restart.
+  # deadline misses outside machine stalls and the start-up; no restart. MAX_MISS is not 0:
+  # this shared virtual machine also slows down without stopping (every node uses 5 times its
+  # CPU time for seconds), which the stall watch cannot tell from the software.
   grep -E '^machine stalls|MACHINE STALL' out.log || true
-  awk -v max_rmse="$MAX_RMSE" -v max_err="$MAX_ERR" -v max_safe="$MAX_SAFE" -v wall="$([[ $MODE == lockstep ]] && echo 0 || echo 1)" -v max_miss="${MAX_MISS:-3}" '
-    /^  "fingers": \{/ { inf = 1; next }
-    inf && /^  \}/ { inf = 0 }
-    inf && /^    "[a-z_]+": \{/ { f = $1; gsub(/[":]/, "", f); n++ }
-    inf && /"rmse":/ { v = $2 + 0; if (v > max_rmse) { print "FAIL: " f " rmse " v " > " max_rmse; bad = 1 } }
-    inf && /"max_abs_error":/ { v = $2 + 0; if (v > max_err) { print "FAIL: " f " max_abs_error " v " > " max_err; bad = 1 } }
-    inf && /"energy_j": null/ { print "FAIL: " f " energy unknown"; bad = 1 }
-    inf && /"iae": null/ { print "FAIL: " f " no tracking samples"; bad = 1 }
-    inf && /"deadline_misses":/ { miss[f] = $2 + 0 }
-    inf && /"deadline_misses_in_stalls":/ { mst[f] = $2 + 0 }
-    inf && /"safe_transitions":/ { safe[f] = $2 + 0 }
-    inf && /"safe_transitions_in_stalls":/ { sst[f] = $2 + 0 }
-    /"restarts": [1-9]/ { print "FAIL: a node restarted: " $0; bad = 1 }
-    END {
-      if (n != 6) { print "FAIL: " n " fingers in the report, wanted 6"; bad = 1 }
-      for (f in safe) if (safe[f] - sst[f] > max_safe) { print "FAIL: " f " went SAFE " safe[f] " times, " sst[f] " in machine stalls (allowed " max_safe " outside them)"; bad = 1 }
-      # Misses outside machine stalls and the start-up: at most MAX_MISS per finger in the 10 s
-      # run (0.3 %). Not 0: this shared virtual machine also slows down without stopping (every
-      # node uses 5 times its CPU time for seconds), which the stall watch cannot tell from the software.
-      if (wall) for (f in miss) if (miss[f] - mst[f] > max_miss) { print "FAIL: " f ": " miss[f] " deadline misses, " mst[f] " in machine stalls (allowed " max_miss " outside them)"; bad = 1 }
-      exit bad
-    }
-  ' report.json || { cat report.json; exit 1; }
-  if [[ $MODE == split || $MODE == emg ]]; then  # EMG-driven: the chain's latencies measured
-    tr -d ' \n' < report.json > flat.json
-    for l in intent_to_command intent_to_motion; do
-      grep -Eq "\"$l\":\{[^}]*\"p50\":[0-9]" flat.json || { cat report.json; fail "latency_us.$l not measured"; }
-      echo "$l: $(grep -Eo "\"$l\":\{[^}]*\}" flat.json)"
-    done
-  fi
+  RULES=(--fingers 6 --max-rmse "$MAX_RMSE" --max-err "$MAX_ERR" --max-safe "$MAX_SAFE" --tracking --no-restarts)
+  [[ $MODE != lockstep ]] && RULES+=(--max-miss "${MAX_MISS:-3}")
+  # EMG-driven: the chain's latencies measured.
+  [[ $MODE == split || $MODE == emg ]] && RULES+=(--latency intent_to_command --latency intent_to_motion)
+  # On failure: the report, and every node's log tail (holds and their reasons, restarts).
+  python3 "$CHECK_REPORT" report.json "${RULES[@]}" || {
+    cat report.json
+    for f in out/logs*/*.log; do [[ -f $f ]] && { echo "----- $f (tail)"; tail -n 25 "$f"; }; done
+    exit 1
+  }
   echo "$SCENARIO ok (rmse <= $MAX_RMSE deg, max error <= $MAX_ERR deg on six fingers)" ;;
 *) echo "unknown scenario $SCENARIO"; exit 2 ;;
 esac

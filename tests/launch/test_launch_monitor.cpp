@@ -107,6 +107,7 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   // that changes it, then the command that acts on it: exactly one latency sample.
   bus::GraspIntent gi;
   gi.grasp_id = 4;
+  gi.seq = 7;
   REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);
   REQUIRE(ww.write(window(1, 100, 100, 1.0)) == bus::WriteStatus::kOk);
   bus::MotorCommand c;
@@ -116,7 +117,11 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   REQUIRE(ww.write(window(1, 101, 101, 0.0)) == bus::WriteStatus::kOk);
   c.tick = 101;
   REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+  gi.seq = 9;  // seq 8 never came
   REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);  // same grasp again: not a new intent
+  gi.seq = 10;
+  gi.grasp_id = 2;
+  REQUIRE(wi.write(gi) == bus::WriteStatus::kOk);  // a change of grasp
 
   launch::NodeReport nr;
   nr.name = "ctl-index";
@@ -144,6 +149,12 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
   CHECK(i2c.at("count") == 1);
   CHECK(i2c.at("p50").get<double>() >= 0);
   CHECK(rep.at("latency_us").at("intent_to_motion").at("count") == 0);  // nothing moved after it
+  // intents: 3 samples seen, seq 7..10, the changes of grasp with their first seq.
+  const auto& in = rep.at("intents");
+  CHECK(in.at("samples") == 3);
+  CHECK(in.at("first_seq") == 7);
+  CHECK(in.at("last_seq") == 10);
+  CHECK(in.at("changes") == nlohmann::json::parse("[[7, 4], [10, 2]]"));
   const auto& node = rep.at("nodes").at("ctl-index");
   CHECK(node.at("restarts") == 2);
   CHECK(node.at("step_us").at("p50") == 12.5);

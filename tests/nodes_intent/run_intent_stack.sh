@@ -19,18 +19,22 @@ alive() { kill -0 "$1" 2>/dev/null || { echo "FAIL: $2 (pid $1) is not running";
 "$TRAIN" --train train.csv --format csv --classifier lda --model lda.json >>train.log 2>&1 || exit 1
 "$TRAIN" --train train.csv --format csv --classifier knn --model knn.json >>train.log 2>&1 || exit 1
 
-start source.log "$EMG_SOURCE" --dds "$VS" --seed 11
+# Real time as hand-emg.yaml gives the EMG chain (FIFO 10; when root): a SCHED_OTHER intent
+# node on a loaded machine can pause past the 200 ms lease and hand ownership back and forth.
+RT=()
+[[ $(id -u) -eq 0 ]] && RT=(--rt-policy fifo --rt-priority 10)
+start source.log "$EMG_SOURCE" --dds "$VS" --seed 11 "${RT[@]}"
 SRC=$LAST
 case $SCENARIO in
 failover)
   start probe.log "$PROBE" --dds "$VS" --expect primary,standby --max-switch-gap-ms "$GAP_MS" \
-    --after-s 1.0 --timeout-s 40
+    --after-s 1.0 --timeout-s 40 "${RT[@]}"
   PR=$LAST
   wait_for_line probe.log LISTENING 20 || exit 1
-  start primary.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 20 --source primary
+  start primary.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 20 --source primary "${RT[@]}"
   P1=$LAST
   wait_for_line probe.log "READY primary" 20 || exit 1
-  start standby.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 10 --source standby
+  start standby.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 10 --source standby "${RT[@]}"
   wait_for_line standby.log "power\|tripod\|lateral\|pinch\|hook\|open" 20 || exit 1
   # The standby must be matched with the probe before the kill, or the gap measures discovery.
   wait_for_line standby.log "readers matched: 1" 20 || exit 1
@@ -43,13 +47,13 @@ failover)
   alive "$SRC" "the EMG source" ;;
 swap)
   start probe.log "$PROBE" --dds "$VS" --expect old,new --max-switch-gap-ms 300 \
-    --after-s 1.5 --timeout-s 40
+    --after-s 1.5 --timeout-s 40 "${RT[@]}"
   PR=$LAST
   wait_for_line probe.log LISTENING 20 || exit 1
-  start old.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 10 --source old
+  start old.log "$INTENT" --dds "$VI" --model lda.json --classifier lda --strength 10 --source old "${RT[@]}"
   OLD=$LAST
   wait_for_line probe.log "READY old" 20 || exit 1
-  start new.log "$INTENT" --dds "$VI" --model knn.json --classifier knn --strength 30 --source new
+  start new.log "$INTENT" --dds "$VI" --model knn.json --classifier knn --strength 30 --source new "${RT[@]}"
   NEW=$LAST
   wait "$PR"; rc=$?
   cat probe.log

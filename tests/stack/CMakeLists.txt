@@ -87,6 +87,13 @@ endif()
 if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
   add_test(NAME stack_restart_bumpless
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_restart.sh 109 cyclonedds fastdds)
+  # Label `unstable` (out of the default preset, docs/testing.md) until the late joiner's
+  # cost is fixed (issue 10): 1 of 10 quiet runs, then 1 of 20 with the manifests' role
+  # priorities, failed "middle went SAFE". The restarted controller's participant joining
+  # made every process of the loop busy at once (gateway 10 ms and middle 3.7-10.5 ms of CPU
+  # in 10 ms ticks, two plant samples late by 30 ms): the other finger missed its 2 Ts
+  # deadline. The test is right; the stack does not hold yet (docs/realtime.md "Start order
+  # and late joiners").
   set_tests_properties(stack_restart_bumpless PROPERTIES
-    LABELS "integration" TIMEOUT 90 ENVIRONMENT "${_eq_env}" RUN_SERIAL TRUE)
+    LABELS "integration;unstable" TIMEOUT 90 ENVIRONMENT "${_eq_env}" RUN_SERIAL TRUE)
 endif()

@@ -13,6 +13,9 @@ shift
 DOMAIN=$1 VA=$2 VB=$3
 ISOLATION_GRACE_S=0.3
 isolation_enter "$DOMAIN" restart
+# The shipped manifests' priorities by role (docs/realtime.md "Start order and late joiners"):
+# plant 24, gateway 23, controllers 22, trajectory 21.
+RT_ROLE=(--rt-policy fifo --rt-priority)
 fail() { echo "FAIL: $*"; exit 1; }
 # rows FINGER: tick position duty of that finger in the plant log
 rows() { awk -F, -v f="$1" 'NR > 1 && $2 == f { printf "%d %s %s\n", $1 / 0.01 + 0.5, $4, $5 }' plant.csv; }
@@ -20,20 +23,20 @@ rows() { awk -F, -v f="$1" 'NR > 1 && $2 == f { printf "%d %s %s\n", $1 / 0.01 +
 "$SIM" --scenario seed-ramp --controllers gpc --model linear --model-out model.json > sim.log 2>&1 ||
   { cat sim.log; fail "digitus-sim"; }
 printf 'time_s,index,middle\n0,0,0\n0.5,0,0\n1.5,40,60\n' > setpoints.csv
-start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 0 --log plant.csv
+start plant.log "$PLANT" "${RT_ROLE[@]}" 24 --dds "$VA" --mode wall --initial-deg 0 --log plant.csv
 PL=$LAST
-start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --mode wall --fingers index,middle
-start traj.log "$TRAJECTORY" "${RT[@]}" --dds "$VB" --setpoints setpoints.csv --fingers index,middle
-start a1.log "$FINGER" "${RT[@]}" --dds "$VB" --finger index --model model.json --controller gpc_preview
+start gw.log "$GATEWAY" "${RT_ROLE[@]}" 23 --dds "$VA" --mode wall --fingers index,middle
+start traj.log "$TRAJECTORY" "${RT_ROLE[@]}" 21 --dds "$VB" --setpoints setpoints.csv --fingers index,middle
+start a1.log "$FINGER" "${RT_ROLE[@]}" 22 --dds "$VB" --finger index --model model.json --controller gpc_preview
 A=$LAST
-start b.log "$FINGER" "${RT[@]}" --dds "$VB" --finger middle --model model.json --controller gpc_preview
+start b.log "$FINGER" "${RT_ROLE[@]}" 22 --dds "$VB" --finger middle --model model.json --controller gpc_preview
 wait_for_line gw.log "finger index: mode 0 -> 1" 20 || exit 1
 wait_for_line gw.log "finger middle: mode 0 -> 1" 20 || exit 1
 sleep 3  # ramps done (1.5 s), holding
 kill -9 "$A"
 wait_for_line gw.log "finger index: mode 1 -> 2" 5 || fail "index did not go SAFE after its controller died"
 sleep 1
-start a2.log "$FINGER" "${RT[@]}" --dds "$VB" --finger index --model model.json --controller gpc_preview
+start a2.log "$FINGER" "${RT_ROLE[@]}" 22 --dds "$VB" --finger index --model model.json --controller gpc_preview
 wait_for_line gw.log "finger index: mode 2 -> 1" 10 || fail "the restarted controller never took over"
 sleep 2
 kill -TERM "$PL"; wait "$PL"

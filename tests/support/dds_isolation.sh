@@ -20,6 +20,8 @@ if [[ "${1:-}" != "--inside" ]]; then
 fi
 
 PIDS=()
+# CHECK_REPORT: the stack tests' one judgement of a digitus-launch report (check_report.py).
+CHECK_REPORT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/check_report.py"
 ISOLATION_GRACE_S=${ISOLATION_GRACE_S:-0}
 # RT: the node flags that run a timed (wall-clock) node at SCHED_FIFO 20, as the shipped
 # manifests run the control nodes (docs/realtime.md). The node applies them itself before its

@@ -10,10 +10,11 @@ digitus_add_library(launch NO_INSTALL
     src/plant_log.cpp
     src/incidents.cpp
     src/stall_watch.cpp
+    src/board_emit.cpp
   PUBLIC digitus::bus digitus::common digitus::node_runtime nlohmann_json::nlohmann_json
   PRIVATE digitus::controller digitus::plot yaml-cpp)
 
-add_executable(digitus-launch main.cpp)
+add_executable(digitus-launch main.cpp board_cli.cpp)
 target_link_libraries(digitus-launch PRIVATE digitus::launch CLI11::CLI11 digitus::warnings)
 target_compile_definitions(digitus-launch PRIVATE
   DIGITUS_LAUNCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "board_cli.hpp"
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
 #include "digitus/common/exit_code.hpp"
@@ -70,8 +71,13 @@ int main(int argc, char** argv) {
                "1 ms; docs/realtime.md)");
   app.add_flag("--dry-run", dry_run, "print the command lines in start order and exit");
   app.add_flag("--quiet", quiet, "do not echo node output (log files only)");
+  digitus::launch::BoardCli board_cli;  // --board/--emit/--install (board_cli.hpp)
+  digitus::launch::add_board_options(app, board_cli);
   if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-launch"); rc >= 0) return rc;
   try {
+    digitus::launch::check_board_options(board_cli);
+    // A board's ${OUT_DIR} is its state folder unless --out-dir says otherwise.
+    if (board_cli.active() && app.count("--out-dir") == 0) out_dir = board_cli.paths.state_dir;
     namespace fs = std::filesystem;
     const fs::path mp = fs::absolute(manifest_path);
     digitus::launch::Variables vars{{"MANIFEST_DIR", mp.parent_path().string()},
@@ -86,6 +92,10 @@ int main(int argc, char** argv) {
       vars[kv.substr(0, eq)] = kv.substr(eq + 1);
     }
     digitus::launch::Manifest manifest = digitus::launch::load_manifest(manifest_path, vars);
+    if (board_cli.active()) {
+      if (domain >= 0) manifest.domain = domain;  // --domain: the board's DIGITUS_DDS_DOMAIN
+      return digitus::launch::run_board(manifest, board_cli, argv[0]);
+    }
     if (plant_csv.empty()) plant_csv = manifest.plant_csv;
     std::optional<digitus::bus::Participant> participant;
     std::optional<digitus::launch::Monitor> monitor;
@@ -129,6 +139,7 @@ int main(int argc, char** argv) {
       if (!v.empty()) pc.vendor = digitus::bus::parse_vendor(v);
       const int d = domain >= 0 ? domain : manifest.domain;
       if (d >= 0) pc.domain_id = d;
+      if (manifest.security.enabled) pc.security = manifest.security.dir + "/monitor";
       pc.validate();
       participant.emplace(pc);
       digitus::launch::MonitorOptions mo;

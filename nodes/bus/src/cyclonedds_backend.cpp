@@ -1,6 +1,7 @@
 // Cyclone DDS 0.10 adapter over the C API (the C++ binding is not packaged in Debian 12):
 // type glue between the plain structs and idlc's C structs, QoS mapping, status listeners,
 // and an RAII wrapper. Vendor return codes become exceptions here and only here.
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -92,6 +93,11 @@ bool from_c(const typename CType<P>::type& g, P& p) {
 
 // ---- errors, QoS, status --------------------------------------------------------------
 [[noreturn]] void fail(const std::string& what, dds_return_t rc) {
+  // A refusal by DDS Security's access control (docs/security.md) is a run-time failure, not
+  // bad input: the node's permissions do not grant the topic.
+  if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+    throw RunTimeError("Cyclone DDS: " + what + ": not allowed by this participant's DDS "
+                       "Security permissions (docs/security.md)");
   throw ConfigError("Cyclone DDS: " + what + ": " + dds_strretcode(rc));
 }
 
@@ -256,12 +262,16 @@ class CycloneWriter final : public WriterBackend {
     if (writer_ < 0) fail("cannot create writer of '" + spec.topic + "'", writer_);
   }
   ~CycloneWriter() override { dds_delete(writer_); }
-  WriteStatus write(const void* msg) noexcept override {
+  WriteStatus write(const void* msg, bool now) noexcept override {
     to_c(*static_cast<const P*>(msg), sample_);
     const dds_return_t rc = dds_write(writer_, &sample_);
+    // Write batching is on for the process (CycloneParticipant): dds_write only queues the
+    // DATA submessage in the writer's packet, and dds_write_flush sends it.
+    if (now) dds_write_flush(writer_);
     if (rc == DDS_RETCODE_OK) return WriteStatus::kOk;
     return rc == DDS_RETCODE_TIMEOUT ? WriteStatus::kTimeout : WriteStatus::kError;
   }
+  void flush() noexcept override { dds_write_flush(writer_); }
   WriteStatus assert_liveliness() noexcept override {
     return dds_assert_liveliness(writer_) == DDS_RETCODE_OK ? WriteStatus::kOk
                                                             : WriteStatus::kError;
@@ -363,14 +373,26 @@ class CycloneParticipant final : public ParticipantBackend {
               (path.empty() ? std::string(" (built-in loopback)") : " in '" + path + "'") + ": " +
               dds_strretcode(d) + " (see the config errors above)");
         reg.domains[domain_id_] = {d, 1};
+        // Write batching (Internal/WriteBatch, for every domain of the process and every
+        // writer created after): a write waits in its writer's packet until
+        // dds_write_flush, so the samples of one step leave together (Writer::Send).
+        // Every write of the bus flushes unless it asks to batch, so nothing waits unsent.
+        dds_write_set_batch(true);
       } else {
         ++it->second.second;
       }
     }
-    participant_ =
-        dds_create_participant(static_cast<dds_domainid_t>(domain_id_), nullptr, nullptr);
+    dds_qos_t* qos = config.security.empty() ? nullptr : security_qos(config.security);
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id_), qos, nullptr);
+    if (qos != nullptr) dds_delete_qos(qos);
     if (participant_ < 0) {
       release_domain();
+      if (!config.security.empty())
+        throw RunTimeError("DDS Security: Cyclone DDS refused the credentials in '" +
+                           config.security + "' on domain " + std::to_string(domain_id_) + ": " +
+                           dds_strretcode(participant_) +
+                           " (expired, revoked or not signed by its CA, or a document not "
+                           "valid; see the log above)");
       fail("cannot create participant on domain " + std::to_string(domain_id_), participant_);
     }
   }
@@ -394,6 +416,45 @@ class CycloneParticipant final : public ParticipantBackend {
   }
 
  private:
+  // DDS Security (docs/security.md): the builtin plugins of the DDS Security spec 1.1
+  // (sections 9.3-9.5) as Cyclone participant QoS properties. Debian installs the plugin
+  // libraries outside the loader's path (libddsc0debian/), so they are named by full path;
+  // DIGITUS_DDS_SECURITY_LIBDIR overrides the directory.
+  static dds_qos_t* security_qos(const std::string& dir) {
+    const SecurityFiles s = security_files(dir);
+    const char* env = std::getenv("DIGITUS_DDS_SECURITY_LIBDIR");
+    const std::string lib =
+        std::string(env != nullptr && *env ? env : DIGITUS_CYCLONEDDS_SECURITY_LIBDIR) + "/";
+    for (const char* p : {"auth", "ac", "crypto"}) {
+      const std::string f = lib + "libdds_security_" + p + ".so";
+      if (!std::ifstream(f))
+        throw FileError("DDS Security: Cyclone DDS plugin '" + f +
+                        "' is missing (Debian package libddsc0debian; or set "
+                        "DIGITUS_DDS_SECURITY_LIBDIR)");
+    }
+    dds_qos_t* q = dds_create_qos();
+    auto set = [q](const char* name, const std::string& value) {
+      dds_qset_prop(q, name, value.c_str());
+    };
+    set("dds.sec.auth.library.path", lib + "libdds_security_auth.so");
+    set("dds.sec.auth.library.init", "init_authentication");
+    set("dds.sec.auth.library.finalize", "finalize_authentication");
+    set("dds.sec.crypto.library.path", lib + "libdds_security_crypto.so");
+    set("dds.sec.crypto.library.init", "init_crypto");
+    set("dds.sec.crypto.library.finalize", "finalize_crypto");
+    set("dds.sec.access.library.path", lib + "libdds_security_ac.so");
+    set("dds.sec.access.library.init", "init_access_control");
+    set("dds.sec.access.library.finalize", "finalize_access_control");
+    set("dds.sec.auth.identity_ca", "file:" + s.identity_ca);
+    set("dds.sec.auth.identity_certificate", "file:" + s.identity_cert);
+    set("dds.sec.auth.private_key", "file:" + s.private_key);
+    if (!s.identity_crl.empty()) set("org.eclipse.cyclonedds.sec.auth.crl", "file:" + s.identity_crl);
+    set("dds.sec.access.permissions_ca", "file:" + s.permissions_ca);
+    set("dds.sec.access.governance", "file:" + s.governance);
+    set("dds.sec.access.permissions", "file:" + s.permissions);
+    return q;
+  }
+
   template <class P>
   dds_entity_t topic(const std::string& name) {
     std::lock_guard<std::mutex> lock(mutex_);

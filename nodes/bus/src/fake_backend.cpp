@@ -94,7 +94,7 @@ class FakeWriter final : public WriterBackend {
     auto& ws = bus.domains[domain_].writers;
     ws.erase(std::remove_if(ws.begin(), ws.end(), [&](auto& e) { return e.id == id_; }), ws.end());
   }
-  WriteStatus write(const void* msg) noexcept override {
+  WriteStatus write(const void* msg, bool /*now: the fake bus delivers at once*/) noexcept override {
     auto& bus = FakeBus::instance();
     std::lock_guard<std::recursive_mutex> lock(bus.mutex);
     for (const auto& r : bus.domains[domain_].readers) {

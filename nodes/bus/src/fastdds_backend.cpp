@@ -270,7 +270,7 @@ class FastWriter final : public WriterBackend {
     pub_->delete_datawriter(writer_);
     graves_.keep(std::move(listener_));
   }
-  WriteStatus write(const void* msg) noexcept override {
+  WriteStatus write(const void* msg, bool /*now: no batching in Fast DDS 2.9*/) noexcept override {
     to_gen(*static_cast<const P*>(msg), sample_);
     return writer_->write(&sample_) ? WriteStatus::kOk : WriteStatus::kError;
   }
@@ -435,7 +435,7 @@ class FastParticipant final : public ParticipantBackend {
  public:
   static constexpr const char* kProfileName = "digitus_participant";
 
-  explicit FastParticipant(const ParticipantConfig& config) {
+  explicit FastParticipant(const ParticipantConfig& config) : secure_(!config.security.empty()) {
     std::lock_guard<std::mutex> lock(factory_mutex());
     dds::DomainParticipantFactory* f = factory();
     const std::string path = config.resolved_profile();
@@ -447,7 +447,7 @@ class FastParticipant final : public ParticipantBackend {
                              "use a profile file for a discovery server)\n");
         unsetenv("ROS_DISCOVERY_SERVER");
       }
-      participant_ = f->create_participant(config.domain_id, loopback_qos(config));
+      participant_ = create(f, config, loopback_qos(config));
       if (participant_ == nullptr)
         throw ConfigError("Fast DDS: cannot create a participant on domain " +
                           std::to_string(config.domain_id) + " (built-in loopback settings)");
@@ -459,7 +459,9 @@ class FastParticipant final : public ParticipantBackend {
                           "' is not a valid Fast DDS XML profiles file (see the log above)");
         loaded.insert(path);
       }
-      participant_ = f->create_participant_with_profile(config.domain_id, kProfileName);
+      dds::DomainParticipantQos qos;
+      if (f->get_participant_qos_from_profile(kProfileName, qos) == ReturnCode_t::RETCODE_OK)
+        participant_ = create(f, config, qos);
       if (participant_ == nullptr)
         throw FileError("Fast DDS profile '" + path + "' has no usable participant profile '" +
                         kProfileName + "' (see the log above)");
@@ -474,21 +476,69 @@ class FastParticipant final : public ParticipantBackend {
   }
 
   std::unique_ptr<WriterBackend> create_writer(const EndpointSpec& spec) override {
-    return visit_type(spec.type, [&](auto tag) -> std::unique_ptr<WriterBackend> {
-      using P = decltype(tag);
-      return std::make_unique<FastWriter<P>>(publisher_, topic<P>(spec.topic), spec, graves_);
+    return secured([&] {
+      return visit_type(spec.type, [&](auto tag) -> std::unique_ptr<WriterBackend> {
+        using P = decltype(tag);
+        return std::make_unique<FastWriter<P>>(publisher_, topic<P>(spec.topic), spec, graves_);
+      });
     });
   }
   std::unique_ptr<ReaderBackend> create_reader(const EndpointSpec& spec,
                                                SampleSink* sink) override {
-    return visit_type(spec.type, [&](auto tag) -> std::unique_ptr<ReaderBackend> {
-      using P = decltype(tag);
-      return std::make_unique<FastReader<P>>(subscriber_, topic<P>(spec.topic), spec, sink,
-                                             graves_);
+    return secured([&] {
+      return visit_type(spec.type, [&](auto tag) -> std::unique_ptr<ReaderBackend> {
+        using P = decltype(tag);
+        return std::make_unique<FastReader<P>>(subscriber_, topic<P>(spec.topic), spec, sink,
+                                               graves_);
+      });
     });
   }
 
  private:
+  // With DDS Security on, an endpoint Fast DDS refuses is (after the QoS checks passed) one
+  // the permissions do not grant: a run-time failure, as Cyclone's NOT_ALLOWED_BY_SECURITY.
+  template <class F>
+  auto secured(F&& make) -> decltype(make()) {
+    try {
+      return make();
+    } catch (const ConfigError& e) {
+      if (!secure_) throw;
+      throw RunTimeError(std::string(e.what()) +
+                         " (DDS Security is on: this participant's permissions do not grant "
+                         "it, see the log above; docs/security.md)");
+    }
+  }
+
+  // DDS Security (docs/security.md): the builtin plugins of the DDS Security spec 1.1
+  // (sections 9.3-9.5) as Fast DDS participant properties. Without --security the qos is
+  // used as is; a participant the plugins refuse is an error, never an insecure fallback.
+  static dds::DomainParticipant* create(dds::DomainParticipantFactory* f,
+                                        const ParticipantConfig& config,
+                                        dds::DomainParticipantQos qos) {
+    if (config.security.empty()) return f->create_participant(config.domain_id, qos);
+    const SecurityFiles s = security_files(config.security);
+    auto& props = qos.properties().properties();
+    const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+    const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back(auth + "identity_ca", "file://" + s.identity_ca);
+    props.emplace_back(auth + "identity_certificate", "file://" + s.identity_cert);
+    props.emplace_back(auth + "private_key", "file://" + s.private_key);
+    if (!s.identity_crl.empty()) props.emplace_back(auth + "identity_crl", "file://" + s.identity_crl);
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back(access + "permissions_ca", "file://" + s.permissions_ca);
+    props.emplace_back(access + "governance", "file://" + s.governance);
+    props.emplace_back(access + "permissions", "file://" + s.permissions);
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+    dds::DomainParticipant* p = f->create_participant(config.domain_id, qos);
+    if (p == nullptr)
+      throw RunTimeError("DDS Security: Fast DDS refused the credentials in '" + config.security +
+                         "' on domain " + std::to_string(config.domain_id) +
+                         " (expired, revoked or not signed by its CA, or a document not valid; "
+                         "see the log above)");
+    return p;
+  }
+
   template <class P>
   dds::Topic* topic(const std::string& name) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -506,6 +556,7 @@ class FastParticipant final : public ParticipantBackend {
     topics_[name] = t;
     return t;
   }
+  bool secure_;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;

@@ -1,6 +1,7 @@
 #include "digitus/bus/participant.hpp"
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "backends.hpp"
@@ -66,6 +67,29 @@ void ParticipantConfig::apply_environment() {
     domain_id = static_cast<int>(id);
   }
   if (const char* p = std::getenv("DIGITUS_DDS_PROFILE"); p && *p) profile = p;
+  if (const char* s = std::getenv("DIGITUS_DDS_SECURITY"); s && *s) security = s;
+}
+
+SecurityFiles security_files(const std::string& dir) {
+  std::error_code ec;
+  const std::filesystem::path base = std::filesystem::absolute(dir, ec);
+  if (ec || !std::filesystem::is_directory(base))
+    throw FileError("DDS Security directory '" + dir +
+                    "' does not exist (make it with digitus-pki, docs/security.md)");
+  auto file = [&](const char* name) {
+    const std::filesystem::path f = base / name;
+    if (!std::filesystem::is_regular_file(f))
+      throw FileError("DDS Security: '" + f.string() +
+                      "' is missing (a node directory of digitus-pki holds identity_ca.pem, "
+                      "cert.pem, key.pem, permissions_ca.pem, governance.p7s, permissions.p7s)");
+    return f.string();
+  };
+  SecurityFiles s{file("identity_ca.pem"),    file("cert.pem"),       file("key.pem"),
+                  file("permissions_ca.pem"), file("governance.p7s"), file("permissions.p7s"),
+                  ""};
+  if (std::filesystem::is_regular_file(base / "identity_crl.pem"))
+    s.identity_crl = (base / "identity_crl.pem").string();
+  return s;
 }
 
 std::string ParticipantConfig::resolved_profile() const {
@@ -90,6 +114,16 @@ void ParticipantConfig::validate() const {
   if (!(sample_time_s > 0.0 && sample_time_s <= 1.0))
     throw ConfigError("participant sample time " + std::to_string(sample_time_s) +
                       " s is out of range; allowed: (0, 1] s");
+  if (!security.empty()) {
+    if (vendor == Vendor::kFake)
+      throw ConfigError("DDS Security is not available with the fake backend; allowed: "
+                        "--security with fastdds or cyclonedds");
+    // Cyclone 0.10's access control parser takes domain ids 0..230 only.
+    if (domain_id > kMaxSecureDomainId)
+      throw ConfigError("DDS domain id " + std::to_string(domain_id) +
+                        " cannot be secured; allowed with --security: 0..230");
+    (void)security_files(security);
+  }
   const std::string path = resolved_profile();
   if (!path.empty() && vendor != Vendor::kFake) {
     std::ifstream f(path);

@@ -32,6 +32,8 @@ std::array<TopicInfo, kTypeCount> make_table() {
   Qos touch;
   touch.reliability = Reliability::kBestEffort;
   touch.depth = 1;
+  Qos model_command = reliable_last(false);
+  model_command.depth = 8;
   Qos command = control_stream();
   command.lease_ns = kCommandLeaseTs * kTs;
   return {{
@@ -61,6 +63,10 @@ std::array<TopicInfo, kTypeCount> make_table() {
       {TypeId::kHandTouch, "hand/touch", "digitus::msg::HandTouch", false, touch, false},
       {TypeId::kEmergencyStop, "system/estop", "digitus::msg::EmergencyStop", false,
        reliable_last(true), false},
+      // A command, not a stream: reliable so a request is not lost, volatile so a node that
+      // starts later never acts on an old one, keep last 8 so requests in a burst all arrive.
+      {TypeId::kModelCommand, "system/model", "digitus::msg::ModelCommand", false, model_command,
+       false},
   }};
 }
 

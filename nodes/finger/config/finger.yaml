@@ -12,6 +12,8 @@ lockstep_wait_s: 1.0
 state_timeout_s: -1        # no FingerState for this long: hold; -1 = 2 Ts (wall mode only)
 status_period_s: 0.5
 controller_id: 1
+model_poll_s: 1.0          # check the --model file for a change this often (0: never)
+stand_aside_s: 0.5         # another owner's command for a finger: no commands until this long after it
 u_min: -100
 u_max: 100
 gpc: {n1: 1, n2: 50, nu: 10, alpha: 0.8, lambda: 1.0}

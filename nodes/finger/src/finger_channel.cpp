@@ -1,6 +1,8 @@
 #include "digitus/finger/finger_channel.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace digitus::finger {
 
@@ -22,6 +24,8 @@ std::string_view to_string(HoldReason r) noexcept {
       return "invalid finger state";
     case HoldReason::kDiverged:
       return "law diverged (last output held, restarted)";
+    case HoldReason::kStandingAside:
+      return "standing aside (another command owner)";
   }
   return "?";
 }
@@ -45,6 +49,20 @@ void FingerChannel::on_state_timeout() noexcept {
   hold_ = HoldReason::kNoState;
   running_ = false;
   ++counters_.state_timeouts;
+}
+
+void FingerChannel::swap_controller(std::unique_ptr<controller::FingerController>& ctl) noexcept {
+  if (!ctl) return;
+  std::swap(ctl_, ctl);
+  swapped_ = true;
+  ++counters_.swaps;
+}
+
+void FingerChannel::stand_aside(std::uint64_t tick) noexcept {
+  last_tick_ = std::max(last_tick_, static_cast<std::int64_t>(tick));
+  hold_ = HoldReason::kStandingAside;
+  running_ = false;
+  ++counters_.aside;
 }
 
 void FingerChannel::new_epoch() noexcept {
@@ -96,7 +114,16 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
   if (!running_ || gap > config_.max_tick_gap) {
     ctl_->reset(state.position_deg, 0.0);
     s.restarted = true;
+    swapped_ = false;
     ++counters_.restarts;
+  } else if (swapped_) {
+    // A reloaded model takes over a running law: from the measured position and the duty the
+    // plant holds (the gateway's report, else our last command), so u does not jump.
+    ctl_->reset(state.position_deg, previous_tick == k - 1 && std::isfinite(state.applied_duty_pct)
+                                        ? state.applied_duty_pct
+                                        : last_duty_);
+    swapped_ = false;
+    s.restarted = true;
   } else if (previous_tick == k - 1 && std::isfinite(state.applied_duty_pct) &&
              state.applied_duty_pct != last_duty_) {
     // The gateway changed our last command (clamp, rate limit, joint guard, SAFE), or it came

@@ -1,8 +1,11 @@
 #include "digitus/finger/finger_node.hpp"
 
+#include <sys/stat.h>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -77,6 +80,10 @@ void FingerNodeConfig::validate() const {
       controller.u_min < controller.u_max && controller.u_min >= -100 && controller.u_max <= 100,
       "u_min/u_max", "-100 <= u_min < u_max <= 100");
   require(node_name.size() <= 31, "node_name", "at most 31 characters");
+  require(std::isfinite(model_poll_s) && model_poll_s >= 0 && model_poll_s <= 3600, "model_poll_s",
+          "in 0..3600 s (0: never)");
+  require(std::isfinite(stand_aside_s) && stand_aside_s >= 0 && stand_aside_s <= 60,
+          "stand_aside_s", "in 0..60 s (0: never)");
 }
 
 double FingerNodeConfig::effective_window_wait() const {
@@ -95,7 +102,7 @@ FingerNodeConfig finger_config_from_yaml(const std::string& path) {
       root,
       {"fingers", "controller", "ts", "preview", "max_window_age", "max_tick_gap", "window_wait_s",
        "lockstep", "lockstep_wait_s", "state_timeout_s", "status_period_s", "controller_id",
-       "node_name", "u_min", "u_max", "gpc", "t_filter"},
+       "node_name", "u_min", "u_max", "gpc", "t_filter", "model_poll_s", "stand_aside_s"},
       path);
   if (const YAML::Node f = root["fingers"]) {  // a list of names, or "a,b" / "all"
     std::string list;
@@ -128,6 +135,8 @@ FingerNodeConfig finger_config_from_yaml(const std::string& path) {
   node::yaml_get(root, "status_period_s", c.status_period_s, path);
   node::yaml_get(root, "controller_id", c.controller_id, path);
   node::yaml_get(root, "node_name", c.node_name, path);
+  node::yaml_get(root, "model_poll_s", c.model_poll_s, path);
+  node::yaml_get(root, "stand_aside_s", c.stand_aside_s, path);
   node::yaml_get(root, "u_min", c.controller.u_min, path);
   node::yaml_get(root, "u_max", c.controller.u_max, path);
   if (const YAML::Node g = root["gpc"]) {
@@ -154,7 +163,8 @@ std::string to_yaml(const FingerNodeConfig& c) {
     << "\nlockstep: " << (c.lockstep ? "true" : "false")
     << "\nlockstep_wait_s: " << c.lockstep_wait_s << "\nstate_timeout_s: " << c.state_timeout_s
     << "\nstatus_period_s: " << c.status_period_s << "\ncontroller_id: " << c.controller_id
-    << "\nnode_name: \"" << c.node_name << "\"\nu_min: " << c.controller.u_min
+    << "\nnode_name: \"" << c.node_name << "\"\nmodel_poll_s: " << c.model_poll_s
+    << "\nstand_aside_s: " << c.stand_aside_s << "\nu_min: " << c.controller.u_min
     << "\nu_max: " << c.controller.u_max << "\ngpc: {n1: " << c.controller.gpc.n1
     << ", n2: " << c.controller.gpc.n2 << ", nu: " << c.controller.gpc.nu
     << ", alpha: " << c.controller.gpc.alpha << ", lambda: " << c.controller.gpc.lambda
@@ -168,8 +178,11 @@ std::string to_yaml(const FingerNodeConfig& c) {
 // ---------------------------------------------------------------- node
 
 FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model,
-                       FingerNodeConfig config, node::Dispatch dispatch)
-    : config_(std::move(config)), command_writer_(p) {
+                       FingerNodeConfig config, node::Dispatch dispatch, std::string model_path)
+    : config_(std::move(config)),
+      command_writer_(p),
+      model_(model),
+      model_path_(std::move(model_path)) {
   config_.validate();
   if (std::fabs(model.ts - config_.channel.ts) > 1e-9 * config_.channel.ts)
     throw ConfigError("model sample time " + std::to_string(model.ts) +
@@ -215,11 +228,213 @@ FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model
     if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0) window_in_[m.finger].publish(m);
   };
   window_reader_ = std::make_unique<bus::Reader<bus::TrajectoryWindow>>(p, exec_->input(wo));
+  // Another command owner of one of our fingers (digitus-commission): stand aside
+  // (docs/finger-node.md "Standing aside"). Our own commands carry our controller_id.
+  if (config_.stand_aside_s > 0) {
+    bus::ReaderOptions<bus::MotorCommand> co;
+    co.qos = bus::listen_qos(bus::TypeId::kMotorCommand);
+    co.on_sample = [this](const bus::MotorCommand& m) {
+      if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0 &&
+          m.controller_id != config_.controller_id)
+        foreign_ns_[m.finger].store(node::now_ns(), std::memory_order_release);
+    };
+    command_reader_ = std::make_unique<bus::Reader<bus::MotorCommand>>(p, co);
+  }
+  // system/model requests: queued here (a DDS thread), answered by the model thread. At most
+  // 16 wait; more are dropped and said so (a burst of requests is an operator's mistake).
+  bus::ReaderOptions<bus::ModelCommand> mo;
+  mo.on_sample = [this](const bus::ModelCommand& m) {
+    if (!addressed_to(m, config_.node_name, config_.controller_id)) return;
+    std::lock_guard<std::mutex> lock(request_mutex_);
+    if (requests_.size() < 16) {
+      requests_.push_back(m);
+    } else {
+      std::fprintf(stderr, "%s: model request %llu dropped: 16 requests already waiting\n",
+                   config_.node_name.c_str(), static_cast<unsigned long long>(m.request_id));
+    }
+  };
+  model_command_reader_ = std::make_unique<bus::Reader<bus::ModelCommand>>(p, mo);
+  // The running model's description; with its file, the file's stamp for the reload check.
+  running_info_ = describe_model(model, fnv1a64(controller::to_json(model).dump()));
+  if (!model_path_.empty()) {
+    try {
+      const LoadedModel lm = load_checked_model(model_path_, config_.channel.ts);
+      running_info_ = lm.info;
+    } catch (const std::exception&) {
+      // The caller loaded `model` itself (its errors were reported there); keep its info.
+    }
+    struct stat st {};
+    if (::stat(model_path_.c_str(), &st) == 0) {
+      file_mtime_ns_ =
+          static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+      file_size_ = static_cast<std::int64_t>(st.st_size);
+    }
+  }
+  staged_.resize(channels_.size());
+  set_note("model " + std::string(running_info_.method.data()) + " loaded at start");
 }
 
 FingerNode::~FingerNode() {
   state_reader_.reset();  // no callback into this object after here
   window_reader_.reset();
+  command_reader_.reset();
+  model_command_reader_.reset();
+}
+
+void FingerNode::set_note(const std::string& note) {
+  std::lock_guard<std::mutex> lock(model_mutex_);
+  const std::size_t n = std::min(note.size(), note_.size() - 1);
+  std::memcpy(note_.data(), note.data(), n);
+  note_[n] = '\0';
+}
+
+ModelInfo FingerNode::running_model() const {
+  std::lock_guard<std::mutex> lock(model_mutex_);
+  return running_info_;
+}
+
+bool FingerNode::take_back_staged() {
+  // Free the controllers a swap handed back (here, off the control thread).
+  std::lock_guard<std::mutex> lock(model_mutex_);
+  if (staged_ready_.load(std::memory_order_acquire)) return false;  // not yet taken
+  for (auto& c : staged_) c.reset();
+  return true;
+}
+
+void FingerNode::stamp_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;
+  file_mtime_ns_ = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  file_size_ = static_cast<std::int64_t>(st.st_size);
+}
+
+FingerNode::Staging FingerNode::stage_model(const std::string& path, bool skip_unchanged,
+                                            std::string& why) {
+  LoadedModel lm;
+  std::vector<std::unique_ptr<controller::FingerController>> designed;
+  try {
+    lm = load_checked_model(path, config_.channel.ts);
+    if (skip_unchanged && lm.info.hash == running_model().hash) return Staging::kUnchanged;
+    for (std::size_t i = 0; i < channels_.size(); ++i)
+      designed.push_back(controller::make_controller(config_.kind, lm.model, config_.controller));
+  } catch (const std::exception& e) {
+    ++refusals_;
+    const std::string what = e.what();
+    // The errors start with the path ("PATH: why"): the note keeps the why.
+    why = what.rfind(path + ": ", 0) == 0 ? what.substr(path.size() + 2) : what;
+    set_note("refused: " + why);
+    std::fprintf(stderr, "%s: model reload refused, keeping the running model: %s\n",
+                 config_.node_name.c_str(), what.c_str());
+    return Staging::kRefused;
+  }
+  {
+    std::lock_guard<std::mutex> lock(model_mutex_);
+    for (std::size_t i = 0; i < staged_.size(); ++i) staged_[i] = std::move(designed[i]);
+    staged_info_ = lm.info;
+    staged_ready_.store(true, std::memory_order_release);
+  }
+  model_ = lm.model;
+  char h[24];
+  std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(lm.info.hash));
+  why = "staged " + std::string(lm.info.method.data()) + " " + h;
+  std::fprintf(stderr, "%s: model reloaded from %s (%s, hash %s); swapping at the next step\n",
+               config_.node_name.c_str(), path.c_str(), lm.info.method.data(), h);
+  return Staging::kStaged;
+}
+
+bool FingerNode::poll_model(bool force) {
+  if (model_path_.empty()) return false;
+  if (!take_back_staged()) return false;
+  struct stat st {};
+  if (::stat(model_path_.c_str(), &st) != 0) {
+    if (file_size_ != -2) {  // say it once
+      file_size_ = -2;
+      set_note("model file missing; running the old model");
+      std::fprintf(stderr, "%s: model file '%s' missing; keeping the running model\n",
+                   config_.node_name.c_str(), model_path_.c_str());
+    }
+    return false;
+  }
+  const std::int64_t mtime =
+      static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  const auto size = static_cast<std::int64_t>(st.st_size);
+  if (!force && mtime == file_mtime_ns_ && size == file_size_) return false;
+  file_mtime_ns_ = mtime;
+  file_size_ = size;
+  std::string why;
+  return stage_model(model_path_, !force, why) == Staging::kStaged;
+}
+
+FingerNode::RequestOutcome FingerNode::handle_model_request(const bus::ModelCommand& c) {
+  if (!addressed_to(c, config_.node_name, config_.controller_id)) return RequestOutcome::kIgnored;
+  {
+    // A sender repeats a request until it sees the answer (the topic is volatile): a request
+    // id answered already is not carried out again.
+    std::lock_guard<std::mutex> lock(model_mutex_);
+    if (c.request_id != 0 && c.request_id == answered_request_) return RequestOutcome::kIgnored;
+  }
+  if (!take_back_staged()) return RequestOutcome::kBusy;
+  const std::string path(c.model_path.view());
+  std::string why = model_request_refusal(c, config_.controller_id);
+  Staging st = Staging::kRefused;
+  if (why.empty()) {
+    st = stage_model(path, false, why);  // asked for: reloaded even when equal
+  } else {
+    ++refusals_;
+    set_note("refused request: " + why);
+    std::fprintf(stderr, "%s: model request %llu from '%s' refused: %s\n",
+                 config_.node_name.c_str(), static_cast<unsigned long long>(c.request_id),
+                 c.source.c_str(), why.c_str());
+  }
+  if (st == Staging::kStaged) {
+    model_path_ = path;  // the node's model file from now on (watched as --model is)
+    stamp_file(path);
+    std::fprintf(stderr, "%s: model request %llu from '%s' accepted: %s\n",
+                 config_.node_name.c_str(), static_cast<unsigned long long>(c.request_id),
+                 c.source.c_str(), path.c_str());
+  }
+  {
+    std::lock_guard<std::mutex> lock(model_mutex_);
+    answered_request_ = c.request_id;
+    answer_result_ = st == Staging::kStaged ? bus::NodeStatus::kCommandAccepted
+                                            : bus::NodeStatus::kCommandRefused;
+    const std::size_t n = std::min(why.size(), answer_reason_.size() - 1);
+    std::memcpy(answer_reason_.data(), why.data(), n);
+    answer_reason_[n] = '\0';
+  }
+  return st == Staging::kStaged ? RequestOutcome::kAccepted : RequestOutcome::kRefused;
+}
+
+int FingerNode::poll_model_requests() {
+  int answered = 0;
+  for (;;) {
+    bus::ModelCommand c;
+    {
+      std::lock_guard<std::mutex> lock(request_mutex_);
+      if (requests_.empty()) return answered;
+      c = requests_.front();
+    }
+    const RequestOutcome r = handle_model_request(c);
+    if (r == RequestOutcome::kBusy) return answered;  // the loop has not taken the last one yet
+    {
+      std::lock_guard<std::mutex> lock(request_mutex_);
+      requests_.pop_front();
+    }
+    if (r != RequestOutcome::kIgnored) ++answered;
+  }
+}
+
+void FingerNode::swap_staged() noexcept {
+  // At a step boundary: the new controllers in, the old ones out (freed by the model thread).
+  if (!staged_ready_.load(std::memory_order_acquire)) return;
+  std::unique_lock<std::mutex> lock(model_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;  // the model thread holds it: next step
+  for (std::size_t i = 0; i < channels_.size(); ++i) channels_[i].ch->swap_controller(staged_[i]);
+  running_info_ = staged_info_;
+  ++reloads_;
+  std::snprintf(note_.data(), note_.size(), "reloaded %s %016llx", running_info_.method.data(),
+                static_cast<unsigned long long>(running_info_.hash));
+  staged_ready_.store(false, std::memory_order_release);
 }
 
 void FingerNode::collect() noexcept {
@@ -297,6 +512,12 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   const std::uint64_t k = s.pending.tick;
   fr.mark(k, node::Hop::kStateReceived, s.pending_rx_ns);
   fr.mark(k, node::Hop::kStepStart, now);
+  const std::uint64_t foreign = foreign_ns_[s.ch->finger()].load(std::memory_order_acquire);
+  if (foreign != 0 && now < foreign + seconds_to_ns(config_.stand_aside_s)) {
+    s.ch->stand_aside(k);  // another owner commands this finger: no command from us
+    s.last_state_ns = now;
+    return false;
+  }
   const ChannelStep r = s.ch->on_state(s.pending, s.have_window ? &s.window : nullptr);
   if (r.skipped) return false;
   if (r.hold == HoldReason::kInvalidWindow && s.have_window && !s.dt_reported &&
@@ -318,20 +539,34 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   cmd.controller_id = config_.controller_id;
   cmd.stamp_ns = node::now_ns();
   fr.mark(k, node::Hop::kStepEnd, cmd.stamp_ns);
-  if (command_writer_.write(cmd) != bus::WriteStatus::kOk) ++write_errors_;
-  const std::uint64_t done = node::now_ns();
-  fr.mark(k, node::Hop::kCommandWritten, done);
-  // A miss: the command went out a whole period or more after its state arrived.
-  if (done - s.pending_rx_ns > seconds_to_ns(config_.channel.ts)) {
-    ++deadline_misses_;
-    char cause[48];
-    std::snprintf(cause, sizeof cause, "late %s %.1f ms", bus::finger_name(cmd.finger).data(),
-                  static_cast<double>(done - s.pending_rx_ns) * 1e-6);
-    fr.incident(k, cause, done);
-  }
-  s.last_state_ns = done;
+  // Batched: the commands of every channel stepped now leave together (sent()).
+  if (command_writer_.write(cmd, bus::Writer<bus::MotorCommand>::Send::kBatch) !=
+      bus::WriteStatus::kOk)
+    ++write_errors_;
+  s.sent_tick = k;
+  s.unsent = true;
   last_tick_ = std::max<std::int64_t>(last_tick_, static_cast<std::int64_t>(k));
   return true;
+}
+
+void FingerNode::sent() noexcept {
+  command_writer_.flush();
+  const std::uint64_t done = node::now_ns();
+  node::FlightRecorder& fr = exec_->recorder();
+  for (auto& s : channels_) {
+    if (!s.unsent) continue;
+    s.unsent = false;
+    fr.mark(s.sent_tick, node::Hop::kCommandWritten, done);
+    // A miss: the command went out a whole period or more after its state arrived.
+    if (done - s.pending_rx_ns > seconds_to_ns(config_.channel.ts)) {
+      ++deadline_misses_;
+      char cause[48];
+      std::snprintf(cause, sizeof cause, "late %s %.1f ms", bus::finger_name(s.ch->finger()).data(),
+                    static_cast<double>(done - s.pending_rx_ns) * 1e-6);
+      fr.incident(s.sent_tick, cause, done);
+    }
+    s.last_state_ns = done;
+  }
 }
 
 void FingerNode::check_timeouts(std::uint64_t now) noexcept {
@@ -342,6 +577,7 @@ void FingerNode::check_timeouts(std::uint64_t now) noexcept {
   const std::uint64_t timeout = seconds_to_ns(config_.effective_state_timeout());
   for (auto& s : channels_) {
     if (s.ch->last_tick() < 0 || s.have_pending) continue;  // not started / about to run
+    if (s.ch->hold_reason() == HoldReason::kStandingAside) continue;  // another owner's
     if (now - s.last_state_ns < timeout) continue;
     // No fresh state: command the safe hold for the tick the plant should be at by now, and
     // restart bumplessly when states resume.
@@ -365,11 +601,13 @@ void FingerNode::check_timeouts(std::uint64_t now) noexcept {
 }
 
 bool FingerNode::step(const node::StepContext& ctx) noexcept {
+  swap_staged();
   collect();
   const std::uint64_t now = node::now_ns();
   int n = 0;
   for (auto& s : channels_)
     if (ready(s, now) && handle(s, now)) ++n;
+  if (n > 0) sent();
   if (ctx.wake != node::Wake::kInput || n == 0) check_timeouts(node::now_ns());
   published_ = n;
   if (n > 0) exec_->end_tick(static_cast<std::uint64_t>(last_tick_));
@@ -403,6 +641,18 @@ void FingerNode::fill_status(bus::NodeStatus& st) {
   st.mode = all_running ? bus::NodeStatus::kRunning
                         : (none_started ? bus::NodeStatus::kInit : bus::NodeStatus::kDegraded);
   (void)st.text.assign(std::string_view(text, std::min<std::size_t>(len, 127)));
+  std::lock_guard<std::mutex> lock(model_mutex_);
+  st.model_hash = running_info_.hash;
+  (void)st.model_date.assign(running_info_.date.data());
+  (void)st.model_method.assign(running_info_.method.data());
+  st.model_fit_val = running_info_.fit_val;
+  st.model_fit_val_position = running_info_.fit_val_position;
+  st.model_reloads = reloads_.load();
+  st.model_refusals = refusals_.load();
+  (void)st.model_note.assign(note_.data());
+  st.command_request_id = answered_request_;
+  st.command_result = answer_result_;
+  (void)st.command_reason.assign(answer_reason_.data());
 }
 
 bus::NodeStatus FingerNode::make_status() { return exec_->make_status(); }
@@ -418,7 +668,25 @@ int FingerNode::run(const node::StopFlag& stop) {
       std::fprintf(stderr, "%s: %s\n", config_.node_name.c_str(), last_logged_.c_str());
     }
   });
+  std::atomic<bool> model_stop{false};
+  std::thread model_thread;
+  // The non-real-time part of the reload: the file check every model_poll_s (with a model
+  // file), the bus's requests every 20 ms.
+  model_thread = std::thread([this, &model_stop] {
+    const bool watch = config_.model_poll_s > 0;  // a file a request installs is watched too
+    const auto period = std::chrono::duration<double>(watch ? config_.model_poll_s : 1.0);
+    auto next = std::chrono::steady_clock::now() + period;
+    while (!model_stop.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      (void)poll_model_requests();
+      if (std::chrono::steady_clock::now() < next) continue;
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      if (watch) (void)poll_model();
+    }
+  });
   (void)exec_->run(stop);
+  model_stop.store(true);
+  if (model_thread.joinable()) model_thread.join();
   const bus::NodeStatus st = make_status();
   std::fprintf(stderr,
                "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us over %llu commands, "

@@ -8,7 +8,7 @@
 namespace {
 struct Flags {
   std::string finger, fingers, model, controller;
-  std::optional<double> ts;
+  std::optional<double> ts, window_wait_s;
   bool lockstep = false;
 };
 
@@ -22,6 +22,8 @@ digitus::finger::FingerNodeConfig effective(const Flags& fl, const std::string& 
   if (!fl.controller.empty()) c.kind = controller::parse_controller_kind(fl.controller);
   if (fl.lockstep) c.lockstep = true;
   node::override_field("--ts", fl.ts, c.channel.ts, [&] { c.validate(); });
+  node::override_field("--window-wait-s", fl.window_wait_s, c.window_wait_s,
+                       [&] { c.validate(); });
   return c;
 }
 }  // namespace
@@ -36,6 +38,10 @@ int main(int argc, char** argv) {
   cli.app().add_option("--controller", fl.controller, "gpc_preview | gpc | pid | pi");
   cli.app().add_option("--ts", fl.ts,
                        "sample time in s (overrides the config's ts; default: the model's)");
+  cli.app().add_option("--window-wait-s", fl.window_wait_s,
+                       "wall mode: wait this long after a FingerState for the window of its tick "
+                       "(overrides the config's window_wait_s; -1 = Ts/2, 0 = never wait: for a "
+                       "trajectory on another board, docs/deploy.md)");
   cli.app().add_flag("--lockstep", fl.lockstep,
                      "wait for the window of each tick (lockstep plant)");
   cli.set_config_printer(
@@ -43,13 +49,17 @@ int main(int argc, char** argv) {
   return cli.run(argc, argv, [&](const node::NodeContext& ctx) {
     finger::FingerNodeConfig c = effective(fl, ctx.config_path);
     if (fl.model.empty()) throw ConfigError("--model MODEL.json is required");
-    const controller::CarimaModel model = controller::load_model(fl.model);
+    // Refused at start as on a reload: a model that fails validation or is unstable beyond
+    // the finger's integrator (finger::model_refusal); the sample time is checked below.
+    controller::CarimaModel model = controller::load_model(fl.model);
+    if (const std::string why = finger::model_refusal(model, model.ts); !why.empty())
+      throw ModelError(fl.model + ": " + why);
     // The model's sample time unless the config file or --ts sets it (then the node checks
     // they agree); said in the start line, never silently.
     const bool ts_given = fl.ts || node::load_yaml(ctx.config_path)["ts"].IsDefined();
     if (!ts_given) c.channel.ts = model.ts;
     bus::Participant p(ctx.participant_config(c.channel.ts));
-    finger::FingerNode node(p, model, c, ctx.dispatch);
+    finger::FingerNode node(p, model, c, ctx.dispatch, fl.model);
     std::cerr << "digitus-finger: " << node.config().node_name << " up ("
               << controller::to_string(c.kind) << ", ts " << c.channel.ts << " s"
               << (ts_given ? "" : " (the model's: set ts or --ts to the stack's)") << ", domain "

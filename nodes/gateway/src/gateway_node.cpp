@@ -83,7 +83,8 @@ std::unique_ptr<PlantBackend> make_backend(const GatewayConfig& c, const Gateway
   h.address = o.hand.address;
   h.reply_variant = o.hand.reply_variant;
   h.stuffing = o.hand.stuffing;
-  h.link_timeout_ts = c.deadline_ts;  // the plant's deadline is the controllers' one
+  // The plant's deadline is the controllers' one, unless the link has its own budget.
+  h.link_timeout_ts = o.hand.link_timeout_ts > 0 ? o.hand.link_timeout_ts : c.deadline_ts;
   auto b = std::make_unique<AbilityHandBackend>(h, c.ts_s, &exec);
   b->start();
   return b;
@@ -124,9 +125,11 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
   }
   if (const YAML::Node h = root["ability_hand"]) {
     if (!h.IsMap())
-      throw ConfigError("gateway config " + where(path, h, "ability_hand") +
-                        ": must be a map {device, baud, address, reply, stuffing}");
-    node::yaml_check_keys(h, {"device", "baud", "address", "reply", "stuffing"}, path);
+      throw ConfigError(
+          "gateway config " + where(path, h, "ability_hand") +
+          ": must be a map {device, baud, address, reply, stuffing, link_timeout_ts}");
+    node::yaml_check_keys(h, {"device", "baud", "address", "reply", "stuffing", "link_timeout_ts"},
+                          path);
     // Each field through the validator its flag uses too.
     auto field = [&](const char* key, auto&& apply) {
       if (const YAML::Node v = h[key]) {
@@ -152,6 +155,12 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
     field("reply", [&](const YAML::Node& v) {
       o.hand.reply_variant = get<int>(path, v, "ability_hand.reply");
       validate_reply_variant(o.hand.reply_variant);
+    });
+    field("link_timeout_ts", [&](const YAML::Node& v) {
+      o.hand.link_timeout_ts = get<double>(path, v, "ability_hand.link_timeout_ts");
+      const double t = o.hand.link_timeout_ts;
+      if (!(t == 0 || (t >= 1 && t <= 100)))
+        throw ConfigError("allowed 1..100 sample periods, or 0: deadline_ts");
     });
     field("stuffing", [&](const YAML::Node& v) {
       // YAML 1.1 reads a bare on/off as a boolean; both spellings are taken.
@@ -235,7 +244,8 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
   if (o.backend == BackendKind::kAbilityHand)
     s << "\nability_hand: {device: '" << o.hand.device << "', baud: " << o.hand.baud
       << ", address: " << o.hand.address << ", reply: " << o.hand.reply_variant
-      << ", stuffing: " << (o.hand.stuffing ? "on" : "off") << "}";
+      << ", stuffing: " << (o.hand.stuffing ? "on" : "off")
+      << ", link_timeout_ts: " << o.hand.link_timeout_ts << "}";
   s << "\ncalibration:\n";
   for (std::size_t f = 0; f < kFingers; ++f)
     s << "  " << bus::finger_name(static_cast<std::uint8_t>(f))
@@ -381,8 +391,11 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
         // for fingers whose command for it is not in: a controller never steps twice.
         if (repeat && core_.counters(f).accepted > 0 && core_.mode(f) == FingerMode::kActive)
           continue;
-        (void)states_.write(state_buf_[f]);
+        // The tick's states leave together: one message and one wake-up per controller
+        // process (Writer::Send::kBatch).
+        (void)states_.write(state_buf_[f], bus::Writer<bus::FingerState>::Send::kBatch);
       }
+      states_.flush();
       fr.mark(enc.tick, node::Hop::kStateWritten, node::now_ns());
     }
   }

@@ -124,11 +124,14 @@ bool TrajectoryNode::step() noexcept {
     w.setpoints_deg.size = static_cast<std::uint32_t>(std::min<int>(out_.n, bus::kMaxWindow));
     std::copy_n(out_.w[f].begin(), w.setpoints_deg.size, w.setpoints_deg.data.begin());
     w.stamp_ns = node::now_ns();
-    if (window_writer_.write(w) == bus::WriteStatus::kOk)
+    // One message per reader for all fingers' windows of the tick (flushed below).
+    if (window_writer_.write(w, bus::Writer<bus::TrajectoryWindow>::Send::kBatch) ==
+        bus::WriteStatus::kOk)
       ++n;
     else
       ++write_errors_;
   }
+  window_writer_.flush();
   published_ = n;
   return true;
 }

@@ -7,6 +7,7 @@
 //   incompat  expect a requested-incompatible-QoS event naming a policy
 //   bad-write expect kTooLong for a sequence over its bound
 //   alloc     print operator-new calls per write+receive (figures only)
+//   batch-writer / batch-reader  Writer::Send::kBatch: six keyed samples held until flush()
 #include <algorithm>
 #include <cstdlib>
 #include <new>
@@ -69,6 +70,7 @@ struct Args {
   bool reliable = false, best_effort = false, exclusive = false;
   int strength = -1, only_key = -1, strong = 20, weak = 10;
   std::string expect_policy = "RELIABILITY";
+  std::string expect_held = "yes";  // batch-reader: "yes" (held until flush) or "no"
 };
 
 std::vector<bus::TypeId> selected(const Args& a) {
@@ -455,6 +457,89 @@ int run_teardown(bus::Participant& p, const Args&) {
   return rc;
 }
 
+// batch-writer: rounds of the six fingers' FingerStates written with Send::kBatch, then a
+// 150 ms pause, then flush(). Each sample carries its write time (stamp_ns, steady clock,
+// the same in every process of the machine).
+int run_batch_writer(bus::Participant& p, const Args& a) {
+  bus::Writer<bus::FingerState> w(p);
+  const auto t0 = Clock::now();
+  while (w.status().matched() < 1 && Clock::now() - t0 < std::chrono::duration<double>(a.timeout_s))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the reader's side matched too
+  for (std::uint64_t round = 1; round <= 5 && !g_stop; ++round) {
+    for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
+      bus::FingerState st;
+      st.finger = f;
+      st.tick = round;
+      st.seq = round;
+      st.stamp_ns = static_cast<std::uint64_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+              .count());
+      if (w.write(st, bus::Writer<bus::FingerState>::Send::kBatch) != bus::WriteStatus::kOk) {
+        std::printf("FAIL: batched write failed\n");
+        return 1;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    w.flush();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  return 0;
+}
+
+// batch-reader: per round, the six samples must all arrive; "held" = the first arrived
+// >= 100 ms after its write (it waited for flush), spread = last - first arrival.
+int run_batch_reader(bus::Participant& p, const Args& a) {
+  std::mutex m;
+  std::vector<std::pair<bus::FingerState, std::uint64_t>> got;
+  bus::ReaderOptions<bus::FingerState> o;
+  o.queue_depth = 64;
+  o.on_sample = [&](const bus::FingerState& st, const bus::SampleInfo&) {
+    const auto rx = static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+            .count());
+    std::lock_guard<std::mutex> g(m);
+    got.emplace_back(st, rx);
+  };
+  bus::Reader<bus::FingerState> r(p, o);
+  std::printf("READY\n");
+  std::fflush(stdout);
+  const auto t0 = Clock::now();
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> g(m);
+      if (got.size() >= 5 * bus::kFingerCount) break;
+    }
+    if (g_stop || Clock::now() - t0 > std::chrono::duration<double>(a.timeout_s)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::lock_guard<std::mutex> g(m);
+  int rc = 0;
+  const bool want_held = a.expect_held == "yes";
+  for (std::uint64_t round = 1; round <= 5; ++round) {
+    int n = 0;
+    double first = 1e18, last = 0, held_ms = 1e18;
+    for (const auto& [st, rx] : got) {
+      if (st.tick != round) continue;
+      ++n;
+      first = std::min(first, static_cast<double>(rx));
+      last = std::max(last, static_cast<double>(rx));
+      held_ms = std::min(held_ms, (static_cast<double>(rx) - static_cast<double>(st.stamp_ns)) * 1e-6);
+    }
+    const double spread_ms = n > 0 ? (last - first) * 1e-6 : 0;
+    const bool held = n > 0 && held_ms >= 100.0;
+    std::printf("round %llu: %d of 6 samples, first after %.1f ms (held until flush: %s), "
+                "spread %.2f ms\n",
+                static_cast<unsigned long long>(round), n, n > 0 ? held_ms : -1.0,
+                held ? "yes" : "no", spread_ms);
+    if (n != static_cast<int>(bus::kFingerCount)) rc = 1;
+    if (held != want_held) rc = 1;
+  }
+  std::printf("%s (expected held until flush: %s)\n", rc == 0 ? "PASS" : "FAIL", a.expect_held.c_str());
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -462,7 +547,7 @@ int main(int argc, char** argv) {
   bus::BusCli bus_cli;
   Args a;
   bus::add_bus_options(app, bus_cli);
-  app.add_option("--role", a.role, "writer|check|fault|owner|incompat|bad-write|alloc|teardown");
+  app.add_option("--role", a.role, "writer|check|fault|owner|incompat|bad-write|alloc|teardown|batch-writer|batch-reader");
   app.add_option("--topic", a.topic, "topic name from the table, or 'all'");
   app.add_option("--topic-name", a.topic_name, "DDS topic name override");
   app.add_option("--period-ms", a.period_ms);
@@ -478,6 +563,8 @@ int main(int argc, char** argv) {
   app.add_option("--strong", a.strong);
   app.add_option("--weak", a.weak);
   app.add_option("--expect-policy", a.expect_policy);
+  app.add_option("--expect-held", a.expect_held, "batch-reader: yes|no")
+      ->check(CLI::IsMember({"yes", "no"}));
   if (const int rc = digitus::parse_command_line(app, argc, argv, "digitus-bus-probe"); rc >= 0) return rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -491,6 +578,8 @@ int main(int argc, char** argv) {
     if (a.role == "bad-write") return run_bad_write(p, a);
     if (a.role == "alloc") return run_alloc(p, a);
     if (a.role == "teardown") return run_teardown(p, a);
+    if (a.role == "batch-writer") return run_batch_writer(p, a);
+    if (a.role == "batch-reader") return run_batch_reader(p, a);
     throw digitus::ConfigError("unknown --role '" + a.role + "'");
   } catch (const digitus::Error& e) {
     std::fprintf(stderr, "digitus-bus-probe: error: %s\n", e.what());

@@ -202,6 +202,32 @@ std::vector<NodeSpec> start_order(const std::string& origin, std::vector<NodeSpe
 
 }  // namespace
 
+// `security: {enabled, dir, estop_writers, roles}` (docs/security.md); present = enabled
+// unless `enabled: false`.
+SecuritySpec parse_security(const Ctx& c, const YAML::Node& n) {
+  check_keys(c, n, "'security'", {"enabled", "dir", "estop_writers", "roles"});
+  SecuritySpec s;
+  if (n["enabled"]) {  // a string, so that "${SECURITY:-on}" works
+    const std::string e = str(c, n["enabled"], "enabled");
+    if (e == "on" || e == "true" || e == "yes") {
+      s.enabled = true;
+    } else if (e == "off" || e == "false" || e == "no") {
+      s.enabled = false;
+    } else {
+      throw ConfigError(c.at(n["enabled"]) + ": field 'enabled' = '" + e +
+                        "' (allowed: on, off, true, false)");
+    }
+  } else {
+    s.enabled = true;
+  }
+  if (n["dir"]) s.dir = str(c, n["dir"], "dir");
+  if (s.enabled && s.dir.empty())
+    throw ConfigError(c.at(n) + ": 'security' needs 'dir' (the digitus-pki output directory)");
+  if (n["estop_writers"]) s.estop_writers = str_list(c, n["estop_writers"], "estop_writers");
+  if (n["roles"]) s.roles = str_map(c, n["roles"], "roles");
+  return s;
+}
+
 Manifest parse_manifest(const std::string& yaml_text, const std::string& origin,
                         const Variables& vars) {
   YAML::Node root;
@@ -215,7 +241,7 @@ Manifest parse_manifest(const std::string& yaml_text, const std::string& origin,
   if (!root.IsMap()) throw ConfigError(origin + ": a manifest is a mapping with a 'nodes' list");
   check_keys(c, root, "the manifest",
              {"description", "dds", "domain", "duration_s", "grace_s", "ts", "plant_csv",
-              "log_dir", "bin_dirs", "boards", "nodes"});
+              "log_dir", "bin_dirs", "boards", "nodes", "security"});
   Manifest m;
   m.path = origin;
   if (root["description"]) m.description = str(c, root["description"], "description");
@@ -241,14 +267,16 @@ Manifest parse_manifest(const std::string& yaml_text, const std::string& origin,
     if (!b.IsMap()) throw ConfigError(c.at(b) + ": field 'boards' must be a mapping");
     for (const auto& kv : b) {
       check_keys(c, kv.second, "board '" + key_name(c, kv.first) + "'",
-                 {"dds", "dds_profile", "env"});
+                 {"dds", "dds_profile", "env", "address"});
       BoardSpec bs;
       if (kv.second["dds"]) bs.dds = str(c, kv.second["dds"], "dds");
       if (kv.second["dds_profile"]) bs.dds_profile = str(c, kv.second["dds_profile"], "dds_profile");
       if (kv.second["env"]) bs.env = str_map(c, kv.second["env"], "env");
+      if (kv.second["address"]) bs.address = str(c, kv.second["address"], "address");
       m.boards[key_name(c, kv.first)] = bs;
     }
   }
+  if (root["security"]) m.security = parse_security(c, root["security"]);
   const YAML::Node nodes = root["nodes"];
   if (!nodes || !nodes.IsSequence() || nodes.size() == 0) {
     throw ConfigError(origin + ": the manifest needs a non-empty 'nodes' list");

@@ -80,6 +80,10 @@ struct Monitor::Store {
   bool intent_pending = false;
   std::uint64_t intent_rx = 0;
   int last_grasp = -1;
+  // GraspIntent samples seen, their seq range, and each change of grasp: the first seq that
+  // carried it (a reliable topic across a lossy link: tests/boards compares the boards' lists).
+  std::uint64_t intent_samples = 0, intent_first_seq = 0, intent_last_seq = 0;
+  std::vector<std::pair<std::uint64_t, int>> grasp_changes;
   std::vector<double> intent_to_command_us;
   // intent_to_motion
   bool motion_pending = false;
@@ -251,8 +255,11 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     const std::uint64_t rx = s.clock();
     std::lock_guard<std::mutex> lk(s.mu);
     ++s.samples;
+    if (s.intent_samples++ == 0) s.intent_first_seq = m.seq;
+    s.intent_last_seq = m.seq;
     if (static_cast<int>(m.grasp_id) == s.last_grasp) return;  // not a new intent
     s.last_grasp = m.grasp_id;
+    if (s.grasp_changes.size() < 10000) s.grasp_changes.emplace_back(m.seq, m.grasp_id);
     s.intent_pending = true;
     s.intent_rx = rx;
     // intent_to_motion: a pending intent that no finger acted on yet is superseded.
@@ -479,6 +486,12 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
   rep["latency_us"] = {{"intent_to_command", pct_json(percentiles(s.intent_to_command_us))},
                        {"intent_to_motion", pct_json(percentiles(s.intent_to_motion_us))},
                        {"state_to_actuation", pct_json(percentiles(s.state_to_actuation_us))}};
+  json changes = json::array();
+  for (const auto& [seq, grasp] : s.grasp_changes) changes.push_back({seq, grasp});
+  rep["intents"] = {{"samples", s.intent_samples},
+                    {"first_seq", s.intent_first_seq},
+                    {"last_seq", s.intent_last_seq},
+                    {"changes", changes}};
   if (s.have_gateway) {
     rep["gateway"] = {{"stale_commands", s.gateway.stale_commands},
                       {"invalid_commands", s.gateway.invalid_commands},

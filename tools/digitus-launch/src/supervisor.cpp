@@ -107,6 +107,9 @@ std::vector<std::string> Supervisor::command_line(const NodeSpec& node) const {
       const BoardSpec& b = manifest_.boards.at(node.board);
       if (!b.dds_profile.empty()) argv.insert(argv.end(), {"--dds-profile", b.dds_profile});
     }
+    // DDS Security (docs/security.md): the node's own digitus-pki directory.
+    if (manifest_.security.enabled)
+      argv.insert(argv.end(), {"--security", manifest_.security.dir + "/" + node.name});
     // A node applies its real-time setting itself, before its participant exists.
     const std::vector<std::string> rt = node.realtime.to_flags();
     argv.insert(argv.end(), rt.begin(), rt.end());

@@ -1,7 +1,8 @@
 #pragma once
 // The bus's command-line options, the same in every node and tool:
 //   --dds fastdds|cyclonedds|fake   --domain 0..232   --dds-profile FILE ("{vendor}" expands)
-// Environment (DIGITUS_DDS, DIGITUS_DDS_DOMAIN, DIGITUS_DDS_PROFILE) applies first; flags win.
+//   --security DIR (DDS Security credentials, docs/security.md)
+// Environment (DIGITUS_DDS, DIGITUS_DDS_DOMAIN, DIGITUS_DDS_PROFILE, DIGITUS_DDS_SECURITY) applies first; flags win.
 #include <climits>
 #include <string>
 
@@ -17,6 +18,7 @@ struct BusCli {
   static constexpr int kUnset = INT_MIN;
   int domain = kUnset;
   std::string profile;
+  std::string security;
 
   /// Builds the config: defaults, then environment, then flags. Throws ConfigError.
   ParticipantConfig finish(const std::string& node_name) const {
@@ -26,6 +28,7 @@ struct BusCli {
     if (!vendor.empty()) c.vendor = parse_vendor(vendor);
     if (domain != kUnset) c.domain_id = domain;
     if (!profile.empty()) c.profile = profile;
+    if (!security.empty()) c.security = security;
     c.validate();
     return c;
   }
@@ -38,6 +41,9 @@ inline void add_bus_options(CLI::App& app, BusCli& cli) {
                  "vendor profile file; '{vendor}' expands to the vendor name, e.g. "
                  "deploy/dds/{vendor}-multiboard.xml (env DIGITUS_DDS_PROFILE; default: "
                  "built-in loopback-only settings)");
+  app.add_option("--security", cli.security,
+                 "DDS Security: this node's credential directory made by digitus-pki "
+                 "(docs/security.md; env DIGITUS_DDS_SECURITY; default: no security)");
 }
 
 }  // namespace digitus::bus

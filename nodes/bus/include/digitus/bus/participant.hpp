@@ -30,6 +30,8 @@ bool vendor_available(Vendor v);
 Vendor default_vendor();
 
 inline constexpr int kMaxDomainId = 232;
+/// Highest domain id DDS Security documents may name (Cyclone 0.10's parser stops at 230).
+inline constexpr int kMaxSecureDomainId = 230;
 
 /// How to join the bus. Defaults are loopback-only: nothing leaves the host unless a profile
 /// file says so.
@@ -45,14 +47,29 @@ struct ParticipantConfig {
   /// The run's sample time: control streams' default deadline and lease follow it
   /// (topic_qos). Nodes set it from their ts; (0, 1] s.
   double sample_time_s = 0.01;
+  /// DDS Security (docs/security.md): this participant's credential directory, one node's
+  /// output of tools/digitus-pki (identity_ca.pem, cert.pem, key.pem, permissions_ca.pem,
+  /// governance.p7s, permissions.p7s). "" = no security. Missing files throw FileError; a
+  /// vendor that refuses the credentials (expired, not signed by the CA) throws RunTimeError:
+  /// a participant never falls back to running insecure.
+  std::string security;
 
-  /// Applies DIGITUS_DDS, DIGITUS_DDS_DOMAIN, DIGITUS_DDS_PROFILE when set.
+  /// Applies DIGITUS_DDS, DIGITUS_DDS_DOMAIN, DIGITUS_DDS_PROFILE, DIGITUS_DDS_SECURITY when set.
   void apply_environment();
   /// Throws ConfigError / FileError naming the bad field.
   void validate() const;
   /// `profile` with "{vendor}" substituted.
   std::string resolved_profile() const;
 };
+
+/// The credential files of ParticipantConfig::security, as absolute paths.
+struct SecurityFiles {
+  std::string identity_ca, identity_cert, private_key, permissions_ca, governance, permissions;
+  std::string identity_crl;  ///< "" when the directory has no identity_crl.pem
+};
+/// Paths of the six files in `dir` (made absolute), and of its optional identity_crl.pem (a
+/// revocation list of the identity CA); throws FileError naming a missing one.
+SecurityFiles security_files(const std::string& dir);
 
 /// Result of a write. Never thrown: writes are on the per-cycle path.
 enum class WriteStatus : std::uint8_t {
@@ -109,8 +126,11 @@ struct EndpointSpec {
 class WriterBackend {
  public:
   virtual ~WriterBackend() = default;
-  /// msg points to the plain struct of spec.type.
-  virtual WriteStatus write(const void* msg) noexcept = 0;
+  /// msg points to the plain struct of spec.type. now = false: the sample may wait in the
+  /// writer until flush() (Writer::Send::kBatch).
+  virtual WriteStatus write(const void* msg, bool now) noexcept = 0;
+  /// Sends what write(msg, false) left waiting; a no-op where the vendor sends at once.
+  virtual void flush() noexcept {}
   virtual WriteStatus assert_liveliness() noexcept = 0;
 };
 class ReaderBackend {
@@ -163,11 +183,19 @@ class Writer {
     status_->set_callback(std::move(options.on_status));
     impl_ = p.backend().create_writer({TypeOf<T>::kId, topic, qos, status_.get()});
   }
+  /// kNow: the sample goes out at once. kBatch: it waits, with this writer's other batched
+  /// samples, until flush(), and then all of them leave as one message per reader: one
+  /// send and one wake-up of each reader for a node's whole step (six fingers' windows,
+  /// states or commands). Cyclone DDS batches (its WriteBatch mode, with dds_write_flush);
+  /// Fast DDS 2.9 and the fake bus have no batching and send each sample at once.
+  enum class Send { kNow, kBatch };
   /// Sends msg. kTooLong (nothing sent) when a bounded field exceeds its bound.
-  [[nodiscard]] WriteStatus write(const T& msg) noexcept {
+  [[nodiscard]] WriteStatus write(const T& msg, Send send = Send::kNow) noexcept {
     if (!within_bounds(msg)) return WriteStatus::kTooLong;
-    return impl_->write(&msg);
+    return impl_->write(&msg, send == Send::kNow);
   }
+  /// Sends every sample written with Send::kBatch since the last flush.
+  void flush() noexcept { impl_->flush(); }
   /// Asserts liveliness without writing (manual liveliness kinds; a write also asserts it).
   [[nodiscard]] WriteStatus assert_liveliness() noexcept { return impl_->assert_liveliness(); }
   const StatusCounters& status() const { return *status_; }

@@ -29,6 +29,7 @@ enum class HoldReason : std::uint8_t {
   kInvalidWindow,  ///< empty window, wrong dt, or set points not finite
   kInvalidState,   ///< position not finite
   kDiverged,       ///< the law went non-finite: its last output is held, the law restarted
+  kStandingAside,  ///< another command owner (digitus-commission) drives the finger
 };
 std::string_view to_string(HoldReason r) noexcept;
 
@@ -58,6 +59,8 @@ struct ChannelCounters {
   std::uint64_t applied_corrections = 0;  ///< steps whose past input the gateway had changed
   std::uint64_t epochs = 0;    ///< plant restarts followed (new_epoch)
   std::uint64_t diverged = 0;  ///< steps whose law went non-finite (held, restarted)
+  std::uint64_t swaps = 0;     ///< controllers replaced (a reloaded model)
+  std::uint64_t aside = 0;     ///< ticks left to another command owner
 };
 
 /// The control channel of one finger. on_state() never throws nor allocates.
@@ -74,6 +77,15 @@ class FingerChannel {
   /// The plant restarted (a new FingerState epoch): its ticks count from 0 again; the law
   /// restarts bumplessly on the next state.
   void new_epoch() noexcept;
+  /// Replaces the controller at this step boundary (a reloaded model; designed off the
+  /// control thread). The new law takes over bumplessly at the next state: reset from that
+  /// state's position and the duty last commanded (a running law), so the command continues
+  /// from the old one instead of jumping to 0. `ctl` receives the old controller, to be freed
+  /// off the control thread. No allocation.
+  void swap_controller(std::unique_ptr<controller::FingerController>& ctl) noexcept;
+  /// Tick k is left to another command owner: nothing is commanded, the law restarts
+  /// bumplessly (from duty 0, the gateway's SAFE duty) when the channel resumes.
+  void stand_aside(std::uint64_t tick) noexcept;
 
   [[nodiscard]] std::uint8_t finger() const noexcept { return finger_; }
   [[nodiscard]] HoldReason hold_reason() const noexcept { return hold_; }
@@ -93,6 +105,7 @@ class FingerChannel {
   bool running_ = false;  // the law ran at last_tick_
   double last_duty_ = 0.0;  // the law's command at last_tick_
   HoldReason hold_ = HoldReason::kNotStarted;
+  bool swapped_ = false;  // a new controller waits for its bumpless start
   ChannelCounters counters_;
 };
 

@@ -76,6 +76,10 @@ struct HandLinkOptions {
   int address = 0x50;
   int reply_variant = 2;
   bool stuffing = true;
+  /// Missing replies in a row that lose the link (AbilityHandOptions::link_timeout_ts);
+  /// 0: the gateway's deadline_ts. The host's serial path must fit in it (docs/hardware.md
+  /// "Link budget").
+  double link_timeout_ts = 0;
 };
 
 /// Node options besides the core's config.

@@ -44,6 +44,19 @@ struct BoardSpec {
   std::string dds;          ///< vendor of the board's nodes ("" = --dds or the manifest's)
   std::string dds_profile;  ///< passed as --dds-profile ("{vendor}" expands in the node)
   std::map<std::string, std::string> env;
+  /// IPv4 address of the board on the link between boards ("" = not given). Used only by
+  /// `--board NAME --emit` (board_emit.hpp): unicast discovery to the peers, multicast off.
+  std::string address;
+};
+
+/// DDS Security of the run (docs/security.md). When enabled, every bus node gets
+/// `--security <dir>/<node name>` and the monitor `<dir>/monitor`; tools/digitus-pki makes
+/// those directories from this manifest.
+struct SecuritySpec {
+  bool enabled = false;
+  std::string dir;                         ///< digitus-pki output
+  std::vector<std::string> estop_writers;  ///< identities allowed to write system/estop
+  std::map<std::string, std::string> roles;  ///< node name -> role (default: by executable)
 };
 
 struct Manifest {
@@ -59,6 +72,7 @@ struct Manifest {
   std::vector<std::string> bin_dirs;  ///< searched for bare executable names
   std::map<std::string, BoardSpec> boards;
   std::vector<NodeSpec> nodes;  ///< in a valid start order (dependencies first)
+  SecuritySpec security;
 };
 
 /// Variables expanded in executable, args, env, plant_csv, log_dir, bin_dirs and profiles:
