@@ -73,6 +73,21 @@ if(TARGET digitus-gateway AND TARGET digitus-finger AND TARGET digitus-trajector
   set_tests_properties(launch_hand-ability-cyclonedds PROPERTIES LABELS integration TIMEOUT 90
     RUN_SERIAL TRUE
     ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # Machine stalls on purpose (tests/support/freeze_nodes.py): every node stopped for 14 ms
+  # (longer than Ts, shorter than the 2 Ts deadline), ten times; the launcher's stall watch does
+  # not see them, so nothing is excused: 0 SAFE transitions, at most two misses per freeze.
+  # CI once went SAFE on one 7.7 ms stall, before a late command counted as the answer to its
+  # tick (docs/gateway.md; the unit test "a late command answers its tick" is the exact case).
+  foreach(_f "hand-ability-cyclonedds 171" "hand-wall-fastdds 172")
+    separate_arguments(_a UNIX_COMMAND "${_f}")
+    list(GET _a 0 _name)
+    list(GET _a 1 _dom)
+    add_test(NAME launch_freeze_${_name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh ${_dom} ${_name} 4.0 20.0 0)
+    set_tests_properties(launch_freeze_${_name} PROPERTIES LABELS integration TIMEOUT 90
+      RUN_SERIAL TRUE
+      ENVIRONMENT "FREEZE_MS=14;LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
 endif()
 
 # deploy/systemd: the unit template, instantiated, passes systemd-analyze verify (the node's

@@ -191,9 +191,21 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   [[ $VENDOR != mixed ]] && FLAGS+=(--dds "$VENDOR")
   # Real time comes from the manifests' realtime: entries (the launcher itself and its
   # one-shot jobs run at SCHED_OTHER).
-  "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1
-  rc=$?
+  # FREEZE_MS (wall clock): machine stalls made on purpose, tests/support/freeze_nodes.py
+  # stops every node (not the launcher) for FREEZE_MS, 10 times 0.5 s apart from 3 s on. The
+  # launcher's stall watch does not see them, so nothing is excused: 0 SAFE transitions, and
+  # at most two deadline misses per freeze beside the usual MAX_MISS.
+  "$LAUNCH" "$M" "${FLAGS[@]}" > out.log 2>&1 &
+  LPID=$!
+  if [[ -n ${FREEZE_MS:-} ]]; then
+    python3 "$(dirname "$CHECK_REPORT")/freeze_nodes.py" "$LPID" --for "$FREEZE_MS" \
+      --only "${FREEZE_ONLY:-}" > freeze.out 2>&1 &
+    FPID=$!
+    PIDS+=("$FPID")
+  fi
+  wait "$LPID"; rc=$?; LPID=
   cat out.log
+  [[ -n ${FREEZE_MS:-} ]] && { wait "$FPID"; cat freeze.out; grep -q '^freezes 10 ' freeze.out || fail "the freezes did not all run"; }
   [[ $rc -eq 0 ]] || fail "launcher exit $rc"
   # Per finger: rmse, max_abs_error below the tolerances; energy known; no ACTIVE->SAFE
   # transition except those a machine stall explains (a CPU that did not run at all: the
@@ -203,7 +215,9 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   # CPU time for seconds), which the stall watch cannot tell from the software.
   grep -E '^machine stalls|MACHINE STALL' out.log || true
   RULES=(--fingers 6 --max-rmse "$MAX_RMSE" --max-err "$MAX_ERR" --max-safe "$MAX_SAFE" --tracking --no-restarts)
-  [[ $MODE != lockstep ]] && RULES+=(--max-miss "${MAX_MISS:-3}")
+  MISS=${MAX_MISS:-3}
+  [[ -n ${FREEZE_MS:-} ]] && MISS=$((MISS + 20))  # a freeze longer than Ts: two ticks late or skipped
+  [[ $MODE != lockstep ]] && RULES+=(--max-miss "$MISS")
   # EMG-driven: the chain's latencies measured.
   [[ $MODE == split || $MODE == emg ]] && RULES+=(--latency intent_to_command --latency intent_to_motion)
   # On failure: the report, and every node's log tail (holds and their reasons, restarts).

@@ -169,6 +169,62 @@ TEST_CASE("deadline miss -> SAFE once 2 Ts pass without a valid command") {
   CHECK(r.core.mode(1) == FingerMode::kOff);
 }
 
+TEST_CASE("a late command answers its tick - the deadline moves to the next tick's sample") {
+  // A machine stall delays the controller's command for tick 1 past the samples of ticks 2
+  // and 3 (the plant's catch-up): too late to apply (stale), but tick 1 was answered 1.8 Ts
+  // after its sample, within its 2 Ts. The deadline now runs from tick 2's sample.
+  Rig r;
+  r.encoder(0);
+  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
+  const std::uint64_t t0 = r.now;
+  r.now = t0 + kTsNs;
+  r.encoder(1);
+  r.now = t0 + 2 * kTsNs;
+  r.encoder(2);
+  r.now = t0 + 2 * kTsNs + kTsNs / 2;
+  r.encoder(3);
+  r.now = t0 + 2 * kTsNs + 8 * kTsNs / 10;
+  CHECK(r.cmd(3, 1, 41.0) == Verdict::kStale);
+  CHECK(r.act(3) == 40.0);  // not applied
+  // Tick 1's deadline (t0 + 3 Ts) has passed; tick 2's (t0 + 4 Ts) has not.
+  CHECK(r.core.check_deadlines(t0 + 3 * kTsNs + kTsNs / 2) == 0);
+  CHECK(r.core.mode(3) == FingerMode::kActive);
+  SECTION("the next command answers the current tick: nothing is due") {
+    r.now = t0 + 3 * kTsNs + 9 * kTsNs / 10;
+    CHECK(r.cmd(3, 3, 42.0) == Verdict::kAccepted);
+    CHECK(r.core.check_deadlines(t0 + 20 * kTsNs) == 0);
+    CHECK(r.core.mode(3) == FingerMode::kActive);
+  }
+  SECTION("no further command: SAFE at tick 2's deadline, not later") {
+    CHECK(r.core.check_deadlines(t0 + 4 * kTsNs) == 0);
+    CHECK(r.core.check_deadlines(t0 + 4 * kTsNs + 1) == 1);
+    CHECK(r.core.safe_cause(3) == gateway::SafeCause::kDeadline);
+  }
+  SECTION("a command for the previous tick (applied in wall mode) leaves the current tick due") {
+    r.now = t0 + 3 * kTsNs;
+    CHECK(r.cmd(3, 2, 42.0) == Verdict::kAccepted);
+    // tick 3's sample came at t0 + 2.5 Ts: due at t0 + 4.5 Ts
+    CHECK(r.core.check_deadlines(t0 + 4 * kTsNs + kTsNs / 2) == 0);
+    CHECK(r.core.check_deadlines(t0 + 4 * kTsNs + kTsNs / 2 + 1) == 1);
+  }
+}
+
+TEST_CASE("a late command from another writer answers nothing") {
+  Rig r;
+  r.encoder(0);
+  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);  // owner: id 7
+  const std::uint64_t t0 = r.now;
+  r.now = t0 + kTsNs;
+  r.encoder(1);
+  r.now = t0 + 2 * kTsNs;
+  r.encoder(2);
+  r.now = t0 + 2 * kTsNs + kTsNs / 2;
+  r.encoder(3);
+  CHECK(r.cmd(3, 1, 41.0, 9) == Verdict::kStale);
+  CHECK(r.core.check_deadlines(t0 + 3 * kTsNs + 1) == 1);  // tick 1's deadline
+  CHECK(r.core.mode(3) == FingerMode::kSafe);
+}
+
 TEST_CASE("lockstep - an ACTIVE finger waits lockstep_deadline_s of wall time, not 2 Ts") {
   GatewayConfig c = lockstep_cfg();
   c.lockstep_deadline_s = 0.5;

@@ -99,6 +99,7 @@ void GatewayCore::new_epoch(std::uint32_t epoch) noexcept {
     s.pending = false;
     s.has_position = false;
   }
+  samples_.fill(Sample{});
 }
 
 bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
@@ -115,6 +116,7 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
   has_tick_ = true;
   tick_ = s.tick;
   tick_start_ns_ = now_ns;
+  samples_[s.tick % samples_.size()] = Sample{s.tick, now_ns, true};
   for (std::size_t f = 0; f < kFingers; ++f) {
     FingerSlot& slot = fingers_[f];
     const double pos = static_cast<double>(s.counts[f]) * config_.deg_per_count[f];
@@ -141,6 +143,7 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
     slot.has_position = true;
     if (!slot.pending && !(slot.own.has_tick() && slot.own.last_tick() == tick_)) {
       slot.pending = true;
+      slot.pending_tick = tick_;
       slot.pending_since_ns = now_ns;
     }
   }
@@ -182,13 +185,16 @@ Verdict GatewayCore::on_command(const bus::MotorCommand& c, std::uint64_t now_ns
     return content;
   }
   FingerSlot& s = fingers_[c.finger];
+  // Too late to apply, but the owner is alive and answered that tick: its deadline is met.
+  if (content == Verdict::kStale && s.own.has_owner() && s.own.owner_writer() == writer)
+    answered(s, c.tick);
   if (content != Verdict::kAccepted) return reject(s, content);
   const FingerMode before = s.fsm.mode();
   const Verdict owned = s.own.admit(c, writer, s.fsm.live());
   if (owned != Verdict::kAccepted) return reject(s, owned);
   s.n.takeovers = s.own.takeovers();
   s.last_valid_ns = now_ns;
-  if (c.tick == tick_) s.pending = false;
+  answered(s, c.tick);
   s.ever_commanded = true;
   ++s.n.accepted;
   const Verdict v = s.fsm.on_admitted(c.tick);
@@ -210,6 +216,24 @@ double GatewayCore::shape_duty(std::size_t f, double duty) noexcept {
   s.n.rate_limited += r.rate_limited ? 1 : 0;
   s.n.joint_guarded += r.joint_guarded ? 1 : 0;
   return r.duty;
+}
+
+void GatewayCore::answered(FingerSlot& s, std::uint64_t tick) noexcept {
+  if (!s.pending || tick < s.pending_tick) return;
+  if (tick >= tick_) {
+    s.pending = false;
+    return;
+  }
+  // The oldest tick still unanswered is the first one after `tick` that had a sample (the
+  // plant may skip ticks); its sample's time starts its deadline. Older than the ring: the
+  // current tick's.
+  s.pending_tick = tick_;
+  s.pending_since_ns = tick_start_ns_;
+  for (const Sample& m : samples_)
+    if (m.set && m.tick > tick && m.tick < s.pending_tick) {
+      s.pending_tick = m.tick;
+      s.pending_since_ns = m.ns;
+    }
 }
 
 void GatewayCore::go_safe(FingerSlot& s, SafeCause cause, bool from_off) noexcept {

@@ -90,7 +90,9 @@ class GatewayCore {
   void on_estop(bool engaged) noexcept;
   /// Deadline supervision: an ACTIVE finger that has not answered a plant tick within
   /// deadline_ts * Ts of that tick's encoder sample goes SAFE (a finger that never sent a
-  /// command: after startup_grace_s). Returns how many fingers
+  /// command: after startup_grace_s). A command of the finger's owner for tick k answers k
+  /// and every earlier tick, even when it comes too late to be applied (stale): the deadline
+  /// then runs from the sample of the first tick after k. Returns how many fingers
   /// went SAFE now. Call on every encoder sample and on a timer of at most Ts / 2.
   int check_deadlines(std::uint64_t now_ns) noexcept;
   /// Lockstep: true when every active finger has its command for the current tick, or is
@@ -128,7 +130,8 @@ class GatewayCore {
     bool ever_commanded = false;
     std::uint64_t last_valid_ns = 0;
     bool pending = false;              ///< a plant tick is waiting for this finger's command
-    std::uint64_t pending_since_ns = 0;  ///< when the oldest unanswered tick arrived
+    std::uint64_t pending_tick = 0;    ///< the oldest unanswered tick
+    std::uint64_t pending_since_ns = 0;  ///< when its encoder sample arrived
     double duty = 0.0;             ///< validated duty being applied
     double position_deg = 0.0;     ///< last measured position (joint guard, velocity)
     double velocity_deg_s = 0.0;   ///< last velocity (a repeated tick repeats it)
@@ -140,6 +143,8 @@ class GatewayCore {
   double shape_duty(std::size_t f, double duty) noexcept;
   void new_epoch(std::uint32_t epoch) noexcept;
   void go_safe(FingerSlot& s, SafeCause cause, bool from_off = false) noexcept;
+  /// The owner's command for `tick` came: every tick up to it is answered.
+  void answered(FingerSlot& s, std::uint64_t tick) noexcept;
 
   GatewayConfig config_;
   CommandValidator validator_;
@@ -149,6 +154,13 @@ class GatewayCore {
   bool has_tick_ = false;
   std::uint64_t tick_ = 0;
   std::uint64_t tick_start_ns_ = 0;
+  /// The arrival times of the last encoder samples of this session, by tick % size (the
+  /// deadline of a tick after a late-answered one runs from its own sample).
+  struct Sample {
+    std::uint64_t tick = 0, ns = 0;
+    bool set = false;
+  };
+  std::array<Sample, 16> samples_{};
   bool estop_ = false;
   std::uint32_t epoch_ = 0;
   std::uint64_t epoch_changes_ = 0;
