@@ -55,6 +55,21 @@ struct Rig {
   }
 };
 
+// Finger 3 owned by id 7 (tick 0 answered at t0), then the samples of ticks 1 and 2 at t0 + Ts
+// and t0 + 2 Ts, and tick 3's at t0 + 2.5 Ts (a plant catching up) with no command: returns t0.
+std::uint64_t behind_by_two_ticks(Rig& r) {
+  r.encoder(0);
+  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
+  const std::uint64_t t0 = r.now;
+  r.now = t0 + kTsNs;
+  r.encoder(1);
+  r.now = t0 + 2 * kTsNs;
+  r.encoder(2);
+  r.now = t0 + 2 * kTsNs + kTsNs / 2;
+  r.encoder(3);
+  return t0;
+}
+
 GatewayConfig lockstep_cfg() {
   GatewayConfig c;
   c.mode = gateway::ClockMode::kLockstep;
@@ -174,15 +189,7 @@ TEST_CASE("a late command answers its tick - the deadline moves to the next tick
   // and 3 (the plant's catch-up): too late to apply (stale), but tick 1 was answered 1.8 Ts
   // after its sample, within its 2 Ts. The deadline now runs from tick 2's sample.
   Rig r;
-  r.encoder(0);
-  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
-  const std::uint64_t t0 = r.now;
-  r.now = t0 + kTsNs;
-  r.encoder(1);
-  r.now = t0 + 2 * kTsNs;
-  r.encoder(2);
-  r.now = t0 + 2 * kTsNs + kTsNs / 2;
-  r.encoder(3);
+  const std::uint64_t t0 = behind_by_two_ticks(r);
   r.now = t0 + 2 * kTsNs + 8 * kTsNs / 10;
   CHECK(r.cmd(3, 1, 41.0) == Verdict::kStale);
   CHECK(r.act(3) == 40.0);  // not applied
@@ -211,15 +218,7 @@ TEST_CASE("a late command answers its tick - the deadline moves to the next tick
 
 TEST_CASE("a late command from another writer answers nothing") {
   Rig r;
-  r.encoder(0);
-  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);  // owner: id 7
-  const std::uint64_t t0 = r.now;
-  r.now = t0 + kTsNs;
-  r.encoder(1);
-  r.now = t0 + 2 * kTsNs;
-  r.encoder(2);
-  r.now = t0 + 2 * kTsNs + kTsNs / 2;
-  r.encoder(3);
+  const std::uint64_t t0 = behind_by_two_ticks(r);  // owner: id 7
   CHECK(r.cmd(3, 1, 41.0, 9) == Verdict::kStale);
   CHECK(r.core.check_deadlines(t0 + 3 * kTsNs + 1) == 1);  // tick 1's deadline
   CHECK(r.core.mode(3) == FingerMode::kSafe);
