@@ -205,7 +205,11 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   fi
   wait "$LPID"; rc=$?; LPID=
   cat out.log
-  [[ -n ${FREEZE_MS:-} ]] && { wait "$FPID"; cat freeze.out; grep -q '^freezes 10 ' freeze.out || fail "the freezes did not all run"; }
+  if [[ -n ${FREEZE_MS:-} ]]; then
+    wait "$FPID"; cat freeze.out
+    grep -q '^freezes 10 ' freeze.out || fail "the freezes did not all run"
+    grep -h 'ticks not published' out/logs*/*.log || true  # a plant later than Ts skips (docs/realtime.md)
+  fi
   [[ $rc -eq 0 ]] || fail "launcher exit $rc"
   # Per finger: rmse, max_abs_error below the tolerances; energy known; no ACTIVE->SAFE
   # transition except those a machine stall explains (a CPU that did not run at all: the

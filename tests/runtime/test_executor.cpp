@@ -1,6 +1,7 @@
 // node::Executor over the fake bus: steps on inputs, re-arms its wait when an input brings the
 // node's deadline closer, timer ticks with lateness, listener dispatch on the delivering thread,
 // NodeStatus at its cadence with the node's mode and text.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -108,6 +109,38 @@ TEST_CASE("executor: timer ticks on absolute deadlines with their lateness") {
   while (ticks.size() < 5) (void)ex.spin_once(end);
   CHECK(ticks == std::vector<std::uint64_t>{0, 1, 2, 3, 4});
   CHECK(ex.lateness().summary().count == 5);
+}
+
+TEST_CASE("executor: a tick later than a period - catch up, or skip on the grid") {
+  // Tick 1's step takes 12 ms at a 5 ms period: the deadlines of ticks 2 and (by then) 3 pass.
+  // kCatchUp runs them back to back; kSkip runs the next one and says how many it skipped,
+  // counting them in timer_tick. Invariants only: a loaded machine may add lateness anywhere.
+  const bool skip = GENERATE(false, true);
+  bus::Participant p = fake(skip ? 207 : 206);
+  node::ExecutorOptions o;
+  o.name = "exec_overrun";
+  o.period_s = 0.005;
+  o.overrun = skip ? node::TimerOverrun::kSkip : node::TimerOverrun::kCatchUp;
+  node::Executor ex(p, o);
+  std::vector<std::uint64_t> ticks, skipped;
+  ex.set_step([&](const node::StepContext& c) {
+    if (c.wake != node::Wake::kTimer) return false;
+    ticks.push_back(c.timer_tick);
+    skipped.push_back(c.skipped_ticks);
+    if (ticks.size() == 2) std::this_thread::sleep_for(std::chrono::milliseconds(12));
+    return true;
+  });
+  const std::uint64_t end = node::now_ns() + 2'000'000'000ULL;
+  while (ticks.size() < 6 && node::now_ns() < end) (void)ex.spin_once(end);
+  REQUIRE(ticks.size() == 6);
+  CHECK(ticks[0] == 0);
+  for (std::size_t i = 1; i < ticks.size(); ++i) CHECK(ticks[i] == ticks[i - 1] + 1 + skipped[i - 1]);
+  if (skip) {
+    CHECK(skipped[2] >= 1);  // the wake after the long step: at least tick 3's deadline passed
+  } else {
+    CHECK(ticks == std::vector<std::uint64_t>{0, 1, 2, 3, 4, 5});
+    CHECK(std::all_of(skipped.begin(), skipped.end(), [](std::uint64_t n) { return n == 0; }));
+  }
 }
 
 TEST_CASE("executor: listener dispatch steps on the thread that delivered the input") {

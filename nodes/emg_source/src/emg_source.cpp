@@ -139,7 +139,7 @@ EmgSource::EmgSource(bus::Participant& p, intent::Recording rec, const EmgSource
   eo.name = "emg_source";
   eo.status_period_s = 0.5;
   eo.period_s = frame_samples_ / rate_hz_;  // absolute deadlines: no drift from the write time
-  eo.resync_after_overrun = true;           // preempted: resume from now, do not burst
+  eo.overrun = TimerOverrun::kResync;  // preempted: resume from now, do not burst
   eo.dispatch = dispatch;
   exec_ = std::make_unique<Executor>(p, eo);
   exec_->set_step([this](const StepContext& c) { return step(c); });

@@ -252,6 +252,10 @@ node::ExecutorOptions executor_options(const PlantConfig& c, node::Dispatch d) {
   e.status_period_s = c.status_period_s;
   const bool wall = c.mode == ClockMode::kWall;
   e.period_s = wall ? c.ts_s : 0.0;  // wall: the tick is the executor's timer
+  // A tick later than a whole period: the hand moves on through the ticks it missed and only
+  // the newest is published (step()), as a late host reading a real hand gets only its newest
+  // sample; catching up would publish a burst of stale ticks that every controller skips.
+  e.overrun = node::TimerOverrun::kSkip;
   e.max_sleep_s = wall ? std::min(c.ts_s, 0.05) : c.lockstep_announce_s;
   e.dispatch = d;
   return e;
@@ -359,6 +363,12 @@ bool PlantNode::step(const node::StepContext& ctx) noexcept {
         have_pending_ = false;
         exec_.end_tick(core_.tick());
         finish_tick();
+        // Ticks whose time passed while this one was late: the hand moves on under the duties
+        // held (zero-order hold, as a motor driver holds its last duty), no sample published.
+        for (std::uint64_t i = 0; i < ctx.skipped_ticks && !done(); ++i) {
+          finish_tick();
+          ++skipped_ticks_;
+        }
       }
       if (done()) {
         exec_.request_stop();
@@ -432,11 +442,13 @@ int PlantNode::run(const node::StopFlag& stop) {
   if (log_ != nullptr) std::fflush(log_);
   std::fprintf(
       stderr,
-      "[%s] stopped at tick %llu (stale actuations %llu, expired holds %llu, overruns %llu)\n",
+      "[%s] stopped at tick %llu (stale actuations %llu, expired holds %llu, overruns %llu, "
+      "ticks not published %llu)\n",
       config_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
       static_cast<unsigned long long>(core_.stale()),
       static_cast<unsigned long long>(core_.holds_expired()),
-      static_cast<unsigned long long>(exec_.overruns()));
+      static_cast<unsigned long long>(exec_.overruns()),
+      static_cast<unsigned long long>(skipped_ticks_));
   return 0;
 }
 

@@ -91,7 +91,15 @@ bool Executor::spin_once(std::uint64_t deadline_ns) {
     const std::uint64_t period = to_ns(options_.period_s);
     if (static_cast<std::uint64_t>(ctx.timer_lateness_ns) > period / 2) ++overruns_;
     next_timer_ns_ += period;  // absolute deadlines: a late tick does not shift the next
-    if (options_.resync_after_overrun && next_timer_ns_ < ctx.now_ns) next_timer_ns_ = ctx.now_ns;
+    if (options_.overrun == TimerOverrun::kResync && next_timer_ns_ < ctx.now_ns) {
+      next_timer_ns_ = ctx.now_ns;
+    } else if (options_.overrun == TimerOverrun::kSkip && next_timer_ns_ <= ctx.now_ns) {
+      // The deadlines that passed while this tick was late: skipped, on the same grid.
+      const std::uint64_t n = (ctx.now_ns - next_timer_ns_) / period + 1;
+      ctx.skipped_ticks = n;
+      timer_tick_ += n;
+      next_timer_ns_ += n * period;
+    }
   } else if (ready_ && ready_()) {
     ctx.wake = Wake::kInput;
   } else {

@@ -135,6 +135,7 @@ class PlantNode {
   bool started_ = false;
   bus::Actuation pending_{};  // taken by ready(), offered by step()
   bool have_pending_ = false;
+  std::uint64_t skipped_ticks_ = 0;  // wall: ticks run but not published (a late timer)
 };
 
 }  // namespace digitus::plant

@@ -35,15 +35,21 @@ enum class Wake : std::uint8_t {
   kDeadline  ///< next_wake() or the longest sleep passed (timeouts, status)
 };
 
+/// What a timer does after a tick later than a whole period (docs/realtime.md "Late ticks").
+enum class TimerOverrun {
+  kCatchUp,  ///< keep the absolute deadlines: the missed ticks run back to back
+  kResync,   ///< resume from now: the next tick at once, then a period apart (a stream at a
+             ///< sample rate, the EMG source's)
+  kSkip,     ///< keep the grid and skip the missed ticks: the step is told how many
+             ///< (StepContext::skipped_ticks; the wall-clock plant)
+};
+
 struct ExecutorOptions {
   std::string name;              ///< NodeStatus key (at most 31 characters)
   double status_period_s = 0.5;  ///< NodeStatus cadence
   double period_s = 0.0;         ///< > 0: a timer tick every period_s (absolute deadlines)
   double max_sleep_s = 0.05;     ///< the step runs at least this often (timeouts)
-  /// Timer: after a tick later than a whole period, false (default) keeps the absolute
-  /// deadlines (the ticks catch up: a clock that must not drift, the plant's); true resumes
-  /// from now (no burst: a stream at a sample rate, the EMG source's).
-  bool resync_after_overrun = false;
+  TimerOverrun overrun = TimerOverrun::kCatchUp;  ///< after a tick later than a period
   Dispatch dispatch = Dispatch::kThread;
 };
 
@@ -54,6 +60,9 @@ struct StepContext {
   /// kTimer: how late the wake-up was against the tick's deadline (ns, >= 0).
   std::int64_t timer_lateness_ns = 0;
   std::uint64_t timer_tick = 0;  ///< kTimer: 0, 1, 2, ... since run() started
+  /// kTimer with TimerOverrun::kSkip: the ticks whose deadlines passed too while this one was
+  /// late (they do not run; timer_tick counts them); 0 otherwise.
+  std::uint64_t skipped_ticks = 0;
 };
 
 class Executor {
