@@ -135,6 +135,17 @@ double plant_iae(const std::string& path, const std::string& finger, double ts) 
 // The stack the join and model-command tests commission into: lockstep gateway and plant, the
 // scripted trajectory, one controller for `fingers` (controller_id 1) at the manifests'
 // real-time priorities; the plant (the clock) starts last. stop() ends them by pid.
+// The controllers' model as the manifests make it (digitus-sim's seed-ramp design, linear
+// plant model) in ./finger-model.json; returns its absolute path.
+std::string controllers_model() {
+  const std::string path = std::filesystem::absolute("finger-model.json").string();
+  REQUIRE(wait_for(spawn({env("SIM"), "--scenario", "seed-ramp", "--controllers", "gpc", "--model",
+                          "linear", "--model-out", path},
+                         "model.log"),
+                   60) == 0);
+  return path;
+}
+
 struct LockstepStack {
   pid_t gw = -1, fi = -1, tr = -1, pl = -1;
   LockstepStack(const std::string& domain, const std::string& fingers, const std::string& model) {
@@ -396,11 +407,7 @@ TEST_CASE(
     return;
   }
   const std::string D = std::to_string(domain());
-  const std::string model_path = std::filesystem::absolute("finger-model.json").string();
-  REQUIRE(wait_for(spawn({env("SIM"), "--scenario", "seed-ramp", "--controllers", "gpc", "--model",
-                          "linear", "--model-out", model_path},
-                         "model.log"),
-                   60) == 0);
+  const std::string model_path = controllers_model();
   // The stack: gateway and plant in lockstep, the scripted trajectory, one controller process
   // for index and middle, at the manifests' real-time priorities (a starved gateway takes a
   // live 100 ms-lease writer for dead on this loaded machine: docs/gateway.md "Liveliness").
@@ -566,11 +573,7 @@ TEST_CASE("a bus command reloads a good model bumplessly and refuses an unstable
     return;
   }
   const std::string D = std::to_string(domain());
-  const std::string model_path = std::filesystem::absolute("finger-model.json").string();
-  REQUIRE(wait_for(spawn({env("SIM"), "--scenario", "seed-ramp", "--controllers", "gpc", "--model",
-                          "linear", "--model-out", model_path},
-                         "model.log"),
-                   60) == 0);
+  const std::string model_path = controllers_model();
   // Two other model files: a good one (another stable first-order lag, method "test-b") and
   // one unstable beyond the integrator (the increments' pole at 1.05).
   const controller::CarimaModel running = controller::load_model(model_path);
