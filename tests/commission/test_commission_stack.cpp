@@ -135,6 +135,14 @@ double plant_iae(const std::string& path, const std::string& finger, double ts) 
 // The stack the join and model-command tests commission into: lockstep gateway and plant, the
 // scripted trajectory, one controller for `fingers` (controller_id 1) at the manifests'
 // real-time priorities; the plant (the clock) starts last. stop() ends them by pid.
+// FNV-1a 64 of a file's bytes, written out here (not the node's digitus::fnv1a64): the
+// expected NodeStatus.model_hash.
+std::uint64_t file_fnv1a(const std::string& path) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const unsigned char c : read_text(path)) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
 // The controllers' model as the manifests make it (digitus-sim's seed-ramp design, linear
 // plant model) in ./finger-model.json; returns its absolute path.
 std::string controllers_model() {
@@ -456,9 +464,7 @@ TEST_CASE(
   // The commissioner installed the commissioned model by a bus command: the controller node
   // answered it and runs it (NodeStatus model_hash = the file's FNV-1a).
   const std::string commissioned = report.at("fingers").at("index").at("model_file");
-  const std::string bytes = read_text(commissioned);
-  std::uint64_t h = 14695981039346656037ULL;  // FNV-1a 64, written out here
-  for (const unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
+  const std::uint64_t h = file_fnv1a(commissioned);
   const auto& inst = report.at("fingers").at("index").at("install");
   CHECK(inst.at("accepted").get<bool>());
   CHECK(inst.at("running").get<bool>());
@@ -586,12 +592,7 @@ TEST_CASE("a bus command reloads a good model bumplessly and refuses an unstable
   const std::string bad_path = std::filesystem::absolute("unstable-model.json").string();
   controller::save_model(good, good_path);
   controller::save_model(bad, bad_path);
-  const auto fnv = [](const std::string& bytes) {  // FNV-1a 64, written out here
-    std::uint64_t h = 14695981039346656037ULL;
-    for (const unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
-    return h;
-  };
-  const std::uint64_t h_running = fnv(read_text(model_path)), h_good = fnv(read_text(good_path));
+  const std::uint64_t h_running = file_fnv1a(model_path), h_good = file_fnv1a(good_path);
 
   // The stack of the join test: lockstep gateway and plant, the scripted trajectory, one
   // controller for the index finger (node finger_index, controller_id 1), at real-time

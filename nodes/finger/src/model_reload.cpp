@@ -17,15 +17,6 @@
 
 namespace digitus::finger {
 
-std::uint64_t fnv1a64(std::string_view bytes) noexcept {
-  std::uint64_t h = 14695981039346656037ULL;  // FNV offset basis
-  for (const unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ULL;  // FNV prime
-  }
-  return h;
-}
-
 namespace {
 template <std::size_t N>
 void copy_text(std::array<char, N>& dst, const std::string& s) {

@@ -10,12 +10,13 @@
 #include <string_view>
 
 #include "digitus/bus/messages.hpp"
+#include "digitus/common/hash.hpp"
 #include "digitus/controller/carima.hpp"
 
 namespace digitus::finger {
 
-/// FNV-1a, 64 bit, of the file's bytes: the model's identity in NodeStatus.model_hash.
-std::uint64_t fnv1a64(std::string_view bytes) noexcept;
+/// The model's identity in NodeStatus.model_hash: digitus::fnv1a64 of the file's bytes.
+using digitus::fnv1a64;
 
 /// What NodeStatus reports about a model (fixed size: copied on the control thread).
 struct ModelInfo {
