@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include "digitus/bus/participant.hpp"
+#include "digitus/common/error.hpp"
 #include "digitus/launch/monitor.hpp"
 #include "digitus/launch/plant_log.hpp"
 #include "digitus/launch/stall_watch.hpp"
@@ -366,6 +367,20 @@ TEST_CASE("stall watch: overlaps_stall widens each stall and ignores short ones"
   CHECK_FALSE(launch::overlaps_stall(s, 200, 400, 500, 0, 0));
   CHECK_FALSE(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5001));  // shorter than min
   CHECK(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5000));
+}
+
+TEST_CASE("stall watch: period and threshold follow the sample time") {
+  const auto at100 = launch::StallWatchOptions::for_sample_time(0.01);
+  CHECK(at100.period_s == 0.001);  // Ts/2 = 5 ms: the 1 ms cap
+  CHECK(at100.threshold_s == 0.002);
+  const auto at1k = launch::StallWatchOptions::for_sample_time(0.001);
+  CHECK(at1k.period_s == 0.0005);  // Ts/2
+  CHECK(at1k.threshold_s == 0.0005);
+  const auto at250 = launch::StallWatchOptions::for_sample_time(0.004);
+  CHECK(at250.period_s == 0.001);
+  CHECK(at250.threshold_s == 0.002);
+  CHECK_THROWS_AS(launch::StallWatchOptions::for_sample_time(0.0), ConfigError);
+  CHECK_THROWS_AS(launch::StallWatchOptions::for_sample_time(std::nan("")), ConfigError);
 }
 
 TEST_CASE("stall watch: runs and stops and reports what it could see") {

@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-stall-watch", no_stall_watch,
                "do not watch for machine stalls (a SCHED_FIFO 99 thread per CPU waking every "
-               "1 ms; docs/realtime.md)");
+               "min(1 ms, Ts/2); docs/realtime.md)");
   app.add_flag("--dry-run", dry_run, "print the command lines in start order and exit");
   app.add_flag("--quiet", quiet, "do not echo node output (log files only)");
   digitus::launch::BoardCli board_cli;  // --board/--emit/--install (board_cli.hpp)
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
     // Machine stalls (a CPU that does not run at all) explain misses no node can prevent.
     std::optional<digitus::launch::StallWatch> stall_watch;
     if (!no_stall_watch) {
-      stall_watch.emplace();
+      stall_watch.emplace(digitus::launch::StallWatchOptions::for_sample_time(manifest.ts));
       stall_watch->start();
     }
     const int rc = sup.run(g_stop);

@@ -6,6 +6,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "digitus/common/error.hpp"
 
 namespace digitus::launch {
 namespace {
@@ -18,6 +22,16 @@ std::uint64_t mono_ns() {
 }
 
 }  // namespace
+
+StallWatchOptions StallWatchOptions::for_sample_time(double ts) {
+  if (!std::isfinite(ts) || ts <= 0)
+    throw ConfigError("stall watch: sample time " + std::to_string(ts) +
+                      " s: wanted a finite time > 0");
+  StallWatchOptions o;
+  o.period_s = std::min(0.001, ts / 2);
+  o.threshold_s = std::min(0.002, ts / 2);
+  return o;
+}
 
 StallWatch::StallWatch(StallWatchOptions options) : options_(options) {
   cpus_ = std::max(1, static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN)));

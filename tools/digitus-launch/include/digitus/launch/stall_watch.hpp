@@ -32,6 +32,12 @@ struct StallWatchOptions {
   double period_s = 0.001;      ///< wake-up period of each watch thread
   double threshold_s = 0.002;   ///< a wake-up later than this is a stall
   std::size_t capacity = 4096;  ///< stalls kept per CPU (preallocated; more are only counted)
+
+  /// The watch for a run at sample time `ts`: it must see every stall that can delay a command
+  /// past its tick, and the report excuses only stalls of at least Ts/2. So it wakes every
+  /// min(1 ms, Ts/2) and records wake-ups later than min(2 ms, Ts/2): at 100 Hz 1 ms and 2 ms
+  /// (as before), at 1 kHz 0.5 ms and 0.5 ms. Throws ConfigError for a ts not finite or <= 0.
+  static StallWatchOptions for_sample_time(double ts);
 };
 
 class StallWatch {
