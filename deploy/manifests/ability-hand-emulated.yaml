@@ -8,7 +8,7 @@
 # For a real hand: drop the `hand` node and point --device at the adapter (docs/hardware.md).
 description: six-DoF Ability Hand emulated on a pty, wall clock, ability-hand backend, GPC with preview
 domain: 0
-ts: 0.01
+ts: ${TS:-0.01}   # the sample time the nodes run at (--set TS=0.001)
 grace_s: 3
 plant_csv: "${OUT_DIR}/plant.csv"
 log_dir: "${OUT_DIR}/logs"

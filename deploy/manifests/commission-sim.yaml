@@ -8,7 +8,7 @@
 #       --json out/commission/report.json
 description: simulated hand side (plant + gateway, lockstep) for commissioning
 domain: 0
-ts: 0.01
+ts: ${TS:-0.01}   # the sample time the nodes run at (--set TS=0.001)
 grace_s: 3
 log_dir: "${OUT_DIR}/logs"
 bin_dirs:

@@ -6,7 +6,7 @@
 # new GraspIntent to the first command acting on it and to the first finger moving (docs/launch.md).
 description: six-DoF hand driven by EMG (synthetic) through the classifier, wall clock, GPC with preview
 domain: 0
-ts: 0.01
+ts: ${TS:-0.01}   # the sample time the nodes run at (--set TS=0.001)
 grace_s: 3
 plant_csv: "${OUT_DIR}/plant-emg.csv"
 log_dir: "${OUT_DIR}/logs-emg"

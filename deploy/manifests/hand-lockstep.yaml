@@ -3,7 +3,7 @@
 #   digitus-launch deploy/manifests/hand-lockstep.yaml --report out/report-lockstep.json
 description: six-DoF hand, lockstep clock, scripted grasp sequence, GPC with preview per finger
 domain: 0
-ts: 0.01
+ts: ${TS:-0.01}   # the sample time the nodes run at (--set TS=0.001)
 grace_s: 3
 plant_csv: "${OUT_DIR}/plant-lockstep.csv"
 log_dir: "${OUT_DIR}/logs-lockstep"

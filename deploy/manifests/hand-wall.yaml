@@ -4,7 +4,7 @@
 # ${MANIFEST_DIR}. Every bus node also gets --dds/--domain from the launcher (docs/launch.md).
 description: six-DoF hand, wall clock, scripted grasp sequence, GPC with preview per finger
 domain: 0
-ts: 0.01
+ts: ${TS:-0.01}   # the sample time the nodes run at (--set TS=0.001)
 grace_s: 3
 plant_csv: "${OUT_DIR}/plant.csv"
 log_dir: "${OUT_DIR}/logs"

@@ -7,7 +7,7 @@
 # other board's address): digitus-launch two-board.yaml --board hand --emit DIR (docs/deploy.md).
 description: forearm board (EMG, intent, trajectory) + hand board (controllers, gateway, plant)
 domain: 0
-ts: 0.01
+ts: ${TS:-0.01}   # the sample time the nodes run at (--set TS=0.001)
 plant_csv: "${OUT_DIR}/plant-split.csv"
 log_dir: "${OUT_DIR}/logs-split"
 bin_dirs:

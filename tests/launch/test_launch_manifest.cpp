@@ -56,6 +56,23 @@ nodes:
   CHECK(m.grace_s == 1.5);
 }
 
+TEST_CASE("manifest: a number may be a variable, expanded then read") {
+  const std::string y = "ts: ${TS:-0.01}\nnodes:\n  - {name: a, executable: x}\n";
+  CHECK(parse_manifest(y, "m.yaml", {}).ts == 0.01);  // the fallback
+  CHECK(parse_manifest(y, "m.yaml", {{"TS", "0.001"}}).ts == 0.001);
+  CHECK_THAT(
+      [&] {
+        try {
+          parse_manifest(y, "m.yaml", {{"TS", "fast"}});
+        } catch (const ConfigError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      Catch::Contains("m.yaml:1") && Catch::Contains("'ts' = 'fast'") &&
+          Catch::Contains("a number"));
+}
+
 TEST_CASE("manifest: bad input names the line, the field and what is allowed") {
   CHECK_THAT(error_of("nodes:\n  - name: a\n    executable: x\n    restrat: never\n"),
              Catch::Contains("m.yaml:4") && Catch::Contains("unknown field 'restrat'") &&
@@ -87,12 +104,14 @@ TEST_CASE("manifest: bad input names the line, the field and what is allowed") {
 }
 
 TEST_CASE("manifest: the shipped deploy manifests parse") {
-  for (const char* f : {"hand-wall.yaml", "hand-lockstep.yaml", "two-board.yaml"}) {
+  for (const char* f : {"hand-wall.yaml", "hand-lockstep.yaml", "two-board.yaml", "hand-emg.yaml",
+                        "ability-hand-emulated.yaml"}) {
     INFO(f);
     const auto m = digitus::launch::load_manifest(
         std::string(DIGITUS_SOURCE_DIR) + "/deploy/manifests/" + f,
         {{"OUT_DIR", "out"}, {"SOURCE_DIR", DIGITUS_SOURCE_DIR}, {"BUILD_DIR", DIGITUS_BINARY_DIR},
          {"MANIFEST_DIR", std::string(DIGITUS_SOURCE_DIR) + "/deploy/manifests"}});
     CHECK(m.nodes.size() >= 4);
+    CHECK(m.ts == 0.01);  // ${TS:-0.01}, TS not set
   }
 }

@@ -10,7 +10,7 @@ security:
   estop_writers: [estop_button]   # an identity of its own (digitus-topic pub system/estop)
 description: six-DoF hand, wall clock, DDS Security on, scripted grasp sequence, GPC with preview per finger
 domain: 0
-ts: 0.01
+ts: ${TS:-0.01}   # the sample time the nodes run at (--set TS=0.001)
 grace_s: 3
 plant_csv: "${OUT_DIR}/plant-secure.csv"
 log_dir: "${OUT_DIR}/logs-secure"

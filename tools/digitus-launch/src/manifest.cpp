@@ -85,12 +85,19 @@ void check_keys(const Ctx& c, const YAML::Node& map, const std::string& what,
   }
 }
 
+// A number or flag may be a variable (`ts: ${TS:-0.01}`): it is expanded, then converted.
 template <class T>
 T scalar(const Ctx& c, const YAML::Node& n, const std::string& field, const char* kind) {
+  std::string shown;
   try {
+    if (n.IsScalar() && n.Scalar().find("${") != std::string::npos) {
+      shown = expand(n.Scalar(), c.vars, c.at(n) + ": field '" + field + "'");
+      return YAML::Node(shown).as<T>();
+    }
     return n.as<T>();
   } catch (const YAML::Exception&) {
-    throw ConfigError(c.at(n) + ": field '" + field + "' must be " + kind);
+    throw ConfigError(c.at(n) + ": field '" + field + "'" +
+                      (shown.empty() ? "" : " = '" + shown + "'") + " must be " + kind);
   }
 }
 
