@@ -359,6 +359,46 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
   CHECK(mon.report({}, nullptr, &short_one)["fingers"]["middle"]["deadline_misses_in_stalls"] == 0);
 }
 
+TEST_CASE("monitor: a command is late by the writers' stamps, not by when the monitor read it") {
+  // States every 10 ms stamped by their writer. Every command is read 12 ms after its state
+  // (the monitor itself late), stamped 1 ms after it: no miss, except tick 40, stamped 11 ms
+  // after its state, and tick 50, unstamped (another host's clock): its receive times count.
+  std::uint64_t now = 5'000'000'000ULL;
+  launch::MonitorOptions opt;
+  opt.ts = 0.01;
+  opt.clock = [&now] { return now; };
+  bus::Participant p = fake(168);
+  launch::Monitor mon(p, opt);
+  bus::Writer<bus::FingerState> ws(p);
+  bus::Writer<bus::MotorCommand> wc(p);
+  const std::uint64_t ms = 1'000'000ULL;
+  for (std::uint64_t k = 1; k <= 60; ++k) {
+    const std::uint64_t t = 5'000'000'000ULL + k * 10 * ms;
+    now = t + 100'000;  // read 0.1 ms after it was written
+    bus::FingerState st;
+    st.finger = 3;
+    st.tick = k;
+    st.stamp_ns = t;
+    st.position_deg = 1.0;
+    REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
+    now = t + 12 * ms;
+    bus::MotorCommand c;
+    c.finger = 3;
+    c.tick = k;
+    c.seq = k;
+    c.stamp_ns = k == 40 ? t + 11 * ms : k == 50 ? 0 : t + 1 * ms;
+    REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+  }
+  const auto f = mon.report({}, nullptr)["fingers"]["ring"];
+  INFO(f.dump());
+  CHECK(f["deadline_misses"] == 2);
+  REQUIRE(f["deadline_miss_ticks"].size() == 2);
+  CHECK(f["deadline_miss_ticks"][0]["tick"] == 40);
+  CHECK(f["deadline_miss_ticks"][0]["command_after_state_ms"].get<double>() == Approx(11.0));
+  CHECK(f["deadline_miss_ticks"][1]["tick"] == 50);
+  CHECK(f["deadline_miss_ticks"][1]["command_after_state_ms"].get<double>() == Approx(11.9));
+}
+
 TEST_CASE("stall watch: overlaps_stall widens each stall and ignores short ones") {
   const std::vector<launch::Stall> s{{1, 1000, 6000}};       // 5 us long
   CHECK(launch::overlaps_stall(s, 6500, 7000, 0, 1000, 0));  // within `after`

@@ -38,7 +38,22 @@ struct TickRow {
   double y = std::nan("");
   double u = std::nan("");
   std::uint64_t state_rx = kNoTime, command_rx = kNoTime;
+  std::uint64_t state_stamp = 0, command_stamp = 0;  // the writers' CLOCK_MONOTONIC stamps
 };
+
+// The time from one message to a later one. Both writers stamp with CLOCK_MONOTONIC (the
+// gateway a FingerState when it publishes it, a controller a MotorCommand when its step
+// ends); on one host the stamps measure the stack alone. The monitor's own receive times add
+// its own scheduling: it runs at SCHED_OTHER and reads the command after every real-time
+// node that woke on the state, so at 1 kHz it saw 240 commands per finger a minute a period
+// after their state while the gateway took 15 in all as stale (docs/realtime.md). Receive
+// times serve only when the stamps are not plausible (another host's clock, a zero stamp).
+std::uint64_t delay_ns(std::uint64_t from_stamp, std::uint64_t to_stamp, std::uint64_t from_rx,
+                       std::uint64_t to_rx) {
+  if (from_stamp != 0 && to_stamp >= from_stamp && to_stamp - from_stamp < 10'000'000'000ULL)
+    return to_stamp - from_stamp;
+  return to_rx >= from_rx ? to_rx - from_rx : 0;
+}
 
 struct FingerStore {
   std::map<std::uint64_t, TickRow> ticks;
@@ -151,7 +166,10 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     ++s.samples;
     TickRow& row = s.fingers[m.finger].ticks[m.tick];
     row.y = m.position_deg;
-    if (row.state_rx == kNoTime) row.state_rx = rx;
+    if (row.state_rx == kNoTime) {
+      row.state_rx = rx;
+      row.state_stamp = m.stamp_ns;
+    }
     s.last_state_rx = std::max(s.last_state_rx, rx);
     auto [it, fresh] = s.state_time.emplace(m.tick, std::make_pair(m.stamp_ns, rx));
     if (!fresh) it->second = std::min(it->second, std::make_pair(m.stamp_ns, rx));
@@ -220,7 +238,10 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     ++s.samples;
     FingerStore& fs = s.fingers[m.finger];
     TickRow& row = fs.ticks[m.tick];
-    if (row.command_rx == kNoTime) row.command_rx = rx;
+    if (row.command_rx == kNoTime) {
+      row.command_rx = rx;
+      row.command_stamp = m.stamp_ns;
+    }
     if (s.intent_pending && fs.replan_tick != ~0ULL && m.tick >= fs.replan_tick) {
       s.intent_to_command_us.push_back(static_cast<double>(rx - s.intent_rx) * 1e-3);
       s.intent_pending = false;
@@ -241,15 +262,9 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     auto st = s.state_time.find(m.tick);
     if (st == s.state_time.end()) return;
     const auto [stamp, state_rx] = st->second;
-    // The gateway stamps both messages with CLOCK_MONOTONIC: use stamps when they are
-    // plausible, else the monitor's receive times (both paths end in this process).
-    double us;
-    if (stamp != 0 && m.stamp_ns >= stamp && m.stamp_ns - stamp < 10'000'000'000ULL) {
-      us = static_cast<double>(m.stamp_ns - stamp) * 1e-3;
-    } else {
-      us = static_cast<double>(rx >= state_rx ? rx - state_rx : 0) * 1e-3;
-    }
-    s.state_to_actuation_us.push_back(us);
+    // The gateway stamps both messages: stamps when plausible, else receive times.
+    s.state_to_actuation_us.push_back(
+        static_cast<double>(delay_ns(stamp, m.stamp_ns, state_rx, rx)) * 1e-3);
   });
   r.add<bus::GraspIntent>(participant, [&s](const bus::GraspIntent& m) {
     const std::uint64_t rx = s.clock();
@@ -313,11 +328,15 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     std::uint64_t misses_at_start = 0;
     for (const auto& [k, row] : fs.ticks) {
       if (!std::isnan(row.y)) ++states;
-      // A command that never came, or came a sample period or more after the state.
+      // A command that never came, or came a sample period or more after the state (by the
+      // writers' stamps when plausible: delay_ns).
+      const bool commanded = row.command_rx != kNoTime;
+      const double after_state_ns =
+          commanded ? static_cast<double>(delay_ns(row.state_stamp, row.command_stamp,
+                                                   row.state_rx, row.command_rx))
+                    : 0.0;
       if (!std::isnan(row.y) && k >= first_cmd && k <= last_cmd &&
-          (row.command_rx == kNoTime ||
-           static_cast<double>(row.command_rx - std::min(row.command_rx, row.state_rx)) >=
-               ts * 1e9)) {
+          (!commanded || after_state_ns >= ts * 1e9)) {
         if (k < first_cmd + kStartupTicks) {
           ++misses_at_start;
           continue;
@@ -327,11 +346,7 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
           miss_ticks.push_back(
               {{"tick", k},
                {"command_after_state_ms",
-                row.command_rx == kNoTime
-                    ? json()
-                    : json(static_cast<double>(row.command_rx -
-                                               std::min(row.command_rx, row.state_rx)) *
-                           1e-6)}});
+                commanded ? json(after_state_ns * 1e-6) : json()}});
         // Explained by a machine stall of at least Ts/2 during [state, state + Ts] (the
         // command delayed), or up to 2 Ts before the state (the plant's catch-up ticks after
         // the stall arrive together: the controller acts on the newest, skipping one).
