@@ -311,6 +311,7 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     std::vector<double> w, y, u;
     std::uint64_t misses = 0, states = 0, misses_in_stalls = 0;
     json miss_ticks = json::array();  // the first misses: tick, and why, to find them in the logs
+    std::size_t listed_in_stalls = 0, listed_outside = 0;
     const double ts = fs.dt > 0 ? fs.dt : options_.ts;
     const auto ts_ns = static_cast<std::uint64_t>(ts * 1e9);
     // Misses count between the first and the last command of the finger: states before its
@@ -342,17 +343,19 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
           continue;
         }
         ++misses;
-        if (miss_ticks.size() < 20)
-          miss_ticks.push_back(
-              {{"tick", k},
-               {"command_after_state_ms",
-                commanded ? json(after_state_ns * 1e-6) : json()}});
         // Explained by a machine stall of at least Ts/2 during [state, state + Ts] (the
         // command delayed), or up to 2 Ts before the state (the plant's catch-up ticks after
         // the stall arrive together: the controller acts on the newest, skipping one).
-        if (stalls != nullptr && overlaps_stall(*stalls, row.state_rx, row.state_rx + ts_ns, ts_ns,
-                                                2 * ts_ns, ts_ns / 2))
-          ++misses_in_stalls;
+        const bool in_stall =
+            stalls != nullptr && overlaps_stall(*stalls, row.state_rx, row.state_rx + ts_ns,
+                                                ts_ns, 2 * ts_ns, ts_ns / 2);
+        if (in_stall) ++misses_in_stalls;
+        // The first 20 of each kind, in tick order.
+        if ((in_stall ? listed_in_stalls : listed_outside)++ < 20)
+          miss_ticks.push_back(
+              {{"tick", k},
+               {"command_after_state_ms", commanded ? json(after_state_ns * 1e-6) : json()},
+               {"in_stall", in_stall}});
       }
       if (!std::isnan(row.w) && !std::isnan(row.y) && !std::isnan(row.u)) {
         w.push_back(row.w);
