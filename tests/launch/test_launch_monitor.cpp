@@ -1,5 +1,6 @@
 // The monitor over the in-process fake bus: messages with known errors, modes, stamps and
 // intents in; the report's figures checked against sums computed here.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -407,6 +408,28 @@ TEST_CASE("stall watch: overlaps_stall widens each stall and ignores short ones"
   CHECK_FALSE(launch::overlaps_stall(s, 200, 400, 500, 0, 0));
   CHECK_FALSE(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5001));  // shorter than min
   CHECK(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5000));
+  CHECK(launch::overlaps_stall(s, 2000, 3000, 0, 0, 5000, 100000));  // a window changes nothing
+}
+
+TEST_CASE("stall watch: stalls of one CPU close together count together") {
+  // CPU 1 stopped 4 ms of every 6 ms (a throttled host), CPU 0 once for 3 ms: no single stall
+  // reaches 10 ms.
+  const std::uint64_t ms = 1'000'000ULL;
+  std::vector<launch::Stall> s;
+  for (std::uint64_t t = 100 * ms; t < 130 * ms; t += 6 * ms) s.push_back({1, t, t + 4 * ms});
+  s.push_back({0, 101 * ms, 104 * ms});
+  std::sort(s.begin(), s.end(),
+            [](const launch::Stall& a, const launch::Stall& b) { return a.due_ns < b.due_ns; });
+  CHECK_FALSE(launch::overlaps_stall(s, 110 * ms, 111 * ms, 0, 0, 10 * ms));  // one at a time
+  // Within 20 ms CPU 1 lost 4 + 4 + 4 + 4 = 16 ms (stalls at 100, 106, 112, 118 ms).
+  CHECK(launch::overlaps_stall(s, 110 * ms, 111 * ms, 0, 0, 10 * ms, 20 * ms));
+  // Within 5 ms: one stall each, 4 ms.
+  CHECK_FALSE(launch::overlaps_stall(s, 110 * ms, 111 * ms, 0, 0, 5 * ms, 5 * ms));
+  // CPU 0's 3 ms does not add to CPU 1's: 4 + 3 within 5 ms of 100 ms is two CPUs.
+  CHECK(launch::overlaps_stall(s, 99 * ms, 99 * ms, 1 * ms, 0, 4 * ms, 5 * ms));
+  CHECK_FALSE(launch::overlaps_stall(s, 99 * ms, 99 * ms, 1 * ms, 0, 5 * ms, 5 * ms));
+  // Outside the widened run: nothing.
+  CHECK_FALSE(launch::overlaps_stall(s, 200 * ms, 210 * ms, 0, 5 * ms, 10 * ms, 20 * ms));
 }
 
 TEST_CASE("stall watch: period and threshold follow the sample time") {

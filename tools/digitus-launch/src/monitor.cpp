@@ -343,12 +343,13 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
           continue;
         }
         ++misses;
-        // Explained by a machine stall of at least Ts/2 during [state, state + Ts] (the
-        // command delayed), or up to 2 Ts before the state (the plant's catch-up ticks after
+        // Explained by a machine stall of at least Ts/2 (or stalls of one CPU adding up to Ts/2
+        // within Ts) during [state, state + Ts] (the command delayed), or up to 2 Ts before the
+        // state (the plant's catch-up ticks after
         // the stall arrive together: the controller acts on the newest, skipping one).
         const bool in_stall =
             stalls != nullptr && overlaps_stall(*stalls, row.state_rx, row.state_rx + ts_ns,
-                                                ts_ns, 2 * ts_ns, ts_ns / 2);
+                                                ts_ns, 2 * ts_ns, ts_ns / 2, ts_ns);
         if (in_stall) ++misses_in_stalls;
         // The first 20 of each kind, in tick order.
         if ((in_stall ? listed_in_stalls : listed_outside)++ < 20)
@@ -391,13 +392,14 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     f["deadline_misses_at_start"] = misses_at_start;
     f["deadline_miss_ticks"] = miss_ticks;
     // A SAFE transition (seen in GatewayStatus, sampled every 0.1 s) within 3 Ts + 0.15 s after
-    // a machine stall of at least Ts: the gateway's 2 Ts deadline expired during the stall.
+    // a machine stall of at least Ts, or stalls of one CPU that add up to Ts within 2 Ts: the
+    // gateway's 2 Ts deadline expired while the machine did not run.
     std::uint64_t safe_in_stalls = 0;
     if (stalls != nullptr)
       for (std::uint64_t t : fs.safe_rx)
         if (t > startup_end && t <= s.last_state_rx &&
             overlaps_stall(*stalls, t - std::min<std::uint64_t>(t, 3 * ts_ns + 150'000'000ULL), t,
-                           0, 0, ts_ns))
+                           0, 0, ts_ns, 2 * ts_ns))
           ++safe_in_stalls;
     f["safe_transitions_in_stalls"] = safe_in_stalls;
     // What the gateway itself counted (GatewayStatus, exact; the transitions above are its

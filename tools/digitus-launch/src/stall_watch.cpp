@@ -128,11 +128,22 @@ nlohmann::json StallWatch::report(std::uint64_t run_start_ns) const {
 }
 
 bool overlaps_stall(const std::vector<Stall>& stalls, std::uint64_t from_ns, std::uint64_t to_ns,
-                    std::uint64_t before_ns, std::uint64_t after_ns, std::uint64_t min_ns) {
-  for (const auto& s : stalls) {
-    if (s.woke_ns - s.due_ns < min_ns) continue;
-    const std::uint64_t a = s.due_ns > before_ns ? s.due_ns - before_ns : 0;
-    const std::uint64_t b = s.woke_ns + after_ns;
+                    std::uint64_t before_ns, std::uint64_t after_ns, std::uint64_t min_ns,
+                    std::uint64_t window_ns) {
+  // `stalls` is ordered by due time (StallWatch::stalls); a run starts at each stall i and
+  // takes every later stall of the same CPU that starts within window_ns of stall i.
+  for (std::size_t i = 0; i < stalls.size(); ++i) {
+    const Stall& first = stalls[i];
+    std::uint64_t lost = 0, end = first.woke_ns;
+    for (std::size_t j = i; j < stalls.size() && stalls[j].due_ns <= first.due_ns + window_ns;
+         ++j) {
+      if (stalls[j].cpu != first.cpu) continue;
+      lost += stalls[j].woke_ns - stalls[j].due_ns;
+      end = std::max(end, stalls[j].woke_ns);
+    }
+    if (lost < min_ns) continue;
+    const std::uint64_t a = first.due_ns > before_ns ? first.due_ns - before_ns : 0;
+    const std::uint64_t b = end + after_ns;
     if (from_ns <= b && to_ns >= a) return true;
   }
   return false;

@@ -71,9 +71,13 @@ class StallWatch {
   int cpus_ = 0;
 };
 
-/// True when [from_ns, to_ns] overlaps a stall of at least min_ns, widened by `before_ns` and
-/// `after_ns`.
+/// True when [from_ns, to_ns] overlaps a stall of one CPU of at least min_ns, widened by
+/// `before_ns` and `after_ns`. With `window_ns` > 0 the stalls of one CPU that start within
+/// window_ns of each other count together: a host that throttles the machine stops each vCPU
+/// for 4-5 ms every 6 ms (seen on 2026-12-22), which loses more than one 10 ms tick though no
+/// single stall is that long. A single stall of at least min_ns counts as before.
 bool overlaps_stall(const std::vector<Stall>& stalls, std::uint64_t from_ns, std::uint64_t to_ns,
-                    std::uint64_t before_ns, std::uint64_t after_ns, std::uint64_t min_ns);
+                    std::uint64_t before_ns, std::uint64_t after_ns, std::uint64_t min_ns,
+                    std::uint64_t window_ns = 0);
 
 }  // namespace digitus::launch
