@@ -72,6 +72,7 @@ nodes:
     backoff_s: 0.2
   - name: trajectory
     executable: digitus-trajectory   # grasps from intent/grasp (no --script)
+    args: [--ts, "${TS:-0.01}"]
     ready_log: ": up ("
     realtime: {policy: fifo, priority: 21}
     depends_on: [controllers]

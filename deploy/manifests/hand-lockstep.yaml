@@ -34,7 +34,7 @@ nodes:
     critical: true
   - name: trajectory
     executable: digitus-trajectory
-    args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv"]
+    args: [--script, "${SOURCE_DIR}/trajectory/config/demo_script.csv", --ts, "${TS:-0.01}"]
     depends_on: [controllers]
     critical: true
   # Last: the clock starts once everybody listens. Its clean exit after --ticks ends the

@@ -91,6 +91,7 @@ nodes:
     executable: digitus-trajectory
     ready_log: ": up ("
     realtime: {policy: fifo, priority: 21}
+    args: [--ts, "${TS:-0.01}"]
     depends_on: [controllers]
     restart: on-failure
   - name: intent

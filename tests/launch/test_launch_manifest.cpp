@@ -1,4 +1,6 @@
 // Manifest parsing: start order, variables, and errors that name file:line and the field.
+#include <algorithm>
+
 #include <catch2/catch.hpp>
 
 #include "digitus/common/error.hpp"
@@ -113,5 +115,37 @@ TEST_CASE("manifest: the shipped deploy manifests parse") {
          {"MANIFEST_DIR", std::string(DIGITUS_SOURCE_DIR) + "/deploy/manifests"}});
     CHECK(m.nodes.size() >= 4);
     CHECK(m.ts == 0.01);  // ${TS:-0.01}, TS not set
+  }
+}
+
+TEST_CASE("manifest: every shipped manifest runs all its clocked nodes at the run's TS") {
+  // A node left at its default 10 ms in a 1 kHz run publishes windows the controllers reject
+  // (hand-emg's trajectory did: every finger held at 1 kHz). The rule, per node: plant,
+  // gateway, trajectory and the model design take --ts, and it is the manifest's ts.
+  const std::string src = DIGITUS_SOURCE_DIR;
+  for (const std::string f :
+       {src + "/deploy/manifests/hand-wall.yaml", src + "/deploy/manifests/hand-emg.yaml",
+        src + "/deploy/manifests/hand-lockstep.yaml", src + "/deploy/manifests/two-board.yaml",
+        src + "/deploy/manifests/ability-hand-emulated.yaml",
+        src + "/tests/security/hand-secure.yaml"}) {
+    INFO(f);
+    const auto m = digitus::launch::load_manifest(
+        f, {{"OUT_DIR", "out"}, {"SOURCE_DIR", src}, {"BUILD_DIR", DIGITUS_BINARY_DIR},
+            {"MANIFEST_DIR", f.substr(0, f.rfind('/'))}, {"TS", "0.004"}});
+    CHECK(m.ts == 0.004);
+    int clocked = 0;
+    for (const auto& n : m.nodes) {
+      const std::string exe = n.executable.substr(n.executable.rfind('/') + 1);
+      if (exe != "digitus-plant" && exe != "digitus-gateway" && exe != "digitus-trajectory" &&
+          exe != "digitus-sim")
+        continue;
+      INFO(n.name);
+      ++clocked;
+      const auto it = std::find(n.args.begin(), n.args.end(), "--ts");
+      REQUIRE(it != n.args.end());
+      REQUIRE(it + 1 != n.args.end());
+      CHECK(*(it + 1) == "0.004");
+    }
+    CHECK(clocked >= 3);
   }
 }
