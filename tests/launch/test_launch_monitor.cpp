@@ -88,12 +88,14 @@ TEST_CASE("monitor: tracking, deadline misses, safe transitions, latencies, node
     REQUIRE(wa.write(a) == bus::WriteStatus::kOk);  // a repeat does not count twice
     bus::GatewayStatus g;
     g.mode[1] = (k >= 30 && k < 40) || (k >= 60 && k < 62) ? 2 : 1;  // two SAFE episodes
+    g.safe_transitions[1] = (k >= 30 ? 1 : 0) + (k >= 60 ? 1 : 0);  // as the gateway counts
     g.invalid_commands = 3;
     REQUIRE(wg.write(g) == bus::WriteStatus::kOk);
   }
   now += 10'000'000ULL;
   bus::GatewayStatus g_end;  // SAFE after the last state: the end of the run, counted apart
   g_end.mode[1] = 2;
+  g_end.safe_transitions[1] = 3;
   g_end.invalid_commands = 3;
   REQUIRE(wg.write(g_end) == bus::WriteStatus::kOk);
   bus::NodeStatus st;
@@ -331,6 +333,7 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
     REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
     bus::GatewayStatus g;  // SAFE at tick 2 (the start-up) and from tick 70 (during the run)
     g.mode[2] = k == 2 || k == 70 ? 2 : 1;
+    g.safe_transitions[2] = (k >= 2 ? 1 : 0) + (k >= 70 ? 1 : 0);
     REQUIRE(wg.write(g) == bus::WriteStatus::kOk);
     const bool late = k == 3 || k == 30 || k == 60;
     if (k == 30) stalls.push_back({0, now + 1 * ms, now + 16 * ms});
@@ -358,6 +361,47 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
   // A stall shorter than Ts/2 explains nothing.
   std::vector<launch::Stall> short_one{{0, stalls[0].due_ns, stalls[0].due_ns + 4 * ms}};
   CHECK(mon.report({}, nullptr, &short_one)["fingers"]["middle"]["deadline_misses_in_stalls"] == 0);
+}
+
+TEST_CASE("monitor: SAFE transitions are the gateway's count, not its sampled modes") {
+  // Index: ACTIVE in every status, yet the count rises by 2 (two episodes that ended between
+  // samples), then a restarted gateway reports 1 (a smaller count: all new). Middle: never
+  // ACTIVE, its count rises (OFF -> SAFE at start-up, no controller): not a fault.
+  std::uint64_t now = 5'000'000'000ULL;
+  launch::MonitorOptions opt;
+  opt.ts = 0.01;
+  opt.clock = [&now] { return now; };
+  bus::Participant p = fake(169);
+  launch::Monitor mon(p, opt);
+  bus::Writer<bus::FingerState> ws(p);
+  bus::Writer<bus::MotorCommand> wc(p);
+  bus::Writer<bus::GatewayStatus> wg(p);
+  const std::uint64_t ms = 1'000'000ULL;
+  for (std::uint64_t k = 1; k <= 60; ++k) {
+    now = 5'000'000'000ULL + k * 10 * ms;
+    for (std::uint8_t f : {1, 2}) {
+      bus::FingerState st;
+      st.finger = f;
+      st.tick = k;
+      st.stamp_ns = now;
+      REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
+    }
+    bus::MotorCommand c;
+    c.finger = 1;
+    c.tick = k;
+    c.stamp_ns = now + ms;
+    REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+    bus::GatewayStatus g;
+    g.stamp_ns = now;
+    g.mode[1] = 1;
+    g.mode[2] = 2;
+    g.safe_transitions[1] = k >= 50 ? 1 : k >= 30 ? 2 : 0;  // +2 at 30, restart at 50
+    g.safe_transitions[2] = k >= 40 ? 1 : 0;
+    REQUIRE(wg.write(g) == bus::WriteStatus::kOk);
+  }
+  const auto r = mon.report({}, nullptr);
+  CHECK(r["fingers"]["index"]["safe_transitions"] == 3);
+  CHECK(r["fingers"]["middle"]["safe_transitions"] == 0);
 }
 
 TEST_CASE("monitor: a command is late by the writers' stamps, not by when the monitor read it") {

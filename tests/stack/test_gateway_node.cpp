@@ -127,6 +127,9 @@ TEST_CASE("gateway node - wall mode - a silent controller is SAFE at the first c
   bus::Writer<bus::EncoderSample> enc(p);
   bus::Writer<bus::MotorCommand> cmd(p);
   bus::Reader<bus::Actuation> act(p, all_actuations());
+  bus::ReaderOptions<bus::GatewayStatus> so;
+  so.queue_depth = 1024;
+  bus::Reader<bus::GatewayStatus> status(p, so);
   std::uint64_t now = 1'000'000'000;
   std::uint64_t seq = 0;
   std::uint64_t last_thumb_ns = 0;
@@ -169,6 +172,16 @@ TEST_CASE("gateway node - wall mode - a silent controller is SAFE at the first c
   CHECK(first_zero_ns <= due + 2'500'000);
   CHECK(node.core().counters(0).deadline_misses == 1);
   CHECK(node.core().mode(1) == gateway::FingerMode::kActive);
+  // GatewayStatus goes out at once on the mode change, not at the next 0.1 s period (the
+  // run is 0.1 s long: the periodic one went out at the first step only).
+  bus::GatewayStatus g;
+  std::uint64_t first_safe_status_ns = 0;
+  while (status.take(g))
+    if (first_safe_status_ns == 0 && g.mode[0] == 2) {
+      first_safe_status_ns = g.stamp_ns;
+      CHECK(g.safe_transitions[0] == 1);
+    }
+  CHECK(first_safe_status_ns == first_zero_ns);
 }
 
 TEST_CASE("gateway config file - values applied - errors name file - line and key") {

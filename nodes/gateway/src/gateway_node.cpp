@@ -447,8 +447,10 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
     }
   }
   if (core_.check_deadlines(now_ns) > 0) changed = true;
+  bool mode_changed = false;
   for (std::size_t f = 0; f < kFingers; ++f) {
     if (core_.mode(f) != last_mode_[f]) {
+      mode_changed = true;
       if (options_.verbose)
         std::fprintf(stderr, "[%s] finger %s: mode %u -> %u (cause %s) at tick %llu\n",
                      options_.name.c_str(), bus::finger_name(static_cast<std::uint8_t>(f)).data(),
@@ -473,7 +475,9 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   } else if (changed && core_.has_tick()) {
     send_actuation(now_ns);  // wall: every accepted command goes out at once (lowest latency)
   }
-  if (now_ns >= next_status_ns_) {
+  // Periodically, and at once when a finger changes mode: at 1 kHz a SAFE episode can end
+  // within milliseconds, and an observer sampling every 0.1 s saw 6 of 34 (docs/gateway.md).
+  if (now_ns >= next_status_ns_ || mode_changed) {
     publish_gateway_status(now_ns);
     next_status_ns_ = now_ns + static_cast<std::uint64_t>(options_.status_period_s * 1e9);
   }

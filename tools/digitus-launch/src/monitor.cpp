@@ -69,6 +69,7 @@ struct FingerStore {
   bool motion_replanned = false;
   int motion_dir = 0;
   std::uint8_t gw_mode = 0;
+  std::uint64_t gw_safe_count = 0;        // GatewayStatus::safe_transitions[f] last seen
   bool ever_active = false;               // the gateway reported it ACTIVE at least once
   std::uint8_t mode_at_last_state = 0;    // the gateway's mode when its last state arrived
   std::vector<std::uint64_t> safe_rx;  // receive times of transitions into SAFE
@@ -142,10 +143,22 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     ++s.samples;
     s.gateway = m;
     s.have_gateway = true;
+    // The gateway's exact count, not its sampled modes: at 1 kHz a SAFE episode can end
+    // between two status samples. Times by the gateway's stamp when plausible (it publishes
+    // at once on a mode change), else the receive time.
+    const std::uint64_t t =
+        m.stamp_ns != 0 && m.stamp_ns <= rx && rx - m.stamp_ns < 1'000'000'000ULL ? m.stamp_ns
+                                                                                : rx;
     for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
       FingerStore& fs = s.fingers[f];
-      // ACTIVE (1) -> SAFE (2): OFF -> SAFE at start-up (no command yet) is not a fault.
-      if (m.mode[f] == 2 && fs.gw_mode == 1) fs.safe_rx.push_back(rx);
+      // A smaller count is a restarted gateway: all of its transitions are new.
+      const std::uint64_t n = m.safe_transitions[f];
+      const std::uint64_t added = n >= fs.gw_safe_count ? n - fs.gw_safe_count : n;
+      fs.gw_safe_count = n;
+      // Transitions of a finger never ACTIVE are OFF -> SAFE at start-up (no controller
+      // yet), not faults.
+      if (fs.ever_active || m.mode[f] == 1)
+        for (std::uint64_t i = 0; i < added; ++i) fs.safe_rx.push_back(t);
       fs.gw_mode = m.mode[f];
       fs.ever_active = fs.ever_active || m.mode[f] == 1;
     }
