@@ -402,6 +402,13 @@ TEST_CASE("monitor: SAFE transitions are the gateway's count, not its sampled mo
   const auto r = mon.report({}, nullptr);
   CHECK(r["fingers"]["index"]["safe_transitions"] == 3);
   CHECK(r["fingers"]["middle"]["safe_transitions"] == 0);
+  // A 12 ms stall that ended 5 ms before the status of tick 30 explains its two transitions;
+  // one that ended 40 ms before (more than 3 Ts) explains none.
+  const std::uint64_t t30 = 5'000'000'000ULL + 300 * ms;
+  std::vector<launch::Stall> near{{1, t30 - 17 * ms, t30 - 5 * ms}};
+  CHECK(mon.report({}, nullptr, &near)["fingers"]["index"]["safe_transitions_in_stalls"] == 2);
+  std::vector<launch::Stall> far{{1, t30 - 52 * ms, t30 - 40 * ms}};
+  CHECK(mon.report({}, nullptr, &far)["fingers"]["index"]["safe_transitions_in_stalls"] == 0);
 }
 
 TEST_CASE("monitor: a command is late by the writers' stamps, not by when the monitor read it") {

@@ -404,15 +404,15 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     f["deadline_misses_in_stalls"] = misses_in_stalls;
     f["deadline_misses_at_start"] = misses_at_start;
     f["deadline_miss_ticks"] = miss_ticks;
-    // A SAFE transition (seen in GatewayStatus, sampled every 0.1 s) within 3 Ts + 0.15 s after
-    // a machine stall of at least Ts, or stalls of one CPU that add up to Ts within 2 Ts: the
-    // gateway's 2 Ts deadline expired while the machine did not run.
+    // A SAFE transition (its GatewayStatus stamp: the gateway publishes one at once) within
+    // 3 Ts after a machine stall of at least Ts, or stalls of one CPU that add up to Ts within
+    // 2 Ts: the gateway's 2 Ts deadline expired while the machine did not run.
     std::uint64_t safe_in_stalls = 0;
     if (stalls != nullptr)
       for (std::uint64_t t : fs.safe_rx)
         if (t > startup_end && t <= s.last_state_rx &&
-            overlaps_stall(*stalls, t - std::min<std::uint64_t>(t, 3 * ts_ns + 150'000'000ULL), t,
-                           0, 0, ts_ns, 2 * ts_ns))
+            overlaps_stall(*stalls, t - std::min<std::uint64_t>(t, 3 * ts_ns), t, 0, 0, ts_ns,
+                           2 * ts_ns))
           ++safe_in_stalls;
     f["safe_transitions_in_stalls"] = safe_in_stalls;
     // What the gateway itself counted (GatewayStatus, exact; the transitions above are its
