@@ -133,10 +133,11 @@ start_pair clean $((clean_s + setup_s))
 wait "$hd_pid" || { tail -30 "$work/clean/hand.log"; fail "clean: hand run failed"; }
 stop_forearm; wait "$fa_pid" || true
 summary clean | tee "$work/clean/summary.txt"
-# Six fingers, no SAFE transition outside machine stalls (a CPU that did not run at all, the
-# hand launcher's StallWatch: the rule of every stack test, tests/support/check_report.py), no
-# critical failure. On failure the hand launcher's summary (incidents, stalls) is shown.
-python3 "$check_report" "$work/clean/hand.json" --fingers 6 --max-safe 0 --no-critical ||
+# Six fingers, no SAFE transition and no deadline miss outside machine stalls (a CPU that did
+# not run at all, the hand launcher's StallWatch: the rule of every stack test,
+# tests/support/check_report.py), no critical failure. On failure the hand launcher's summary
+# (incidents, stalls) is shown.
+python3 "$check_report" "$work/clean/hand.json" --fingers 6 --max-safe 0 --max-miss 0 --no-critical ||
   { sed -n '/^fingers$/,$p' "$work/clean/hand.log"; fail "clean link"; }
 
 mc=$(for ns in "$fa" "$hd"; do ip netns exec "$ns" iptables -L OUTPUT -v -x -n | awk '/224.0.0.0/ {print $1}'; done | paste -sd/)

@@ -214,12 +214,11 @@ hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real 
   # Per finger: rmse, max_abs_error below the tolerances; energy known; no ACTIVE->SAFE
   # transition except those a machine stall explains (a CPU that did not run at all: the
   # launcher's StallWatch, docs/realtime.md; they are printed); (wall clock) at most MAX_MISS
-  # deadline misses outside machine stalls and the start-up; no restart. MAX_MISS is not 0:
-  # this shared virtual machine also slows down without stopping (every node uses 5 times its
-  # CPU time for seconds), which the stall watch cannot tell from the software.
+  # deadline misses outside machine stalls and the start-up (0 unless the environment says
+  # otherwise: misses are measured by the writers' stamps, docs/realtime.md); no restart.
   grep -E '^machine stalls|MACHINE STALL' out.log || true
   RULES=(--fingers 6 --max-rmse "$MAX_RMSE" --max-err "$MAX_ERR" --max-safe "$MAX_SAFE" --tracking --no-restarts)
-  MISS=${MAX_MISS:-3}
+  MISS=${MAX_MISS:-0}
   [[ -n ${FREEZE_MS:-} ]] && MISS=$((MISS + 20))  # a freeze longer than Ts: two ticks late or skipped
   [[ $MODE != lockstep ]] && RULES+=(--max-miss "$MISS")
   # EMG-driven: the chain's latencies measured.

@@ -219,10 +219,12 @@ stack)
     grep -q "started $n .*--security out/pki/$n" launch.log || fail "$n was not started with its credentials"
   done
   # From the report: six fingers, states seen by the (secured) monitor, no SAFE transition
-  # outside machine stalls (the launcher's StallWatch, as tests/launch run_launch.sh).
+  # and no deadline miss outside machine stalls (the launcher's StallWatch, as tests/launch
+  # run_launch.sh).
   grep "state_to_actuation" launch.log || true
-  python3 "$CHECK_REPORT" report.json --fingers 6 --min-states $((6 * 100)) --max-safe 0 ||
+  python3 "$CHECK_REPORT" report.json --fingers 6 --min-states $((6 * 100)) --max-safe 0 \
+    --max-miss 0 ||
     fail "the secured stack (report above)"
-  echo "ok: the whole stack ran secured on $VA, 0 SAFE transitions outside machine stalls" ;;
+  echo "ok: the whole stack ran secured on $VA, 0 SAFE transitions and 0 misses outside machine stalls" ;;
 *) echo "unknown scenario $SCENARIO"; exit 2 ;;
 esac
