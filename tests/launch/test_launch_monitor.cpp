@@ -27,6 +27,25 @@ bus::TrajectoryWindow window(std::uint8_t f, std::uint64_t k, double first, doub
   for (int i = 0; i < 21; ++i) (void)w.setpoints_deg.push_back(first + slope * i);
   return w;
 }
+// A monitor at Ts = 10 ms on the fake bus, its receive clock the test's (`now`), with the
+// writers the tick-by-tick tests use.
+struct TickRig {
+  std::uint64_t now = 5'000'000'000ULL;
+  bus::Participant p;
+  launch::Monitor mon;
+  bus::Writer<bus::FingerState> ws;
+  bus::Writer<bus::MotorCommand> wc;
+  bus::Writer<bus::GatewayStatus> wg;
+  explicit TickRig(int domain)
+      : p(fake(domain)), mon(p, options(now)), ws(p), wc(p), wg(p) {}
+  static launch::MonitorOptions options(std::uint64_t& now) {
+    launch::MonitorOptions o;
+    o.ts = 0.01;
+    o.clock = [&now] { return now; };
+    return o;
+  }
+};
+constexpr std::uint64_t kMs = 1'000'000ULL;
 }  // namespace
 
 TEST_CASE("percentiles: nearest rank, as a sorted brute force gives it") {
@@ -313,16 +332,9 @@ TEST_CASE("monitor: misses a machine stall explains and start-up misses are coun
   // chosen below. Ticks 3 (start-up: within 10 ticks of the first command), 30 (command 12 ms
   // late, inside a 15 ms stall) and 60 (12 ms late, no stall near) are misses; only 60 is
   // outside both.
-  std::uint64_t now = 5'000'000'000ULL;
-  launch::MonitorOptions opt;
-  opt.ts = 0.01;
-  opt.clock = [&now] { return now; };
-  bus::Participant p = fake(165);
-  launch::Monitor mon(p, opt);
-  bus::Writer<bus::FingerState> ws(p);
-  bus::Writer<bus::MotorCommand> wc(p);
-  bus::Writer<bus::GatewayStatus> wg(p);
-  const std::uint64_t ms = 1'000'000ULL;
+  TickRig rig(165);
+  auto& [now, p, mon, ws, wc, wg] = rig;
+  const std::uint64_t ms = kMs;
   std::vector<launch::Stall> stalls;
   for (std::uint64_t k = 1; k <= 80; ++k) {
     now = 5'000'000'000ULL + k * 10 * ms;
@@ -367,16 +379,9 @@ TEST_CASE("monitor: SAFE transitions are the gateway's count, not its sampled mo
   // Index: ACTIVE in every status, yet the count rises by 2 (two episodes that ended between
   // samples), then a restarted gateway reports 1 (a smaller count: all new). Middle: never
   // ACTIVE, its count rises (OFF -> SAFE at start-up, no controller): not a fault.
-  std::uint64_t now = 5'000'000'000ULL;
-  launch::MonitorOptions opt;
-  opt.ts = 0.01;
-  opt.clock = [&now] { return now; };
-  bus::Participant p = fake(169);
-  launch::Monitor mon(p, opt);
-  bus::Writer<bus::FingerState> ws(p);
-  bus::Writer<bus::MotorCommand> wc(p);
-  bus::Writer<bus::GatewayStatus> wg(p);
-  const std::uint64_t ms = 1'000'000ULL;
+  TickRig rig(169);
+  auto& [now, p, mon, ws, wc, wg] = rig;
+  const std::uint64_t ms = kMs;
   for (std::uint64_t k = 1; k <= 60; ++k) {
     now = 5'000'000'000ULL + k * 10 * ms;
     for (std::uint8_t f : {1, 2}) {
@@ -415,15 +420,9 @@ TEST_CASE("monitor: a command is late by the writers' stamps, not by when the mo
   // States every 10 ms stamped by their writer. Every command is read 12 ms after its state
   // (the monitor itself late), stamped 1 ms after it: no miss, except tick 40, stamped 11 ms
   // after its state, and tick 50, unstamped (another host's clock): its receive times count.
-  std::uint64_t now = 5'000'000'000ULL;
-  launch::MonitorOptions opt;
-  opt.ts = 0.01;
-  opt.clock = [&now] { return now; };
-  bus::Participant p = fake(168);
-  launch::Monitor mon(p, opt);
-  bus::Writer<bus::FingerState> ws(p);
-  bus::Writer<bus::MotorCommand> wc(p);
-  const std::uint64_t ms = 1'000'000ULL;
+  TickRig rig(168);
+  auto& [now, p, mon, ws, wc, wg] = rig;
+  const std::uint64_t ms = kMs;
   for (std::uint64_t k = 1; k <= 60; ++k) {
     const std::uint64_t t = 5'000'000'000ULL + k * 10 * ms;
     now = t + 100'000;  // read 0.1 ms after it was written
