@@ -72,7 +72,7 @@ struct FingerStore {
   std::uint64_t gw_safe_count = 0;        // GatewayStatus::safe_transitions[f] last seen
   bool ever_active = false;               // the gateway reported it ACTIVE at least once
   std::uint8_t mode_at_last_state = 0;    // the gateway's mode when its last state arrived
-  std::vector<std::uint64_t> safe_rx;  // receive times of transitions into SAFE
+  std::vector<std::uint64_t> safe_rx;  // times of transitions into SAFE (status stamps)
   double dt = 0;
 };
 
@@ -358,8 +358,8 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
         ++misses;
         // Explained by a machine stall of at least Ts/2 (or stalls of one CPU adding up to Ts/2
         // within Ts) during [state, state + Ts] (the command delayed), or up to 2 Ts before the
-        // state (the plant's catch-up ticks after
-        // the stall arrive together: the controller acts on the newest, skipping one).
+        // state (after the stall the late tick and the next arrive together: the controller
+        // acts on the newest, skipping one).
         const bool in_stall =
             stalls != nullptr && overlaps_stall(*stalls, row.state_rx, row.state_rx + ts_ns,
                                                 ts_ns, 2 * ts_ns, ts_ns / 2, ts_ns);
