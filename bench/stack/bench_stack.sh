@@ -10,9 +10,9 @@
 # --security runs hand-wall with DDS Security (tests/security/hand-secure.yaml, credentials
 # from digitus-pki in the case's directory; docs/security.md); other manifests are refused.
 # Prints each run's table and, at the end, one line per case: ticks, deadline misses per
-# finger (max; outside machine stalls), SAFE transitions, state->actuation p50/p99, plant
-# overruns, machine stalls. Reports in OUT (default out/bench-stack). Loopback only in a
-# private network namespace when root, domain 90.
+# finger (max; outside machine stalls), SAFE transitions, state->actuation p50/p99, machine
+# stalls, the gateway's stale commands, UDP datagrams the kernel dropped. Reports in OUT
+# (default out/bench-stack). Loopback only in a private network namespace when root, domain 90.
 # Targets (issue 10), 60 s per case on 2 cores: 100 Hz quiet and loaded: 0 misses, 0 SAFE,
 # state->actuation p99 < 1 ms; 1 kHz quiet and loaded: 0 SAFE, < 1 miss per 10,000 ticks.
 set -uo pipefail
@@ -31,6 +31,12 @@ while [[ ${1:-} == --* ]]; do
   esac
 done
 [[ $LOAD =~ ^[0-9]+$ ]] || { echo "bench_stack.sh: --load wants a count, got '$LOAD'"; exit 2; }
+# Datagrams the kernel dropped at a full receive buffer or for lack of memory (RcvbufErrors +
+# MemErrors of /proc/net/snmp: this network namespace's, udp(7)); a best-effort sample lost.
+udp_drops() {
+  awk '/^Udp:/ { if (!h) { for (i = 2; i <= NF; i++) c[$i] = i; h = 1 } else
+       { print $c["RcvbufErrors"] + $c["MemErrors"]; exit } }' /proc/net/snmp
+}
 HERE=$(cd "$(dirname "$0")" && pwd)
 SRC=$(cd "$HERE/../.." && pwd)
 B=$(cd "${1:-$SRC/build}" && pwd) SEC=${2:-60} V=${3:-cyclonedds}
@@ -62,14 +68,16 @@ for M in ${MANIFESTS//,/ }; do
     done
     echo
     echo "===== $M$SECURITY, wall mode, Ts $TS s ($HZ Hz), $SEC s, $LOAD busy loop(s)"
+    UDP0=$(udp_drops)
     "$B/tools/digitus-launch/digitus-launch" "$MF" \
       --build-dir "$B" --out-dir "$R" --dds "$V" --domain 90 --set TS="$TS" --duration "$SEC" \
       --report "$R/report.json" --quiet
     echo "rc $?; node summaries (from their logs):"
+    DROPS=$(( $(udp_drops) - UDP0 ))
     grep -h "stopped" "$R"/logs*/*.log | sed 's/^/  /'
     for p in "${LOADERS[@]}"; do kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
     LOADERS=()
-    SUMMARY+=("$(python3 - "$R/report.json" "$M$SECURITY" "$HZ" "$LOAD" <<'PY'
+    SUMMARY+=("$(python3 - "$R/report.json" "$M$SECURITY" "$HZ" "$LOAD" "$DROPS" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 f = list(r["fingers"].values())
@@ -85,7 +93,8 @@ print(f"{sys.argv[2]:9} {sys.argv[3]:>5} Hz, {sys.argv[4]} busy: ticks {worst('s
       f"outside stalls), state->actuation p50 {lat.get('p50') or 0:.0f} us p99 "
       f"{lat.get('p99') or 0:.0f} us, machine stalls {mc.get('count')} "
       f"(max {mc.get('max_ms') or 0:.1f} ms), gateway stale commands "
-      f"{(r.get('gateway') or {}).get('stale_commands')} (all fingers)"
+      f"{(r.get('gateway') or {}).get('stale_commands')} (all fingers), UDP receive drops "
+      f"{sys.argv[5]}"
       + ("" if all(v.get("ever_active") for v in f) else
          f"; NOT CONTROLLED: {sum(not v.get('ever_active') for v in f)} finger(s) never ACTIVE"))
 PY
