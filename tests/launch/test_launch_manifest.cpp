@@ -11,6 +11,19 @@ using digitus::launch::parse_manifest;
 using digitus::launch::RestartPolicy;
 
 namespace {
+// A shipped manifest (a path under the source tree) with the variables digitus-launch
+// gives it, and `extra` (e.g. TS).
+digitus::launch::Manifest load_shipped(const std::string& rel,
+                                       digitus::launch::Variables extra = {}) {
+  const std::string src = DIGITUS_SOURCE_DIR;
+  const std::string f = src + "/" + rel;
+  extra.insert({{"OUT_DIR", "out"},
+                {"SOURCE_DIR", src},
+                {"BUILD_DIR", DIGITUS_BINARY_DIR},
+                {"MANIFEST_DIR", f.substr(0, f.rfind('/'))}});
+  return digitus::launch::load_manifest(f, extra);
+}
+
 std::string error_of(const std::string& yaml) {
   try {
     parse_manifest(yaml, "m.yaml", {{"OUT_DIR", "out"}});
@@ -109,10 +122,7 @@ TEST_CASE("manifest: the shipped deploy manifests parse") {
   for (const char* f : {"hand-wall.yaml", "hand-lockstep.yaml", "two-board.yaml", "hand-emg.yaml",
                         "ability-hand-emulated.yaml"}) {
     INFO(f);
-    const auto m = digitus::launch::load_manifest(
-        std::string(DIGITUS_SOURCE_DIR) + "/deploy/manifests/" + f,
-        {{"OUT_DIR", "out"}, {"SOURCE_DIR", DIGITUS_SOURCE_DIR}, {"BUILD_DIR", DIGITUS_BINARY_DIR},
-         {"MANIFEST_DIR", std::string(DIGITUS_SOURCE_DIR) + "/deploy/manifests"}});
+    const auto m = load_shipped(std::string("deploy/manifests/") + f);
     CHECK(m.nodes.size() >= 4);
     CHECK(m.ts == 0.01);  // ${TS:-0.01}, TS not set
   }
@@ -122,16 +132,12 @@ TEST_CASE("manifest: every shipped manifest runs all its clocked nodes at the ru
   // A node left at its default 10 ms in a 1 kHz run publishes windows the controllers reject
   // (hand-emg's trajectory did: every finger held at 1 kHz). The rule, per node: plant,
   // gateway, trajectory and the model design take --ts, and it is the manifest's ts.
-  const std::string src = DIGITUS_SOURCE_DIR;
-  for (const std::string f :
-       {src + "/deploy/manifests/hand-wall.yaml", src + "/deploy/manifests/hand-emg.yaml",
-        src + "/deploy/manifests/hand-lockstep.yaml", src + "/deploy/manifests/two-board.yaml",
-        src + "/deploy/manifests/ability-hand-emulated.yaml",
-        src + "/tests/security/hand-secure.yaml"}) {
+  for (const char* f :
+       {"deploy/manifests/hand-wall.yaml", "deploy/manifests/hand-emg.yaml",
+        "deploy/manifests/hand-lockstep.yaml", "deploy/manifests/two-board.yaml",
+        "deploy/manifests/ability-hand-emulated.yaml", "tests/security/hand-secure.yaml"}) {
     INFO(f);
-    const auto m = digitus::launch::load_manifest(
-        f, {{"OUT_DIR", "out"}, {"SOURCE_DIR", src}, {"BUILD_DIR", DIGITUS_BINARY_DIR},
-            {"MANIFEST_DIR", f.substr(0, f.rfind('/'))}, {"TS", "0.004"}});
+    const auto m = load_shipped(f, {{"TS", "0.004"}});
     CHECK(m.ts == 0.004);
     int clocked = 0;
     for (const auto& n : m.nodes) {

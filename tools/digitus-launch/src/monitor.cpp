@@ -415,8 +415,9 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
                            2 * ts_ns))
           ++safe_in_stalls;
     f["safe_transitions_in_stalls"] = safe_in_stalls;
-    // What the gateway itself counted (GatewayStatus, exact; the transitions above are its
-    // modes sampled every status period, with times for the stall attribution).
+    // The last GatewayStatus's own figures: `safe_episodes` is its whole count (start-up and
+    // end included, the last gateway instance only); the transitions above are its
+    // increments over the run, with times for the stall attribution.
     static const char* const kModes[] = {"off", "active", "safe"};
     f["mode_at_end"] = fs.mode_at_last_state < 3 ? kModes[fs.mode_at_last_state] : "?";
     f["ever_active"] = fs.ever_active;
