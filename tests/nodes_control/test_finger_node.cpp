@@ -170,6 +170,30 @@ TEST_CASE("no fresh state: a hold command for the expected tick, reason in NodeS
   CHECK(node.make_status().mode == bus::NodeStatus::kRunning);
 }
 
+TEST_CASE("a state superseded while it waits for its window is a deadline miss", "[finger_node]") {
+  // Wall mode at 1 kHz: the state of tick 6 waits for its window, the state of tick 7 comes
+  // first. Tick 6 is never commanded; that is a miss, not a silent drop.
+  Harness h;
+  auto cfg = config({2});
+  cfg.window_wait_s = 1.0;  // longer than the test: only a new state ends the wait
+  finger::FingerNode node(h.p, model(), cfg);
+  h.send_window(2, 5, 0.0);
+  h.send_state(2, 5, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  REQUIRE(h.drain().size() == 1);
+  h.send_state(2, 6, 0.0);  // no window of tick 6
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(30)) == 0);
+  CHECK(node.deadline_misses() == 0);
+  h.send_window(2, 7, 0.0);
+  h.send_state(2, 7, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  const auto cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].tick == 7);
+  CHECK(node.deadline_misses() == 1);  // tick 6
+  CHECK(node.make_status().deadline_misses == 1);
+}
+
 TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_node]") {
   Harness h;
   auto cfg = config({1});

@@ -456,15 +456,18 @@ void FingerNode::collect() noexcept {
     }
     if (got && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
         (!s.have_pending || st.tick > s.pending.tick)) {
-      // A tick this controller will never command: superseded while pending, or overwritten
-      // in the hand-off before the loop took it (the gateway sees it as a missing command).
-      const std::uint64_t expected =
-          s.have_pending ? s.pending.tick + 1 : static_cast<std::uint64_t>(s.ch->last_tick() + 1);
-      if (s.ch->last_tick() >= 0 && st.tick > expected) {
+      // Ticks this controller will never command, each a deadline miss (the gateway sees a
+      // missing command): the pending state superseded before its step ran (it waited for
+      // its window), and states overwritten in the hand-off before the loop took them.
+      const std::uint64_t first_lost =
+          s.have_pending ? s.pending.tick : static_cast<std::uint64_t>(s.ch->last_tick() + 1);
+      if (s.ch->last_tick() >= 0 && st.tick > first_lost) {
+        const std::uint64_t lost = st.tick - first_lost;
+        deadline_misses_ += lost;
         char cause[48];
-        std::snprintf(cause, sizeof cause, "skipped %s x%llu", bus::finger_name(f).data(),
-                      static_cast<unsigned long long>(st.tick - expected));
-        exec_->recorder().incident(expected, cause, now);
+        std::snprintf(cause, sizeof cause, "%s %s x%llu", s.have_pending ? "superseded" : "skipped",
+                      bus::finger_name(f).data(), static_cast<unsigned long long>(lost));
+        exec_->recorder().incident(first_lost, cause, now);
       }
       if (!s.have_pending) s.pending_since_ns = now;
       s.pending = st;
