@@ -450,6 +450,39 @@ TEST_CASE("monitor: a command is late by the writers' stamps, not by when the mo
   CHECK(f["deadline_miss_ticks"][1]["command_after_state_ms"].get<double>() == Approx(11.9));
 }
 
+TEST_CASE("monitor: a machine stall is matched to a state by its stamp, not by its reading") {
+  // The monitor reads every state 25 ms after the gateway stamped it (2.5 Ts: it runs at
+  // SCHED_OTHER). Tick 40's command is 11 ms late by the stamps, after a 15 ms stall that
+  // ended 5 ms before the state's stamp: explained (up to 2 Ts before the state). By the
+  // monitor's reading the stall ended 30 ms before: it would not be.
+  TickRig rig(171);
+  auto& [now, p, mon, ws, wc, wg] = rig;
+  const std::uint64_t ms = kMs;
+  for (std::uint64_t k = 1; k <= 60; ++k) {
+    const std::uint64_t t = 5'000'000'000ULL + k * 10 * ms;
+    now = t + 25 * ms;
+    bus::FingerState st;
+    st.finger = 0;
+    st.tick = k;
+    st.stamp_ns = t;
+    st.position_deg = 1.0;
+    REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
+    now = t + 26 * ms;
+    bus::MotorCommand c;
+    c.finger = 0;
+    c.tick = k;
+    c.seq = k;
+    c.stamp_ns = t + (k == 40 ? 11 : 1) * ms;
+    REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+  }
+  const std::uint64_t t40 = 5'000'000'000ULL + 400 * ms;
+  std::vector<launch::Stall> stalls{{0, t40 - 20 * ms, t40 - 5 * ms}};
+  const auto f = mon.report({}, nullptr, &stalls)["fingers"]["thumb"];
+  INFO(f.dump());
+  CHECK(f["deadline_misses"] == 1);
+  CHECK(f["deadline_misses_in_stalls"] == 1);
+}
+
 TEST_CASE("stall watch: overlaps_stall widens each stall and ignores short ones") {
   const std::vector<launch::Stall> s{{1, 1000, 6000}};       // 5 us long
   CHECK(launch::overlaps_stall(s, 6500, 7000, 0, 1000, 0));  // within `after`

@@ -225,7 +225,8 @@ FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model
   state_reader_ = std::make_unique<bus::Reader<bus::FingerState>>(p, exec_->input(so));
   bus::ReaderOptions<bus::TrajectoryWindow> wo;
   wo.on_sample = [this](const bus::TrajectoryWindow& m) {
-    if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0) window_in_[m.finger].publish(m);
+    if (m.finger < bus::kFingerCount && slot_of_[m.finger] >= 0)
+      window_in_[m.finger].publish(RxWindow{m, node::now_ns()});
   };
   window_reader_ = std::make_unique<bus::Reader<bus::TrajectoryWindow>>(p, exec_->input(wo));
   // Another command owner of one of our fingers (digitus-commission): stand aside
@@ -474,9 +475,10 @@ void FingerNode::collect() noexcept {
       s.pending_rx_ns = in.rx_ns;
       s.have_pending = true;
     }
-    bus::TrajectoryWindow w;
+    RxWindow w;
     if (window_in_[f].take_new(w)) {
-      s.window = w;
+      exec_->recorder().mark(w.msg.tick, node::Hop::kWindowReceived, w.rx_ns);
+      s.window = w.msg;
       s.have_window = true;
     }
   }

@@ -132,6 +132,7 @@ bool TrajectoryNode::step() noexcept {
       ++write_errors_;
   }
   window_writer_.flush();
+  exec_->recorder().mark(static_cast<std::uint64_t>(k), node::Hop::kWindowWritten, node::now_ns());
   published_ = n;
   return true;
 }

@@ -136,6 +136,7 @@ const char* writer_of(const std::string& hop) {
   using node::Hop;
   static const std::pair<Hop, Hop> kPairs[] = {{Hop::kEncoderReceived, Hop::kEncoderWritten},
                                                {Hop::kStateReceived, Hop::kStateWritten},
+                                               {Hop::kWindowReceived, Hop::kWindowWritten},
                                                {Hop::kCommandReceived, Hop::kCommandWritten},
                                                {Hop::kActuationReceived, Hop::kActuationWritten}};
   for (const auto& [r, w] : kPairs) {

@@ -55,6 +55,13 @@ std::uint64_t delay_ns(std::uint64_t from_stamp, std::uint64_t to_stamp, std::ui
   return to_rx >= from_rx ? to_rx - from_rx : 0;
 }
 
+// When a message was written: its writer's stamp when plausible on this host (not after the
+// monitor received it, and less than a second before), else the monitor's receive time. The
+// monitor reads late (above), so machine stalls are matched to a state by its stamp.
+std::uint64_t event_time(std::uint64_t stamp, std::uint64_t rx) {
+  return stamp != 0 && stamp <= rx && rx - stamp < 1'000'000'000ULL ? stamp : rx;
+}
+
 struct FingerStore {
   std::map<std::uint64_t, TickRow> ticks;
   bus::TrajectoryWindow last_window{};
@@ -146,9 +153,7 @@ Monitor::Monitor(bus::Participant& participant, MonitorOptions options)
     // The gateway's exact count, not its sampled modes: at 1 kHz a SAFE episode can end
     // between two status samples. Times by the gateway's stamp when plausible (it publishes
     // at once on a mode change), else the receive time.
-    const std::uint64_t t =
-        m.stamp_ns != 0 && m.stamp_ns <= rx && rx - m.stamp_ns < 1'000'000'000ULL ? m.stamp_ns
-                                                                                : rx;
+    const std::uint64_t t = event_time(m.stamp_ns, rx);
     for (std::uint8_t f = 0; f < bus::kFingerCount; ++f) {
       FingerStore& fs = s.fingers[f];
       // A smaller count is a restarted gateway: all of its transitions are new.
@@ -359,10 +364,11 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
         // Explained by a machine stall of at least Ts/2 (or stalls of one CPU adding up to Ts/2
         // within Ts) during [state, state + Ts] (the command delayed), or up to 2 Ts before the
         // state (after the stall the late tick and the next arrive together: the controller
-        // acts on the newest, skipping one).
+        // acts on the newest, skipping one). The state's time is the gateway's stamp.
+        const std::uint64_t state_t = event_time(row.state_stamp, row.state_rx);
         const bool in_stall =
-            stalls != nullptr && overlaps_stall(*stalls, row.state_rx, row.state_rx + ts_ns,
-                                                ts_ns, 2 * ts_ns, ts_ns / 2, ts_ns);
+            stalls != nullptr && overlaps_stall(*stalls, state_t, state_t + ts_ns, ts_ns,
+                                                2 * ts_ns, ts_ns / 2, ts_ns);
         if (in_stall) ++misses_in_stalls;
         // The first 20 of each kind, in tick order.
         if ((in_stall ? listed_in_stalls : listed_outside)++ < 20)

@@ -123,11 +123,14 @@ class FingerNode {
   [[nodiscard]] std::uint32_t model_refusals() const { return refusals_.load(); }
 
  private:
-  /// A FingerState and when the vendor's thread delivered it (the flight recorder's hop).
-  struct RxState {
-    bus::FingerState msg;
+  /// A sample and when the vendor's thread delivered it (the flight recorder's hop).
+  template <class T>
+  struct Received {
+    T msg;
     std::uint64_t rx_ns = 0;
   };
+  using RxState = Received<bus::FingerState>;
+  using RxWindow = Received<bus::TrajectoryWindow>;
   struct Slot {
     std::unique_ptr<FingerChannel> ch;
     bus::FingerState pending{};  // newest state not yet handled
@@ -166,7 +169,7 @@ class FingerNode {
   std::array<int, bus::kFingerCount> slot_of_{};  // finger id -> slot index or -1
   std::vector<Slot> channels_;
   std::array<bus::LatestValue<RxState>, bus::kFingerCount> state_in_;
-  std::array<bus::LatestValue<bus::TrajectoryWindow>, bus::kFingerCount> window_in_;
+  std::array<bus::LatestValue<RxWindow>, bus::kFingerCount> window_in_;
   bus::Writer<bus::MotorCommand> command_writer_;
   std::unique_ptr<node::Executor> exec_;  // before the readers: they are its inputs
   std::unique_ptr<bus::Reader<bus::FingerState>> state_reader_;

@@ -24,7 +24,8 @@ namespace digitus::node {
 
 /// The hops of the control chain, in chain order. A tick k flows: the plant wakes
 /// (kTimerWake) and writes EncoderSample k, the gateway turns it into FingerState k, the
-/// controller steps and writes MotorCommand k, the gateway shapes it into Actuation k, the
+/// trajectory writes the set-point window of tick k, the controller steps on both and writes
+/// MotorCommand k, the gateway shapes it into Actuation k, the
 /// plant applies it. Each process marks only its own events (what it received, stepped and
 /// wrote; the join pairs X_received with the upstream X_written); step start/end are its own.
 enum class Hop : std::uint8_t {
@@ -32,6 +33,8 @@ enum class Hop : std::uint8_t {
   kEncoderReceived,    ///< gateway got EncoderSample k
   kStateWritten,       ///< gateway wrote FingerState k
   kStateReceived,      ///< controller got FingerState k
+  kWindowWritten,      ///< trajectory wrote TrajectoryWindow k (from the plant's SimClock k)
+  kWindowReceived,     ///< controller got TrajectoryWindow k (its step waits for it)
   kStepStart,          ///< this node's step for tick k began
   kStepEnd,            ///< this node's step for tick k ended
   kCommandWritten,     ///< controller wrote MotorCommand k
@@ -40,7 +43,7 @@ enum class Hop : std::uint8_t {
   kActuationReceived,  ///< plant got Actuation k
   kTimerWake,          ///< a periodic node woke on its timer for tick k (the plant's tick)
 };
-inline constexpr std::size_t kHopCount = 11;
+inline constexpr std::size_t kHopCount = 13;
 
 /// snake_case name of a hop ("encoder_written", ...), the key in the dump; "unknown" if out of
 /// range.
