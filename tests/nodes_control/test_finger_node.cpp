@@ -228,6 +228,21 @@ TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_n
   CHECK(cmds[0].duty_pct == Approx(u).margin(1e-12));
 }
 
+TEST_CASE("window wait: by default ts/2 at 100 Hz and none at 1 kHz; a set value wins",
+          "[finger_node]") {
+  finger::FingerNodeConfig c;
+  c.channel.ts = 0.01;
+  CHECK(c.effective_window_wait() == Approx(0.005));
+  c.channel.ts = 0.005;  // the limit: still waits
+  CHECK(c.effective_window_wait() == Approx(0.0025));
+  c.channel.ts = 0.001;
+  CHECK(c.effective_window_wait() == 0.0);
+  c.window_wait_s = 0.0002;
+  CHECK(c.effective_window_wait() == Approx(0.0002));
+  c.lockstep = true;  // lockstep waits for the exact window, whatever the rate
+  CHECK(c.effective_window_wait() == Approx(c.lockstep_wait_s));
+}
+
 TEST_CASE("lockstep: a late state is no fault (no hold, no restart)", "[finger_node]") {
   Harness h;
   auto cfg = config({1});

@@ -6,7 +6,7 @@ controller: gpc_preview    # gpc_preview | gpc | pid | pi
 preview: 20                # future set points after w(k) (paper section 4.2)
 max_window_age: 5          # ticks; an older window is stale: safe hold
 max_tick_gap: 2            # more skipped ticks than this: bumpless restart
-window_wait_s: -1          # wall mode: wait for the window of tick k; -1 = Ts/2, 0 = never
+window_wait_s: -1          # wall mode: wait for the window of tick k; -1 = Ts/2 (0 at Ts < 5 ms), 0 = never
 lockstep: false
 lockstep_wait_s: 1.0
 state_timeout_s: -1        # no FingerState for this long: hold; -1 = 2 Ts (wall mode only)

@@ -69,7 +69,7 @@ void FingerNodeConfig::validate() const {
   require(channel.max_window_age >= 0, "max_window_age", ">= 0 ticks");
   require(channel.max_tick_gap >= 0, "max_tick_gap", ">= 0 ticks");
   require(std::isfinite(window_wait_s) && window_wait_s <= 1.0, "window_wait_s",
-          "<= 1 s (< 0: ts/2)");
+          "<= 1 s (< 0: ts/2, or 0 at ts < 5 ms)");
   require(std::isfinite(lockstep_wait_s) && lockstep_wait_s >= 0 && lockstep_wait_s <= 60,
           "lockstep_wait_s", "in 0..60 s");
   require(std::isfinite(state_timeout_s) && state_timeout_s <= 10.0, "state_timeout_s",
@@ -88,7 +88,8 @@ void FingerNodeConfig::validate() const {
 
 double FingerNodeConfig::effective_window_wait() const {
   if (lockstep) return lockstep_wait_s;
-  return window_wait_s < 0 ? channel.ts / 2 : window_wait_s;
+  if (window_wait_s >= 0) return window_wait_s;
+  return channel.ts >= kWindowWaitMinTs ? channel.ts / 2 : 0.0;
 }
 
 double FingerNodeConfig::effective_state_timeout() const {
@@ -471,6 +472,7 @@ void FingerNode::collect() noexcept {
         exec_->recorder().incident(first_lost, cause, now);
       }
       if (!s.have_pending) s.pending_since_ns = now;
+      exec_->recorder().mark(st.tick, node::Hop::kStateReceived, in.rx_ns);
       s.pending = st;
       s.pending_rx_ns = in.rx_ns;
       s.have_pending = true;
@@ -515,7 +517,6 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   s.have_pending = false;
   node::FlightRecorder& fr = exec_->recorder();
   const std::uint64_t k = s.pending.tick;
-  fr.mark(k, node::Hop::kStateReceived, s.pending_rx_ns);
   fr.mark(k, node::Hop::kStepStart, now);
   const std::uint64_t foreign = foreign_ns_[s.ch->finger()].load(std::memory_order_acquire);
   if (foreign != 0 && now < foreign + seconds_to_ns(config_.stand_aside_s)) {

@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
                        "sample time in s (overrides the config's ts; default: the model's)");
   cli.app().add_option("--window-wait-s", fl.window_wait_s,
                        "wall mode: wait this long after a FingerState for the window of its tick "
-                       "(overrides the config's window_wait_s; -1 = Ts/2, 0 = never wait: for a "
-                       "trajectory on another board, docs/deploy.md)");
+                       "(overrides the config's window_wait_s; -1 = Ts/2, or 0 at Ts < 5 ms; 0 = "
+                       "never wait: for a trajectory on another board, docs/deploy.md)");
   cli.app().add_flag("--lockstep", fl.lockstep,
                      "wait for the window of each tick (lockstep plant)");
   cli.set_config_printer(

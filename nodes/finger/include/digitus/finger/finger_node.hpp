@@ -23,6 +23,11 @@
 
 namespace digitus::finger {
 
+/// Below this sample time the default window wait is 0: one tick of intent latency is then
+/// under 5 ms, while a wait of ts/2 leaves the step too little of the period for this
+/// machine's wake-up tails (docs/finger-node.md, measured at 1 kHz).
+inline constexpr double kWindowWaitMinTs = 0.005;
+
 /// Node settings: YAML keys of the same names (docs/finger-node.md); command-line flags
 /// override fingers/controller/model.
 struct FingerNodeConfig {
@@ -32,9 +37,9 @@ struct FingerNodeConfig {
   ChannelConfig channel;
   /// Wall mode: wait at most this long after FingerState{k} for the window of tick k before
   /// aligning an older one (the trajectory's windows carry 3 ticks of slack, so an older
-  /// window still holds the whole preview). < 0 (default): ts / 2. 0 takes the trajectory
-  /// node off the state -> command path but acts on a new intent one tick later
-  /// (docs/finger-node.md, measured).
+  /// window still holds the whole preview). 0 takes the trajectory node off the state ->
+  /// command path but acts on a new intent one tick later. < 0 (default): ts / 2 when ts is
+  /// at least kWindowWaitMinTs, else 0 (docs/finger-node.md, measured).
   double window_wait_s = -1.0;
   /// Lockstep: the plant waits for us, so wait for the exact window of tick k (up to
   /// lockstep_wait_s); this is what makes a lockstep run equal to the offline simulation.
