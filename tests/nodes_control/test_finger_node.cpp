@@ -228,7 +228,7 @@ TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_n
   CHECK(cmds[0].duty_pct == Approx(u).margin(1e-12));
 }
 
-TEST_CASE("window wait: by default ts/2 at 100 Hz and none at 1 kHz; a set value wins",
+TEST_CASE("window wait: by default ts/2 at 100 Hz and none at 1 kHz, a set value wins",
           "[finger_node]") {
   finger::FingerNodeConfig c;
   c.channel.ts = 0.01;
