@@ -38,6 +38,26 @@ struct TickRig {
   bus::Writer<bus::GatewayStatus> wg;
   explicit TickRig(int domain)
       : p(fake(domain)), mon(p, options(now)), ws(p), wc(p), wg(p) {}
+  // FingerState k of finger f stamped `stamp` by its writer, read by the monitor at `read`.
+  void state(std::uint8_t f, std::uint64_t k, std::uint64_t stamp, std::uint64_t read) {
+    now = read;
+    bus::FingerState st;
+    st.finger = f;
+    st.tick = k;
+    st.stamp_ns = stamp;
+    st.position_deg = 1.0;
+    REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
+  }
+  // MotorCommand k of finger f, likewise.
+  void command(std::uint8_t f, std::uint64_t k, std::uint64_t stamp, std::uint64_t read) {
+    now = read;
+    bus::MotorCommand c;
+    c.finger = f;
+    c.tick = k;
+    c.seq = k;
+    c.stamp_ns = stamp;
+    REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+  }
   static launch::MonitorOptions options(std::uint64_t& now) {
     launch::MonitorOptions o;
     o.ts = 0.01;
@@ -421,24 +441,12 @@ TEST_CASE("monitor: a command is late by the writers' stamps, not by when the mo
   // (the monitor itself late), stamped 1 ms after it: no miss, except tick 40, stamped 11 ms
   // after its state, and tick 50, unstamped (another host's clock): its receive times count.
   TickRig rig(168);
-  auto& [now, p, mon, ws, wc, wg] = rig;
+  launch::Monitor& mon = rig.mon;
   const std::uint64_t ms = kMs;
   for (std::uint64_t k = 1; k <= 60; ++k) {
     const std::uint64_t t = 5'000'000'000ULL + k * 10 * ms;
-    now = t + 100'000;  // read 0.1 ms after it was written
-    bus::FingerState st;
-    st.finger = 3;
-    st.tick = k;
-    st.stamp_ns = t;
-    st.position_deg = 1.0;
-    REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
-    now = t + 12 * ms;
-    bus::MotorCommand c;
-    c.finger = 3;
-    c.tick = k;
-    c.seq = k;
-    c.stamp_ns = k == 40 ? t + 11 * ms : k == 50 ? 0 : t + 1 * ms;
-    REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+    rig.state(3, k, t, t + 100'000);  // read 0.1 ms after it was written
+    rig.command(3, k, k == 40 ? t + 11 * ms : k == 50 ? 0 : t + 1 * ms, t + 12 * ms);
   }
   const auto f = mon.report({}, nullptr)["fingers"]["ring"];
   INFO(f.dump());
@@ -456,24 +464,12 @@ TEST_CASE("monitor: a machine stall is matched to a state by its stamp, not by i
   // ended 5 ms before the state's stamp: explained (up to 2 Ts before the state). By the
   // monitor's reading the stall ended 30 ms before: it would not be.
   TickRig rig(171);
-  auto& [now, p, mon, ws, wc, wg] = rig;
+  launch::Monitor& mon = rig.mon;
   const std::uint64_t ms = kMs;
   for (std::uint64_t k = 1; k <= 60; ++k) {
     const std::uint64_t t = 5'000'000'000ULL + k * 10 * ms;
-    now = t + 25 * ms;
-    bus::FingerState st;
-    st.finger = 0;
-    st.tick = k;
-    st.stamp_ns = t;
-    st.position_deg = 1.0;
-    REQUIRE(ws.write(st) == bus::WriteStatus::kOk);
-    now = t + 26 * ms;
-    bus::MotorCommand c;
-    c.finger = 0;
-    c.tick = k;
-    c.seq = k;
-    c.stamp_ns = t + (k == 40 ? 11 : 1) * ms;
-    REQUIRE(wc.write(c) == bus::WriteStatus::kOk);
+    rig.state(0, k, t, t + 25 * ms);
+    rig.command(0, k, t + (k == 40 ? 11 : 1) * ms, t + 26 * ms);
   }
   const std::uint64_t t40 = 5'000'000'000ULL + 400 * ms;
   std::vector<launch::Stall> stalls{{0, t40 - 20 * ms, t40 - 5 * ms}};
