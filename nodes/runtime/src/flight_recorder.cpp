@@ -16,8 +16,9 @@ namespace {
 
 constexpr const char* kHopNames[kHopCount] = {
     "encoder_written",   "encoder_received",   "state_written",   "state_received",
-    "window_written",    "window_received",    "step_start",        "step_end",           "command_written", "command_received",
-    "actuation_written", "actuation_received", "timer_wake",
+    "window_written",    "window_received",    "step_start",      "step_end",
+    "command_written",   "command_received",   "actuation_written", "actuation_received",
+    "timer_wake",
 };
 
 // Copies `src` into `dst` (size n, NUL-terminated), replacing what JSON would need escaped

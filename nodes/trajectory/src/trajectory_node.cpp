@@ -96,8 +96,15 @@ bool TrajectoryNode::step() noexcept {
   if (!ready()) return false;
   have_clock_ = false;
   const auto k = static_cast<std::int64_t>(clock_.tick);
-  if (last_tick_ >= 0 && k > last_tick_ + 1)
-    skipped_ticks_ += static_cast<std::uint64_t>(k - last_tick_ - 1);
+  if (last_tick_ >= 0 && k > last_tick_ + 1) {
+    // Clock ticks that came while this node was late (keep last 1): their windows never go
+    // out. An incident, so the flight recorder dumps this node's side of it.
+    const auto n = static_cast<std::uint64_t>(k - last_tick_ - 1);
+    skipped_ticks_ += n;
+    char cause[48];
+    std::snprintf(cause, sizeof cause, "skipped clock x%llu", static_cast<unsigned long long>(n));
+    exec_->recorder().incident(static_cast<std::uint64_t>(last_tick_ + 1), cause, node::now_ns());
+  }
   last_tick_ = k;
   // Inputs first (latest values), then the tick: the generator replans from measured angles.
   bus::GraspIntent intent;
@@ -133,6 +140,7 @@ bool TrajectoryNode::step() noexcept {
   }
   window_writer_.flush();
   exec_->recorder().mark(static_cast<std::uint64_t>(k), node::Hop::kWindowWritten, node::now_ns());
+  exec_->end_tick(static_cast<std::uint64_t>(k));  // rusage, and a dump that is due
   published_ = n;
   return true;
 }
