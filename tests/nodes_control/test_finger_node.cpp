@@ -228,6 +228,49 @@ TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_n
   CHECK(cmds[0].duty_pct == Approx(u).margin(1e-12));
 }
 
+TEST_CASE("a repeated state of the tick last commanded gets the same command, no second step",
+          "[finger_node]") {
+  // The gateway repeats a state while that tick's command has not reached it (a lockstep
+  // plant re-announcing its tick); the first command may have been lost.
+  Harness h;
+  auto cfg = config({1});
+  cfg.lockstep = true;
+  cfg.lockstep_wait_s = 2.0;
+  finger::FingerNode node(h.p, model(), cfg);
+  h.send_window(1, 0, 0.0);
+  h.send_state(1, 0, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
+  const auto first = h.drain();
+  REQUIRE(first.size() == 1);
+  h.send_state(1, 0, 0.0);  // tick 0 again
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
+  const auto again = h.drain();
+  REQUIRE(again.size() == 1);
+  CHECK(again[0].tick == 0);
+  CHECK(again[0].seq == first[0].seq);
+  CHECK(again[0].duty_pct == first[0].duty_pct);
+  CHECK(again[0].stamp_ns == first[0].stamp_ns);
+  CHECK(node.resent_commands() == 1);
+  CHECK(node.deadline_misses() == 0);
+  // Tick 1: the duty of a controller stepped twice (ticks 0 and 1), not three times.
+  h.send_window(1, 1, 50.0);
+  h.send_state(1, 1, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
+  const auto next = h.drain();
+  REQUIRE(next.size() == 1);
+  CHECK(next[0].seq == first[0].seq + 1);
+  auto ref = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
+  ref->reset(0.0, 0.0);
+  std::vector<double> w(21);
+  for (int i = 0; i < 21; ++i) w[i] = static_cast<double>(i);
+  double u = 0;
+  (void)ref->step(0.0, w.data(), 21, u);
+  CHECK(first[0].duty_pct == Approx(u).margin(1e-12));
+  for (int i = 0; i < 21; ++i) w[i] = 50.0 + 1 + i;
+  (void)ref->step(0.0, w.data(), 21, u);
+  CHECK(next[0].duty_pct == Approx(u).margin(1e-12));
+}
+
 TEST_CASE("window wait: by default ts/2 at 100 Hz and none at 1 kHz, a set value wins",
           "[finger_node]") {
   finger::FingerNodeConfig c;

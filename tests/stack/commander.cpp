@@ -2,7 +2,9 @@
 // FingerState{k} of its fingers it answers MotorCommand{k} at once: a square wave of +-duty
 // (period 50 ticks), or with --rogue a burst per tick: one valid command (duty 3) followed by
 // NaN, out-of-range, stale, future, out-of-sequence and duplicate-tick commands (duty 77 or
-// worse). Logs "sent <finger> <tick>" for every valid command (line-buffered).
+// worse). Logs "sent <finger> <tick>" for every valid command (line-buffered). A repeated
+// state of the tick it answered last gets the same command again ("sent again ..."; not with
+// --rogue).
 #include <array>
 #include <cstdio>
 #include <limits>
@@ -41,12 +43,22 @@ int main(int argc, char** argv) {
     std::array<std::uint64_t, bus::kFingerCount> seq{};
     std::array<std::uint64_t, bus::kFingerCount> last_tick{};
     std::array<bool, bus::kFingerCount> answered{};
+    std::array<bus::MotorCommand, bus::kFingerCount> last{};  // the last valid command sent
     std::mutex m;
     bus::ReaderOptions<bus::FingerState> ro;
     ro.on_sample = [&](const bus::FingerState& s) {
       if (s.finger >= bus::kFingerCount || !mine[s.finger]) return;
       std::lock_guard<std::mutex> lock(m);
-      if (answered[s.finger] && s.tick <= last_tick[s.finger]) return;  // repeated tick
+      if (answered[s.finger] && s.tick < last_tick[s.finger]) return;  // an old tick
+      if (answered[s.finger] && s.tick == last_tick[s.finger]) {
+        // The gateway repeats a state while that tick's command has not reached it: the same
+        // command again, as digitus-finger does (FingerNode::collect).
+        if (rogue) return;
+        (void)out.write(last[s.finger]);
+        std::printf("sent again %s %llu\n", bus::finger_name(s.finger).data(),
+                    static_cast<unsigned long long>(s.tick));
+        return;
+      }
       answered[s.finger] = true;
       last_tick[s.finger] = s.tick;
       bus::MotorCommand c;
@@ -59,6 +71,7 @@ int main(int argc, char** argv) {
         c.tick = tick;
         c.seq = sq;
         (void)out.write(c);
+        last[s.finger] = c;
       };
       std::uint64_t& q = seq[s.finger];
       if (!rogue) {

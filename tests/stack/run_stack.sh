@@ -34,7 +34,10 @@ rogue)
   start gw.log "$GATEWAY" --dds "$VA" --fingers index,middle
   GW=$LAST
   start good.log "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
-  wait_for_line good.log "sent index" 20 || exit 1
+  # The good controller owns index once the gateway took one of its commands (the first
+  # writer of a finger owns it): its own "sent" line is not that (a command written before
+  # the gateway's reader matched its writer is lost), and the rogue could own index first.
+  wait_for_line gw.log "finger index: mode 0 -> 1" 20 || exit 1
   start rogue.log "$COMMANDER" --dds "$VB" --fingers index,middle --id 9 --rogue
   wait_for_line rogue.log "sent middle" 20 || exit 1
   sleep 1.5

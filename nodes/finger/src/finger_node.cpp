@@ -450,12 +450,19 @@ void FingerNode::collect() noexcept {
       // The plant restarted: ticks from 0 again; a pending state of the old session is void.
       s.ch->new_epoch();
       s.have_pending = false;
+      s.have_last_cmd = false;
       exec_->recorder().incident(st.tick, "plant restarted", now);
     }
     if (got) {
       s.epoch = st.epoch;
       s.have_epoch = true;
     }
+    // The state of the tick last commanded, again: the gateway repeats a state only while
+    // that tick's command has not reached it (a lockstep plant re-announcing its tick; the
+    // first command lost, e.g. sent before the gateway's reader had matched our writer).
+    // Answered with the same command, seq included: a controller never steps a tick twice.
+    if (got && s.have_last_cmd && st.tick == s.last_cmd.tick && !s.have_pending)
+      s.resend = true;
     if (got && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
         (!s.have_pending || st.tick > s.pending.tick)) {
       // Ticks this controller will never command, each a deadline miss (the gateway sees a
@@ -496,7 +503,7 @@ bool FingerNode::any_ready() noexcept {
   collect();
   const std::uint64_t now = node::now_ns();
   return std::any_of(channels_.begin(), channels_.end(),
-                     [&](const Slot& s) { return ready(s, now); });
+                     [&](const Slot& s) { return s.resend || ready(s, now); });
 }
 
 std::uint64_t FingerNode::next_wake() const noexcept {
@@ -551,6 +558,9 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
     ++write_errors_;
   s.sent_tick = k;
   s.unsent = true;
+  s.last_cmd = cmd;
+  s.have_last_cmd = true;
+  s.resend = false;
   last_tick_ = std::max<std::int64_t>(last_tick_, static_cast<std::int64_t>(k));
   return true;
 }
@@ -610,14 +620,26 @@ bool FingerNode::step(const node::StepContext& ctx) noexcept {
   swap_staged();
   collect();
   const std::uint64_t now = node::now_ns();
-  int n = 0;
+  int n = 0, resent = 0;
+  for (auto& s : channels_) {
+    if (!s.resend) continue;
+    s.resend = false;
+    if (command_writer_.write(s.last_cmd, bus::Writer<bus::MotorCommand>::Send::kBatch) !=
+        bus::WriteStatus::kOk)
+      ++write_errors_;
+    ++resent;
+  }
+  resent_ += static_cast<std::uint64_t>(resent);
   for (auto& s : channels_)
     if (ready(s, now) && handle(s, now)) ++n;
-  if (n > 0) sent();
+  if (n > 0)
+    sent();
+  else if (resent > 0)
+    command_writer_.flush();
   if (ctx.wake != node::Wake::kInput || n == 0) check_timeouts(node::now_ns());
-  published_ = n;
+  published_ = n + resent;
   if (n > 0) exec_->end_tick(static_cast<std::uint64_t>(last_tick_));
-  return n > 0;
+  return n + resent > 0;
 }
 
 int FingerNode::spin_once(Clock::time_point deadline) {
@@ -696,10 +718,11 @@ int FingerNode::run(const node::StopFlag& stop) {
   const bus::NodeStatus st = make_status();
   std::fprintf(stderr,
                "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us over %llu commands, "
-               "deadline misses %llu; %s\n",
+               "deadline misses %llu, commands sent again %llu; %s\n",
                config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
                static_cast<unsigned long long>(exec_->step_stats().summary().count),
-               static_cast<unsigned long long>(deadline_misses_), st.text.c_str());
+               static_cast<unsigned long long>(deadline_misses_),
+               static_cast<unsigned long long>(resent_), st.text.c_str());
   return 0;
 }
 

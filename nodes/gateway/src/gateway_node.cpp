@@ -387,9 +387,11 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
       }
       for (std::size_t f = 0; f < kFingers; ++f) {
         if (!core_.config().active[f]) continue;
-        // A repeated tick (lockstep plant re-announcing while it waits) is forwarded only
-        // for fingers whose command for it is not in: a controller never steps twice.
-        if (repeat && core_.counters(f).accepted > 0 && core_.mode(f) == FingerMode::kActive)
+        // A repeated tick (a lockstep plant re-announcing while it waits) is forwarded only
+        // for fingers whose command for it is not in; their controller answers it with the
+        // command it sent (lost on the way, e.g. written before this reader had matched its
+        // writer) and never steps a tick twice (FingerNode::collect).
+        if (repeat && core_.ownership(f).has_tick() && core_.ownership(f).last_tick() == enc.tick)
           continue;
         // The tick's states leave together: one message and one wake-up per controller
         // process (Writer::Send::kBatch).

@@ -96,6 +96,8 @@ class FingerNode {
   [[nodiscard]] const FingerChannel& channel(std::size_t i) const { return *channels_[i].ch; }
   [[nodiscard]] std::size_t channel_count() const { return channels_.size(); }
   [[nodiscard]] std::uint64_t deadline_misses() const { return deadline_misses_; }
+  /// Commands sent again for a repeated state of the tick last commanded (collect()).
+  [[nodiscard]] std::uint64_t resent_commands() const { return resent_; }
   [[nodiscard]] const FingerNodeConfig& config() const { return config_; }
 
   /// Non-real-time part of the model reload: when the model file changed (or `force`), reads
@@ -151,6 +153,9 @@ class FingerNode {
     bool dt_reported = false;  // a window dt that is not ts was reported
     bool unsent = false;       // a command written in this step, not flushed yet
     std::uint64_t sent_tick = 0;
+    bus::MotorCommand last_cmd{};  // the last command a step wrote
+    bool have_last_cmd = false;
+    bool resend = false;  // its state came again: send last_cmd again (no second step)
   };
   void collect() noexcept;
   bool ready(const Slot& s, std::uint64_t now) const noexcept;
@@ -181,6 +186,7 @@ class FingerNode {
   std::unique_ptr<bus::Reader<bus::TrajectoryWindow>> window_reader_;
   std::uint64_t deadline_misses_ = 0;
   std::uint64_t write_errors_ = 0;
+  std::uint64_t resent_ = 0;
   int published_ = 0;  // commands of the last step
   std::int64_t last_tick_ = -1;  // newest tick commanded (the flight recorder's tick)
   std::string last_logged_;
