@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <map>
 #include <string>
@@ -62,6 +63,20 @@ struct Harness {
     return out;
   }
 };
+
+// An independent GPC-preview controller stepped as a channel must be: y = 0 on the window
+// of tick 0 (Harness::send_window base 0), then on that of tick 1 (base 50). Its two duties.
+std::array<double, 2> reference_duties() {
+  auto ref = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
+  ref->reset(0.0, 0.0);
+  std::vector<double> w(21);
+  std::array<double, 2> u{};
+  for (int k = 0; k < 2; ++k) {
+    for (int i = 0; i < 21; ++i) w[i] = 50.0 * k + k + i;
+    (void)ref->step(0.0, w.data(), 21, u[k]);
+  }
+  return u;
+}
 
 finger::FingerNodeConfig config(std::vector<std::uint8_t> fingers) {
   finger::FingerNodeConfig c;
@@ -217,15 +232,7 @@ TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_n
   REQUIRE(n == 1);
   const auto cmds = h.drain();
   REQUIRE(cmds.size() == 1);
-  auto ref = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
-  ref->reset(0.0, 0.0);
-  std::vector<double> w(21);
-  for (int i = 0; i < 21; ++i) w[i] = static_cast<double>(i);
-  double u = 0;
-  (void)ref->step(0.0, w.data(), 21, u);
-  for (int i = 0; i < 21; ++i) w[i] = 50.0 + 1 + i;
-  (void)ref->step(0.0, w.data(), 21, u);
-  CHECK(cmds[0].duty_pct == Approx(u).margin(1e-12));
+  CHECK(cmds[0].duty_pct == Approx(reference_duties()[1]).margin(1e-12));
 }
 
 TEST_CASE("a repeated state of the tick last commanded gets the same command, no second step",
@@ -259,16 +266,9 @@ TEST_CASE("a repeated state of the tick last commanded gets the same command, no
   const auto next = h.drain();
   REQUIRE(next.size() == 1);
   CHECK(next[0].seq == first[0].seq + 1);
-  auto ref = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
-  ref->reset(0.0, 0.0);
-  std::vector<double> w(21);
-  for (int i = 0; i < 21; ++i) w[i] = static_cast<double>(i);
-  double u = 0;
-  (void)ref->step(0.0, w.data(), 21, u);
-  CHECK(first[0].duty_pct == Approx(u).margin(1e-12));
-  for (int i = 0; i < 21; ++i) w[i] = 50.0 + 1 + i;
-  (void)ref->step(0.0, w.data(), 21, u);
-  CHECK(next[0].duty_pct == Approx(u).margin(1e-12));
+  const auto ref = reference_duties();
+  CHECK(first[0].duty_pct == Approx(ref[0]).margin(1e-12));
+  CHECK(next[0].duty_pct == Approx(ref[1]).margin(1e-12));
 }
 
 TEST_CASE("window wait: by default ts/2 at 100 Hz and none at 1 kHz, a set value wins",
