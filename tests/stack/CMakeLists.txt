@@ -92,8 +92,11 @@ if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
   # priorities, failed "middle went SAFE". The restarted controller's participant joining
   # made every process of the loop busy at once (gateway 10 ms and middle 3.7-10.5 ms of CPU
   # in 10 ms ticks, two plant samples late by 30 ms): the other finger missed its 2 Ts
-  # deadline. The test is right; the stack does not hold yet (docs/realtime.md "Start order
-  # and late joiners").
+  # deadline. A second kind, 0.5 s after the kill and before the restart: plant<->gateway
+  # samples held about 100 ms in both directions, the other finger SAFE by liveliness; the
+  # same gap once failed stack_gw_deadline (2026-12-23, an ASan build beside it), cause not
+  # found. 15 of 15 passed quiet on 2026-12-23. The test is right; the stack does not hold
+  # yet (docs/realtime.md "Start order and late joiners").
   set_tests_properties(stack_restart_bumpless PROPERTIES
     LABELS "integration;unstable" TIMEOUT 90 ENVIRONMENT "${_eq_env}" RUN_SERIAL TRUE)
 endif()
