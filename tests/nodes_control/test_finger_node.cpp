@@ -56,6 +56,15 @@ struct Harness {
       (void)w.setpoints_deg.push_back(base + static_cast<double>(k0 + i));
     REQUIRE(window.write(w) == bus::WriteStatus::kOk);
   }
+  /// The window (base) and the state of tick k for finger f, one step of `node` that must
+  /// publish, and the commands it wrote.
+  std::vector<bus::MotorCommand> step_tick(finger::FingerNode& node, std::uint8_t f,
+                                           std::uint64_t k, double base) {
+    send_window(f, k, base);
+    send_state(f, k, 0.0);
+    REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
+    return drain();
+  }
   std::vector<bus::MotorCommand> drain() {
     std::vector<bus::MotorCommand> out;
     bus::MotorCommand c;
@@ -215,10 +224,7 @@ TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_n
   cfg.lockstep = true;
   cfg.lockstep_wait_s = 2.0;
   finger::FingerNode node(h.p, model(), cfg);
-  h.send_window(1, 0, 0.0);
-  h.send_state(1, 0, 0.0);
-  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
-  (void)h.drain();
+  (void)h.step_tick(node, 1, 0, 0.0);
   // Tick 1: the state comes first; the window of tick 1 (a different ramp) 30 ms later.
   h.send_state(1, 1, 0.0);
   std::thread late([&] {
@@ -244,10 +250,7 @@ TEST_CASE("a repeated state of the tick last commanded gets the same command, no
   cfg.lockstep = true;
   cfg.lockstep_wait_s = 2.0;
   finger::FingerNode node(h.p, model(), cfg);
-  h.send_window(1, 0, 0.0);
-  h.send_state(1, 0, 0.0);
-  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
-  const auto first = h.drain();
+  const auto first = h.step_tick(node, 1, 0, 0.0);
   REQUIRE(first.size() == 1);
   h.send_state(1, 0, 0.0);  // tick 0 again
   REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
@@ -260,10 +263,7 @@ TEST_CASE("a repeated state of the tick last commanded gets the same command, no
   CHECK(node.resent_commands() == 1);
   CHECK(node.deadline_misses() == 0);
   // Tick 1: the duty of a controller stepped twice (ticks 0 and 1), not three times.
-  h.send_window(1, 1, 50.0);
-  h.send_state(1, 1, 0.0);
-  REQUIRE(node.spin_once(Clock::now() + std::chrono::seconds(1)) == 1);
-  const auto next = h.drain();
+  const auto next = h.step_tick(node, 1, 1, 50.0);
   REQUIRE(next.size() == 1);
   CHECK(next[0].seq == first[0].seq + 1);
   const auto ref = reference_duties();

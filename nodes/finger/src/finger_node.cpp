@@ -556,11 +556,9 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   if (command_writer_.write(cmd, bus::Writer<bus::MotorCommand>::Send::kBatch) !=
       bus::WriteStatus::kOk)
     ++write_errors_;
-  s.sent_tick = k;
   s.unsent = true;
   s.last_cmd = cmd;
   s.have_last_cmd = true;
-  s.resend = false;
   last_tick_ = std::max<std::int64_t>(last_tick_, static_cast<std::int64_t>(k));
   return true;
 }
@@ -572,14 +570,14 @@ void FingerNode::sent() noexcept {
   for (auto& s : channels_) {
     if (!s.unsent) continue;
     s.unsent = false;
-    fr.mark(s.sent_tick, node::Hop::kCommandWritten, done);
+    fr.mark(s.last_cmd.tick, node::Hop::kCommandWritten, done);
     // A miss: the command went out a whole period or more after its state arrived.
     if (done - s.pending_rx_ns > seconds_to_ns(config_.channel.ts)) {
       ++deadline_misses_;
       char cause[48];
       std::snprintf(cause, sizeof cause, "late %s %.1f ms", bus::finger_name(s.ch->finger()).data(),
                     static_cast<double>(done - s.pending_rx_ns) * 1e-6);
-      fr.incident(s.sent_tick, cause, done);
+      fr.incident(s.last_cmd.tick, cause, done);
     }
     s.last_state_ns = done;
   }

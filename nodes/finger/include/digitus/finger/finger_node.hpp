@@ -151,9 +151,8 @@ class FingerNode {
     std::uint32_t epoch = 0;  // the plant session of the states (FingerState::epoch)
     bool have_epoch = false;
     bool dt_reported = false;  // a window dt that is not ts was reported
-    bool unsent = false;       // a command written in this step, not flushed yet
-    std::uint64_t sent_tick = 0;
-    bus::MotorCommand last_cmd{};  // the last command a step wrote
+    bool unsent = false;       // last_cmd written in this step, not flushed yet
+    bus::MotorCommand last_cmd{};  // the last command a step wrote (its tick: the sent tick)
     bool have_last_cmd = false;
     bool resend = false;  // its state came again: send last_cmd again (no second step)
   };
