@@ -156,15 +156,24 @@ YAML
   PP=$(cat plant.pid)
   grep 'realtime:' logs/plant.log
   if [[ $(id -u) -eq 0 ]]; then
-    n=0
+    # Every thread at the node's setting, but the log's writer thread (digitus-log): output is
+    # not real time, it runs at SCHED_OTHER on the node's CPUs (nodes/runtime/log_sink.hpp).
+    n=0 logs=0
     for tid in $(ls /proc/"$PP"/task); do
-      [[ $(policy "$tid") == SCHED_FIFO && $(prio "$tid") == 21 ]] ||
-        fail "plant thread $tid ($(cat /proc/"$PP"/task/"$tid"/comm)): $(chrt -p "$tid")"
+      comm=$(cat /proc/"$PP"/task/"$tid"/comm)
+      if [[ $comm == digitus-log ]]; then
+        [[ $(policy "$tid") == SCHED_OTHER ]] || fail "plant log thread $tid: $(chrt -p "$tid")"
+        logs=$((logs + 1))
+      else
+        [[ $(policy "$tid") == SCHED_FIFO && $(prio "$tid") == 21 ]] ||
+          fail "plant thread $tid ($comm): $(chrt -p "$tid")"
+        n=$((n + 1))
+      fi
       [[ $(taskset -pc "$tid" | sed 's/.*: //') == 0 ]] || fail "plant thread $tid: $(taskset -pc "$tid")"
-      n=$((n + 1))
     done
     ((n >= 3)) || fail "the plant has $n threads; wanted its loop and the vendor's threads"
-    echo "all $n threads of the plant at SCHED_FIFO 21 on cpu 0"
+    ((logs == 1)) || fail "the plant has $logs log writer threads; wanted 1"
+    echo "all $n threads of the plant at SCHED_FIFO 21 on cpu 0, its log writer at SCHED_OTHER"
   else
     grep -q 'NOT applied' logs/plant.log || fail "not root, but no 'NOT applied' line"
   fi

@@ -269,10 +269,14 @@ TEST_CASE("incidents: malformed flight lines are counted and quoted, never fatal
 TEST_CASE("incidents: the real FlightRecorder's dumps join as the synthetic ones do") {
   using digitus::node::FlightRecorder;
   using digitus::node::Hop;
+  using digitus::node::LogSink;
   std::FILE* gw = std::tmpfile();
   std::FILE* ct = std::tmpfile();
   REQUIRE(gw);
   REQUIRE(ct);
+  // The dumps reach the files as a node's reach its log: through a LogSink.
+  LogSink gw_log(fileno(gw), 1 << 20, LogSink::WhenFull::kDrop, "test-gw-log");
+  LogSink ct_log(fileno(ct), 1 << 20, LogSink::WhenFull::kDrop, "test-ct-log");
   FlightRecorder g("digitus-gateway", 64, 4), c("digitus-finger", 64, 4);
   for (std::uint64_t k = 0; k <= 30; ++k) {
     const double late = k == 20 ? 8000 : 0;  // the controller receives tick 20 8 ms late
@@ -285,9 +289,11 @@ TEST_CASE("incidents: the real FlightRecorder's dumps join as the synthetic ones
     if (k != 20) g.mark(k, Hop::kCommandReceived, T(k, 350 + late));
     if (k == 21) g.incident(20, "deadline index", T(k, 0));
     if (k == 20) c.incident(20, "late 8.0ms", T(k, 8200));
-    g.poll(k, gw);
-    c.poll(k, ct);
+    g.poll(k, &gw_log);
+    c.poll(k, &ct_log);
   }
+  REQUIRE(gw_log.flush());
+  REQUIRE(ct_log.flush());
   IncidentLog log;
   for (auto [f, name] : {std::pair{gw, "gateway"}, std::pair{ct, "controllers"}}) {
     std::rewind(f);

@@ -21,3 +21,9 @@ digitus_add_catch_test(test_executor
   SOURCES test_executor.cpp
   LIBS digitus::node_runtime digitus_test_support
   LABELS unit)
+
+# The log sink: real pipes and files as its readers (a write that waited would hang the test).
+digitus_add_catch_test(test_log_sink
+  SOURCES test_log_sink.cpp
+  LIBS digitus::node_runtime
+  LABELS unit)

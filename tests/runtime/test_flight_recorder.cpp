@@ -19,15 +19,21 @@ using nlohmann::json;
 
 namespace {
 
-// A temporary FILE the recorder writes to; lines() reads back what it holds.
+// A temporary file the recorder's dumps go to through a LogSink, as a node's log does;
+// lines() waits for the sink's writer thread and reads back what the file holds.
 struct Capture {
-  std::FILE* f = std::tmpfile();
-  ~Capture() {
-    if (f) std::fclose(f);
-  }
-  std::vector<std::string> lines() const {
+  struct File {
+    std::FILE* f = std::tmpfile();
+    ~File() {
+      if (f) std::fclose(f);
+    }
+  } file;  // declared first: the sink is destroyed (and flushed) before the file closes
+  digitus::node::LogSink sink{fileno(file.f), std::size_t{1} << 20,
+                              digitus::node::LogSink::WhenFull::kDrop, "test-log"};
+  std::vector<std::string> lines() {
     std::vector<std::string> out;
-    std::fflush(f);
+    REQUIRE(sink.flush());
+    std::FILE* f = file.f;
     std::rewind(f);
     std::string cur;
     for (int c; (c = std::fgetc(f)) != EOF;) {
@@ -100,7 +106,7 @@ TEST_CASE("the ring wraps: a dump holds only the ticks still in it", "[flight]")
   for (std::uint64_t k = 0; k < 20; ++k) {
     r.mark(k, Hop::kTimerWake, 1000 * k + 7);
     if (k == 15) r.incident(k, "late", 1000 * k);
-    r.poll(k, cap.f);
+    r.poll(k, &cap.sink);
   }
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 1);
@@ -120,7 +126,7 @@ TEST_CASE("a slot reused by a newer tick is reset - a mark for an older tick is 
   r.mark(1, Hop::kCommandReceived, 150);  // tick 1 left the ring
   CHECK(r.dropped_marks() == 1);
   r.incident(5, "deadline index", 500);
-  r.flush(cap.f);
+  r.flush(&cap.sink);
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 1);
   const json d = parse_dump(lines[0]);
@@ -139,7 +145,7 @@ TEST_CASE("a tick sequence that restarts from 0 takes the ring over", "[flight]"
   for (std::uint64_t k = 0; k <= 6; ++k) {  // the plant restarted: ticks from 0
     r.mark(k, Hop::kStateWritten, 5000 + k);
     if (k == 3) r.incident(k, "safe index", 0);
-    r.poll(k, cap.f);
+    r.poll(k, &cap.sink);
   }
   CHECK(r.dropped_marks() == 1);
   const auto lines = cap.lines();
@@ -155,7 +161,7 @@ TEST_CASE("a hop seen several times in a tick keeps the last time and counts", "
   for (std::uint64_t f = 0; f < 6; ++f) r.mark(3, Hop::kCommandReceived, 1000 + 10 * f);
   r.mark(3, Hop::kStateWritten, 900);
   r.incident(3, "deadline index", 1200);
-  r.flush(cap.f);
+  r.flush(&cap.sink);
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 1);
   const json t = parse_dump(lines[0])["ticks"][0];
@@ -171,7 +177,7 @@ TEST_CASE("the dump comes `after` ticks after the incident, not before", "[fligh
   for (std::uint64_t k = 0; k <= 20; ++k) {
     r.mark(k, Hop::kStepStart, 10 * k);
     if (k == 10) r.incident(10, "deadline index", 100);
-    r.poll(k, cap.f);
+    r.poll(k, &cap.sink);
     if (k < 14) {
       CHECK(cap.lines().empty());
       CHECK(r.armed() == (k >= 10));
@@ -198,7 +204,7 @@ TEST_CASE("incidents within the window merge into one dump - later ones get thei
     if (k == 10 || k == 12) r.incident(k, "deadline index", k);
     if (k == 13) r.incident(k, "safe index", k);
     if (k == 30) r.incident(k, "deadline thumb", k);
-    r.poll(k, cap.f);
+    r.poll(k, &cap.sink);
   }
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 2);
@@ -222,10 +228,10 @@ TEST_CASE("an incident past the armed window before its dump is queued, not lost
   for (std::uint64_t k = 0; k <= 16; ++k) r.mark(k, Hop::kStateWritten, k);
   r.incident(10, "a", 1);
   r.incident(16, "b", 2);  // the node has not polled since tick 10
-  r.poll(16, cap.f);       // dumps the first; the second becomes armed
+  r.poll(16, &cap.sink);   // dumps the first; the second becomes armed
   CHECK(cap.lines().size() == 1);
   CHECK(r.armed());
-  r.flush(cap.f);
+  r.flush(&cap.sink);
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 2);
   CHECK(parse_dump(lines[0])["incident"]["cause"] == "a");
@@ -244,11 +250,11 @@ TEST_CASE("a storm is capped at max_dumps, the rest counted", "[flight]") {
   for (std::uint64_t k = 0; k < 100; ++k) {
     r.mark(k, Hop::kStepEnd, k);
     if (k % 10 == 0) r.incident(k, "late", k);  // 10 incidents, far apart
-    r.poll(k, cap.f);
+    r.poll(k, &cap.sink);
   }
   CHECK(r.dumps() == 3);
   CHECK(r.suppressed() == 7);
-  r.flush(cap.f);
+  r.flush(&cap.sink);
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 4);
   for (int i = 0; i < 3; ++i) CHECK(parse_dump(lines[i])["incident"]["tick"] == 10 * i);
@@ -277,7 +283,7 @@ TEST_CASE("the dump is one JSON line with exactly the recorded ticks and figures
     r.record_rusage(k, d, t0 + 500);
     r.lateness(k, static_cast<std::int64_t>(k) - 50);
     if (k == 100) r.incident(k, "deadline \"index\"\n", t0 + 250);  // escaped on the way in
-    r.poll(k, cap.f);
+    r.poll(k, &cap.sink);
   }
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 1);
@@ -319,7 +325,7 @@ TEST_CASE("a dump too long for the line keeps the ticks nearest the incident", "
     r.record_rusage(k, {1000, 1000, 1000, 1000, 999'999'999}, big);
     r.lateness(k, -999'999'999);
     if (k == 100) r.incident(k, "deadline index", big);
-    r.poll(k, cap.f);
+    r.poll(k, &cap.sink);
   }
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 1);
@@ -340,7 +346,7 @@ TEST_CASE("the node name is cut to 31 characters and made JSON-safe", "[flight]"
   Capture cap;
   FlightRecorder r(std::string("a\"b\\c") + std::string(40, 'x'), 8, 1);
   r.incident(0, nullptr, 0);
-  r.flush(cap.f);
+  r.flush(&cap.sink);
   const auto lines = cap.lines();
   REQUIRE(lines.size() == 1);
   const json d = parse_dump(lines[0]);
@@ -357,7 +363,7 @@ TEST_CASE("sample_rusage stores deltas that add up to the process's own figures"
   for (int i = 0; i < 2'000'000; ++i) sink = sink + i * 1e-9;
   r.sample_rusage(1);
   r.incident(1, "test", 0);
-  r.flush(cap.f);
+  r.flush(&cap.sink);
   const json d = parse_dump(cap.lines().at(0));
   REQUIRE(ticks_of(d) == std::vector<std::uint64_t>{0, 1});
   for (const auto& t : d["ticks"]) {

@@ -2,6 +2,8 @@
 // Counts every allocation with tests/support/alloc_counter (off under AddressSanitizer).
 #include <cstdio>
 
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 
 #include "alloc_counter.hpp"
@@ -17,10 +19,12 @@ TEST_CASE("mark, lateness, sample_rusage, incident, poll and the dump do not all
     WARN("SKIPPED: allocation counting is off under AddressSanitizer");
     return;
   }
-  // An unbuffered stream (like stderr): stdio then allocates no buffer when the dump writes.
-  std::FILE* out = std::tmpfile();
-  REQUIRE(out);
-  std::setvbuf(out, nullptr, _IONBF, 0);
+  // The dump goes to a LogSink on a temporary file, as a node's log does (made before the
+  // counting starts: its ring is allocated at construction).
+  std::FILE* file = std::tmpfile();
+  REQUIRE(file);
+  digitus::node::LogSink out(fileno(file), std::size_t{1} << 20,
+                             digitus::node::LogSink::WhenFull::kDrop, "test-log");
   FlightRecorder r("gateway", 64, 8);
   long before = digitus::testing::allocations();
   for (std::uint64_t k = 0; k < 500; ++k) {  // wraps the ring several times
@@ -36,19 +40,22 @@ TEST_CASE("mark, lateness, sample_rusage, incident, poll and the dump do not all
   CHECK(after == before);
   CHECK(r.dumps() == 7);  // 50, 100 (+103), 150, 250, 350, 450, 470: armed and dumped
 
-  // The dump itself (formatting into the preallocated line, one fwrite) does not allocate.
+  // The dump itself (formatting into the preallocated line, one copy into the sink's ring)
+  // does not allocate.
   r.incident(500, "late", 5000);
   for (std::uint64_t k = 500; k <= 510; ++k) r.mark(k, Hop::kStepStart, k);
   before = digitus::testing::allocations();
-  for (std::uint64_t k = 500; k <= 510; ++k) r.poll(k, out);
+  for (std::uint64_t k = 500; k <= 510; ++k) r.poll(k, &out);
   after = digitus::testing::allocations();
   CHECK(r.dumps() == 8);
-  CHECK(std::ftell(out) > 100);  // a line was written
+  REQUIRE(out.flush());
+  CHECK(::lseek(fileno(file), 0, SEEK_CUR) > 100);  // a line was written
   CHECK(after == before);
 
   // The counter works (so the checks above can fail).
   const long probe = digitus::testing::allocations();
   digitus::testing::allocate_once();
   CHECK(digitus::testing::allocations() == probe + 1);
-  std::fclose(out);
+  REQUIRE(out.flush());
+  std::fclose(file);
 }

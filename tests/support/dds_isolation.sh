@@ -13,7 +13,7 @@
 # run created (they stay behind after kill -9).
 if [[ "${1:-}" != "--inside" ]]; then
   if [[ $(id -u) -eq 0 ]] && command -v ip >/dev/null && unshare -n true 2>/dev/null; then
-    exec unshare -n -- bash "$0" --inside "$@"
+    ISOLATED_NETNS=1 exec unshare -n -- bash "$0" --inside "$@"
   fi
   echo "note: not root, or no unshare/ip: running without a private network namespace"
   exec bash "$0" --inside "$@"
@@ -49,6 +49,14 @@ isolation_cleanup() {
   fi
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  # Loopback datagrams that a full socket receive buffer dropped in this test's own network
+  # namespace (a reliable stream then waits for a repair, a discovery message for the next
+  # announcement): shown when there were any, and on failure.
+  if [[ -n ${ISOLATED_NETNS:-} && -r /proc/net/snmp ]]; then
+    read -r udp_in udp_drop < <(awk '/^Udp:/ && n++ == 1 {print $2, $6}' /proc/net/snmp)
+    [[ $rc -ne 0 || ${udp_drop:-0} -gt 0 ]] &&
+      echo "udp in this test's network namespace: ${udp_in:-?} datagrams received, ${udp_drop:-?} dropped (receive buffer full)"
+  fi
   if [[ $rc -ne 0 ]]; then
     for f in *.log; do [[ -f $f ]] && { echo "----- $f (tail)"; tail -n 20 "$f"; }; done
     [[ -n "${DIGITUS_KEEP_FAILED:-}" ]] && cp -r "$WORK" "$DIGITUS_KEEP_FAILED" &&

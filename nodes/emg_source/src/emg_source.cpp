@@ -211,25 +211,24 @@ bool EmgSource::step(const StepContext& ctx) noexcept {
   if (ctx.timer_lateness_ns > static_cast<std::int64_t>(exec_->options().period_s * 1e9))
     ++overruns_;  // later than a whole frame period
   if (label_ != last_label_) {
-    std::fprintf(stderr, "digitus-emg-source: frame %llu: gesture label %d\n",
-                 static_cast<unsigned long long>(seq_), label_);
+    node::logf("digitus-emg-source: frame %llu: gesture label %d\n",
+               static_cast<unsigned long long>(seq_), label_);
     last_label_ = label_;
   }
   return true;
 }
 
 int EmgSource::run(const StopFlag& stop, double duration_s) {
-  std::fprintf(stderr,
-               "digitus-emg-source: %s, %ld samples x %d channels at %.1f Hz, frames of %d "
-               "(%.1f frames/s)%s\n",
-               rec_.source.c_str(), static_cast<long>(rec_.rows()), rec_.channels(), rate_hz_,
-               frame_samples_, rate_hz_ / frame_samples_, loop_ ? ", looping" : "");
+  node::logf(
+      "digitus-emg-source: %s, %ld samples x %d channels at %.1f Hz, frames of %d "
+      "(%.1f frames/s)%s\n",
+      rec_.source.c_str(), static_cast<long>(rec_.rows()), rec_.channels(), rate_hz_,
+      frame_samples_, rate_hz_ / frame_samples_, loop_ ? ", looping" : "");
   duration_s_ = duration_s;
   start_ns_ = now_ns();
   (void)exec_->run(stop);
-  std::fprintf(stderr, "digitus-emg-source: sent %llu frames, %llu write errors\n",
-               static_cast<unsigned long long>(seq_),
-               static_cast<unsigned long long>(write_errors_));
+  node::logf("digitus-emg-source: sent %llu frames, %llu write errors\n",
+             static_cast<unsigned long long>(seq_), static_cast<unsigned long long>(write_errors_));
   return 0;
 }
 

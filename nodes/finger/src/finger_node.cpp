@@ -251,8 +251,8 @@ FingerNode::FingerNode(bus::Participant& p, const controller::CarimaModel& model
     if (requests_.size() < 16) {
       requests_.push_back(m);
     } else {
-      std::fprintf(stderr, "%s: model request %llu dropped: 16 requests already waiting\n",
-                   config_.node_name.c_str(), static_cast<unsigned long long>(m.request_id));
+      node::logf("%s: model request %llu dropped: 16 requests already waiting\n",
+                 config_.node_name.c_str(), static_cast<unsigned long long>(m.request_id));
     }
   };
   model_command_reader_ = std::make_unique<bus::Reader<bus::ModelCommand>>(p, mo);
@@ -325,8 +325,8 @@ FingerNode::Staging FingerNode::stage_model(const std::string& path, bool skip_u
     // The errors start with the path ("PATH: why"): the note keeps the why.
     why = what.rfind(path + ": ", 0) == 0 ? what.substr(path.size() + 2) : what;
     set_note("refused: " + why);
-    std::fprintf(stderr, "%s: model reload refused, keeping the running model: %s\n",
-                 config_.node_name.c_str(), what.c_str());
+    node::logf("%s: model reload refused, keeping the running model: %s\n",
+               config_.node_name.c_str(), what.c_str());
     return Staging::kRefused;
   }
   {
@@ -339,8 +339,8 @@ FingerNode::Staging FingerNode::stage_model(const std::string& path, bool skip_u
   char h[24];
   std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(lm.info.hash));
   why = "staged " + std::string(lm.info.method.data()) + " " + h;
-  std::fprintf(stderr, "%s: model reloaded from %s (%s, hash %s); swapping at the next step\n",
-               config_.node_name.c_str(), path.c_str(), lm.info.method.data(), h);
+  node::logf("%s: model reloaded from %s (%s, hash %s); swapping at the next step\n",
+             config_.node_name.c_str(), path.c_str(), lm.info.method.data(), h);
   return Staging::kStaged;
 }
 
@@ -352,8 +352,8 @@ bool FingerNode::poll_model(bool force) {
     if (file_size_ != -2) {  // say it once
       file_size_ = -2;
       set_note("model file missing; running the old model");
-      std::fprintf(stderr, "%s: model file '%s' missing; keeping the running model\n",
-                   config_.node_name.c_str(), model_path_.c_str());
+      node::logf("%s: model file '%s' missing; keeping the running model\n",
+                 config_.node_name.c_str(), model_path_.c_str());
     }
     return false;
   }
@@ -384,16 +384,14 @@ FingerNode::RequestOutcome FingerNode::handle_model_request(const bus::ModelComm
   } else {
     ++refusals_;
     set_note("refused request: " + why);
-    std::fprintf(stderr, "%s: model request %llu from '%s' refused: %s\n",
-                 config_.node_name.c_str(), static_cast<unsigned long long>(c.request_id),
-                 c.source.c_str(), why.c_str());
+    node::logf("%s: model request %llu from '%s' refused: %s\n", config_.node_name.c_str(),
+               static_cast<unsigned long long>(c.request_id), c.source.c_str(), why.c_str());
   }
   if (st == Staging::kStaged) {
     model_path_ = path;  // the node's model file from now on (watched as --model is)
     stamp_file(path);
-    std::fprintf(stderr, "%s: model request %llu from '%s' accepted: %s\n",
-                 config_.node_name.c_str(), static_cast<unsigned long long>(c.request_id),
-                 c.source.c_str(), path.c_str());
+    node::logf("%s: model request %llu from '%s' accepted: %s\n", config_.node_name.c_str(),
+               static_cast<unsigned long long>(c.request_id), c.source.c_str(), path.c_str());
   }
   {
     std::lock_guard<std::mutex> lock(model_mutex_);
@@ -538,11 +536,11 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
     // Once per channel: the stack runs at another rate than this controller (e.g. a model
     // identified at 1 ms in a 10 ms stack); every tick holds until that is fixed.
     s.dt_reported = true;
-    std::fprintf(stderr,
-                 "%s: %s holds: trajectory windows come every %g s, this controller runs at "
-                 "ts %g s; set ts (or --ts) to the stack's and use a model of that rate\n",
-                 config_.node_name.c_str(), bus::finger_name(s.ch->finger()).data(),
-                 s.window.dt, config_.channel.ts);
+    node::logf(
+        "%s: %s holds: trajectory windows come every %g s, this controller runs at "
+        "ts %g s; set ts (or --ts) to the stack's and use a model of that rate\n",
+        config_.node_name.c_str(), bus::finger_name(s.ch->finger()).data(), s.window.dt,
+        config_.channel.ts);
   }
   bus::MotorCommand cmd;
   cmd.finger = s.ch->finger();
@@ -691,7 +689,7 @@ int FingerNode::run(const node::StopFlag& stop) {
     fill_status(st);
     if (last_logged_ != st.text.view()) {
       last_logged_ = std::string(st.text.view());
-      std::fprintf(stderr, "%s: %s\n", config_.node_name.c_str(), last_logged_.c_str());
+      node::logf("%s: %s\n", config_.node_name.c_str(), last_logged_.c_str());
     }
   });
   std::atomic<bool> model_stop{false};
@@ -714,13 +712,13 @@ int FingerNode::run(const node::StopFlag& stop) {
   model_stop.store(true);
   if (model_thread.joinable()) model_thread.join();
   const bus::NodeStatus st = make_status();
-  std::fprintf(stderr,
-               "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us over %llu commands, "
-               "deadline misses %llu, commands sent again %llu; %s\n",
-               config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
-               static_cast<unsigned long long>(exec_->step_stats().summary().count),
-               static_cast<unsigned long long>(deadline_misses_),
-               static_cast<unsigned long long>(resent_), st.text.c_str());
+  node::logf(
+      "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us over %llu commands, "
+      "deadline misses %llu, commands sent again %llu; %s\n",
+      config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
+      static_cast<unsigned long long>(exec_->step_stats().summary().count),
+      static_cast<unsigned long long>(deadline_misses_), static_cast<unsigned long long>(resent_),
+      st.text.c_str());
   return 0;
 }
 

@@ -1,6 +1,6 @@
 // digitus-finger: the per-finger controller node (docs/finger-node.md).
-#include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "digitus/common/error.hpp"
 #include "digitus/finger/finger_node.hpp"
@@ -60,10 +60,12 @@ int main(int argc, char** argv) {
     if (!ts_given) c.channel.ts = model.ts;
     bus::Participant p(ctx.participant_config(c.channel.ts));
     finger::FingerNode node(p, model, c, ctx.dispatch, fl.model);
-    std::cerr << "digitus-finger: " << node.config().node_name << " up ("
-              << controller::to_string(c.kind) << ", ts " << c.channel.ts << " s"
-              << (ts_given ? "" : " (the model's: set ts or --ts to the stack's)") << ", domain "
-              << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
+    std::ostringstream up;  // the ready line, on the node's log like every other line
+    up << "digitus-finger: " << node.config().node_name << " up (" << controller::to_string(c.kind)
+       << ", ts " << c.channel.ts << " s"
+       << (ts_given ? "" : " (the model's: set ts or --ts to the stack's)") << ", domain "
+       << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")\n";
+    node::log_sink().write(up.str());
     return node.run(ctx.stop);
   });
 }

@@ -344,8 +344,8 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
     core_.on_estop(es.engaged);
     changed = true;
     if (options_.verbose)
-      std::fprintf(stderr, "[%s] emergency stop %s (%s: %s)\n", options_.name.c_str(),
-                   es.engaged ? "ENGAGED" : "released", es.source.c_str(), es.reason.c_str());
+      node::logf("[%s] emergency stop %s (%s: %s)\n", options_.name.c_str(),
+                 es.engaged ? "ENGAGED" : "released", es.source.c_str(), es.reason.c_str());
   }
   node::FlightRecorder& fr = exec_.recorder();
   bus::EncoderSample enc;
@@ -409,10 +409,10 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
     if (v == Verdict::kAccepted) changed = true;
     if (!accepted(v) && options_.verbose &&
         (rejections_logged_++ < 10 || rejections_logged_ % 1000 == 0))
-      std::fprintf(stderr, "[%s] rejected command finger %u tick %llu seq %llu duty %g: %s\n",
-                   options_.name.c_str(), static_cast<unsigned>(c.finger),
-                   static_cast<unsigned long long>(c.tick), static_cast<unsigned long long>(c.seq),
-                   c.duty_pct, to_string(v));
+      node::logf("[%s] rejected command finger %u tick %llu seq %llu duty %g: %s\n",
+                 options_.name.c_str(), static_cast<unsigned>(c.finger),
+                 static_cast<unsigned long long>(c.tick), static_cast<unsigned long long>(c.seq),
+                 c.duty_pct, to_string(v));
   }
   std::uint64_t lost_writer = 0;
   while (liveliness_lost_.pop(lost_writer)) {
@@ -421,8 +421,8 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
     if (core_.on_liveliness_lost(lost_writer) == 0) {
       ++liveliness_unowned_;
       if (options_.verbose)
-        std::fprintf(stderr, "[%s] a command writer that owns no finger lost liveliness (%llu so far)\n",
-                     options_.name.c_str(), static_cast<unsigned long long>(liveliness_unowned_));
+        node::logf("[%s] a command writer that owns no finger lost liveliness (%llu so far)\n",
+                   options_.name.c_str(), static_cast<unsigned long long>(liveliness_unowned_));
     }
     changed = true;
   }
@@ -443,9 +443,9 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
       fr.incident(core_.tick(), "plant link lost", now_ns);
       changed = true;
       if (options_.verbose)
-        std::fprintf(stderr, "[%s] plant link LOST (%d fingers SAFE)\n", options_.name.c_str(), n);
+        node::logf("[%s] plant link LOST (%d fingers SAFE)\n", options_.name.c_str(), n);
     } else if (options_.verbose) {
-      std::fprintf(stderr, "[%s] plant link back\n", options_.name.c_str());
+      node::logf("[%s] plant link back\n", options_.name.c_str());
     }
   }
   if (core_.check_deadlines(now_ns) > 0) changed = true;
@@ -454,10 +454,10 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
     if (core_.mode(f) != last_mode_[f]) {
       mode_changed = true;
       if (options_.verbose)
-        std::fprintf(stderr, "[%s] finger %s: mode %u -> %u (cause %s) at tick %llu\n",
-                     options_.name.c_str(), bus::finger_name(static_cast<std::uint8_t>(f)).data(),
-                     static_cast<unsigned>(last_mode_[f]), static_cast<unsigned>(core_.mode(f)),
-                     to_string(core_.safe_cause(f)), static_cast<unsigned long long>(core_.tick()));
+        node::logf("[%s] finger %s: mode %u -> %u (cause %s) at tick %llu\n", options_.name.c_str(),
+                   bus::finger_name(static_cast<std::uint8_t>(f)).data(),
+                   static_cast<unsigned>(last_mode_[f]), static_cast<unsigned>(core_.mode(f)),
+                   to_string(core_.safe_cause(f)), static_cast<unsigned long long>(core_.tick()));
       if (core_.mode(f) == FingerMode::kSafe) {
         char cause[48];
         std::snprintf(cause, sizeof cause, "safe %s %s",
@@ -521,13 +521,12 @@ int GatewayNode::run(const node::StopFlag& stop) {
   }
   const node::StepStats::Summary l = latency_.summary();
   const node::StepStats::Summary st = exec_.step_stats().summary();
-  std::fprintf(stderr,
-               "[%s] stopped at tick %llu: actuations %llu, state->actuation p50 %.1f us p99 %.1f "
-               "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us\n",
-               options_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
-               static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
-               static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us,
-               st.p99_us);
+  node::logf(
+      "[%s] stopped at tick %llu: actuations %llu, state->actuation p50 %.1f us p99 %.1f "
+      "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us\n",
+      options_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
+      static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
+      static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us, st.p99_us);
   return 0;
 }
 

@@ -1,6 +1,6 @@
 // digitus-gateway: the only writer of actuation (docs/gateway.md).
-#include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "digitus/common/error.hpp"
 #include "digitus/gateway/ability_hand_backend.hpp"
@@ -80,13 +80,15 @@ int main(int argc, char** argv) {
     configure(ctx.config_path, c, o);
     bus::Participant p(ctx.participant_config(c.ts_s));
     gateway::GatewayNode g(p, c, o, nullptr, ctx.dispatch);
-    std::cerr << "[" << o.name << "] " << to_string(c.mode) << " mode, Ts " << c.ts_s
-              << " s, on " << to_string(p.vendor()) << " domain " << p.domain_id() << ", plant "
-              << to_string(o.backend);
+    std::ostringstream up;  // the ready line, on the node's log like every other line
+    up << "[" << o.name << "] " << to_string(c.mode) << " mode, Ts " << c.ts_s << " s, on "
+       << to_string(p.vendor()) << " domain " << p.domain_id() << ", plant "
+       << to_string(o.backend);
     if (o.backend == gateway::BackendKind::kAbilityHand)
-      std::cerr << " on " << o.hand.device << " at " << o.hand.baud << " baud, reply variant "
-                << o.hand.reply_variant << ", stuffing " << (o.hand.stuffing ? "on" : "off");
-    std::cerr << "\n";
+      up << " on " << o.hand.device << " at " << o.hand.baud << " baud, reply variant "
+         << o.hand.reply_variant << ", stuffing " << (o.hand.stuffing ? "on" : "off");
+    up << "\n";
+    node::log_sink().write(up.str());
     return g.run(ctx.stop);
   });
 }

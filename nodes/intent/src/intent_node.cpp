@@ -200,13 +200,13 @@ void IntentNode::fill_status(bus::NodeStatus& st) {
   // At status rate: the log lines for a new decision and for matched readers too.
   if (last_.grasp_id != 0xFFFF && last_grasp_ != last_.grasp_name.view()) {
     last_grasp_ = std::string(last_.grasp_name.view());
-    std::fprintf(stderr, "digitus-intent: %s -> %s (confidence %.2f)\n", source_.c_str(),
-                 last_grasp_.c_str(), static_cast<double>(last_.confidence));
+    node::logf("digitus-intent: %s -> %s (confidence %.2f)\n", source_.c_str(), last_grasp_.c_str(),
+               static_cast<double>(last_.confidence));
   }
   if (intent_writer_.status().matched() != matched_) {  // for logs and the failover test
     matched_ = intent_writer_.status().matched();
-    std::fprintf(stderr, "digitus-intent: %s: intent/grasp readers matched: %d\n", source_.c_str(),
-                 static_cast<int>(matched_));
+    node::logf("digitus-intent: %s: intent/grasp readers matched: %d\n", source_.c_str(),
+               static_cast<int>(matched_));
   }
   const bool fresh = last_frame_ns_ != 0 &&
                      static_cast<double>(now_ns() - last_frame_ns_) * 1e-9 < cfg_.emg_timeout_s;
@@ -228,12 +228,11 @@ void IntentNode::fill_status(bus::NodeStatus& st) {
 }
 
 int IntentNode::run(const StopFlag& stop) {
-  std::fprintf(stderr, "digitus-intent: %s (%s, %d channels, window %d/%d) strength %d\n",
-               source_.c_str(), pipeline_.model().classifier->type().c_str(), channels_,
-               pipeline_.model().window.length, pipeline_.model().window.increment, cfg_.strength);
+  node::logf("digitus-intent: %s (%s, %d channels, window %d/%d) strength %d\n", source_.c_str(),
+             pipeline_.model().classifier->type().c_str(), channels_,
+             pipeline_.model().window.length, pipeline_.model().window.increment, cfg_.strength);
   (void)exec_.run(stop);
-  std::fprintf(
-      stderr,
+  node::logf(
       "digitus-intent: %s: %llu frames, %llu windows, %llu intents, %llu rejected, "
       "%llu bad frames, %llu frame seq gaps, %llu dropped\n",
       source_.c_str(), static_cast<unsigned long long>(n_.frames),

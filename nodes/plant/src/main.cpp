@@ -1,6 +1,6 @@
 // digitus-plant: the simulated six-DoF hand on the bus (docs/plant-node.md).
-#include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "digitus/common/error.hpp"
 #include "digitus/common/exit_code.hpp"
@@ -50,9 +50,11 @@ int main(int argc, char** argv) {
     const plant::PlantConfig c = configure(ctx.config_path);
     bus::Participant p(ctx.participant_config(c.ts_s));
     plant::PlantNode node(p, c, ctx.dispatch);
-    std::cerr << "[" << c.name << "] " << (c.mode == plant::ClockMode::kWall ? "wall" : "lockstep")
-              << " mode, Ts " << c.ts_s << " s, on " << to_string(p.vendor()) << " domain "
-              << p.domain_id() << "\n";
+    std::ostringstream up;  // the ready line, on the node's log like every other line
+    up << "[" << c.name << "] " << (c.mode == plant::ClockMode::kWall ? "wall" : "lockstep")
+       << " mode, Ts " << c.ts_s << " s, on " << to_string(p.vendor()) << " domain "
+       << p.domain_id() << "\n";
+    node::log_sink().write(up.str());
     return node.run(ctx.stop);
   });
 }

@@ -1,11 +1,16 @@
 #include "digitus/plant/plant_node.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <sstream>
 #include <thread>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "digitus/common/error.hpp"
 #include "digitus/plant_sim/params.hpp"
@@ -271,12 +276,14 @@ PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config, node::Dispa
       encoder_(p),
       clock_(p) {
   if (!config_.log_path.empty()) {
-    log_ = std::fopen(config_.log_path.c_str(), "w");
-    if (log_ == nullptr)
-      throw FileError("plant log '" + config_.log_path + "' cannot be opened for writing");
-    constexpr std::size_t kBuf = 1 << 20;
-    log_buf_ = std::make_unique<char[]>(kBuf);
-    std::setvbuf(log_, log_buf_.get(), _IOFBF, kBuf);  // no allocation per row
+    log_fd_ = ::open(config_.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (log_fd_ < 0)
+      throw FileError("plant log '" + config_.log_path +
+                      "' cannot be opened for writing: " + std::strerror(errno));
+    // 8 MiB: ~9 s of six fingers' rows at 1 kHz before a row would wait for the disk.
+    log_sink_ = std::make_unique<node::LogSink>(log_fd_, std::size_t{8} << 20,
+                                                node::LogSink::WhenFull::kWait, "plant-csv");
+    log_ = node::open_sink_stream(*log_sink_, 64 * 1024);
     std::fprintf(log_, "%s\n", PlantCore::csv_header());
   }
   exec_.set_ready([this] { return ready(); });
@@ -285,7 +292,9 @@ PlantNode::PlantNode(bus::Participant& p, const PlantConfig& config, node::Dispa
 }
 
 PlantNode::~PlantNode() {
-  if (log_ != nullptr) std::fclose(log_);
+  if (log_ != nullptr) std::fclose(log_);  // the last rows into the sink
+  log_sink_.reset();                       // written, the writer thread ended
+  if (log_fd_ >= 0) ::close(log_fd_);
 }
 
 void PlantNode::publish_tick(std::uint64_t now_ns) noexcept {
@@ -439,16 +448,22 @@ int PlantNode::run(const node::StopFlag& stop) {
     }
   }
   (void)exec_.run(stop);
-  if (log_ != nullptr) std::fflush(log_);
-  std::fprintf(
-      stderr,
+  std::uint64_t csv_waits = 0;
+  if (log_ != nullptr) {
+    std::fflush(log_);
+    if (!log_sink_->flush())
+      node::logf("[%s] the CSV log '%s' is not all written yet (the disk is slow)\n",
+                 config_.name.c_str(), config_.log_path.c_str());
+    csv_waits = log_sink_->stats().waits;
+  }
+  node::logf(
       "[%s] stopped at tick %llu (stale actuations %llu, expired holds %llu, overruns %llu, "
-      "ticks not published %llu)\n",
+      "ticks not published %llu, CSV rows that waited for the disk %llu)\n",
       config_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
       static_cast<unsigned long long>(core_.stale()),
       static_cast<unsigned long long>(core_.holds_expired()),
       static_cast<unsigned long long>(exec_.overruns()),
-      static_cast<unsigned long long>(skipped_ticks_));
+      static_cast<unsigned long long>(skipped_ticks_), static_cast<unsigned long long>(csv_waits));
   return 0;
 }
 

@@ -138,7 +138,7 @@ int Executor::run(const StopFlag& stop) {
   stopping_ = true;
   {
     std::lock_guard<std::mutex> g(step_mutex_);
-    recorder_.flush(stderr);
+    recorder_.flush(&log_sink());
   }
   publish_status();
   return 0;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdarg>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -228,20 +229,19 @@ void FlightRecorder::incident(std::uint64_t tick, const char* cause, std::uint64
   (armed_.on ? next_ : armed_).start(tick, text, t_ns);
 }
 
-void FlightRecorder::poll(std::uint64_t current_tick, std::FILE* out) noexcept {
+void FlightRecorder::poll(std::uint64_t current_tick, LogSink* out) noexcept {
   if (!armed_.on || current_tick < armed_.tick + options_.after) return;
   dump(std::min(current_tick, armed_.tick + options_.after), out);
 }
 
-void FlightRecorder::flush(std::FILE* out) noexcept {
+void FlightRecorder::flush(LogSink* out) noexcept {
   while (armed_.on) {
     const std::uint64_t to = have_newest_ ? newest_ : armed_.tick;
     dump(std::min(std::max(to, armed_.tick), armed_.tick + options_.after), out);
   }
   if (suppressed_ > 0 && out) {
-    std::fprintf(out, "flight: {\"node\":\"%s\",\"pid\":%ld,\"suppressed\":%llu}\n", name_, pid_,
-                 static_cast<unsigned long long>(suppressed_));
-    std::fflush(out);
+    out->printf("flight: {\"node\":\"%s\",\"pid\":%ld,\"suppressed\":%llu}\n", name_, pid_,
+                static_cast<unsigned long long>(suppressed_));
   }
 }
 
@@ -308,7 +308,7 @@ bool FlightRecorder::format_dump(const Pending& inc, std::uint64_t from,
   return fits;
 }
 
-void FlightRecorder::dump(std::uint64_t to_tick, std::FILE* out) noexcept {
+void FlightRecorder::dump(std::uint64_t to_tick, LogSink* out) noexcept {
   const Pending inc = armed_;
   armed_ = next_;  // the queued incident (if any) is next
   next_.on = false;
@@ -323,10 +323,9 @@ void FlightRecorder::dump(std::uint64_t to_tick, std::FILE* out) noexcept {
     if (fits || from >= inc.tick) break;
     from += (inc.tick - from + 1) / 2;
   }
-  // One write per line, so that another thread's output cannot land inside it (up to
-  // PIPE_BUF bytes a pipe write is atomic; longer lines are rarely interleaved).
-  std::fwrite(line_.data(), 1, line_len_, out);
-  std::fflush(out);
+  // One piece: another thread's line cannot land inside it. Queued, not written: the loop
+  // does not wait for the log's reader (log_sink.hpp).
+  (void)out->write(line_.data(), line_len_);
 }
 
 }  // namespace digitus::node

@@ -83,10 +83,17 @@ int NodeCli::run(int argc, char** argv, const std::function<int(const NodeContex
                           effective_dispatch(config)};
     // Before the body makes its participant: the vendor's threads inherit the setting.
     const std::string rt_line = apply_realtime(rt);
-    if (!rt_line.empty()) std::cerr << name_ << ": " << rt_line << std::endl;
-    return body(ctx);
+    // The log's writer thread, made now (its ring then falls under lock_memory); it sets
+    // itself to SCHED_OTHER (log_sink.hpp).
+    LogSink& log = log_sink();
+    if (!rt_line.empty()) log.printf("%s: %s\n", name_.c_str(), rt_line.c_str());
+    const int rc = body(ctx);
+    (void)log.flush();
+    return rc;
   } catch (const std::exception& e) {
-    std::cerr << name_ << ": error: " << e.what() << "\n";
+    LogSink& log = log_sink();
+    log.printf("%s: error: %s\n", name_.c_str(), e.what());
+    (void)log.flush();
     return exit_code_of(e);  // 2 bad input, 1 failure at run time (exit_code.hpp)
   }
 }

@@ -1,5 +1,4 @@
 // digitus-trajectory: set-point windows with lookahead for every finger (docs/trajectory-node.md).
-#include <iostream>
 #include <optional>
 #include <sstream>
 
@@ -64,10 +63,12 @@ int main(int argc, char** argv) {
     bus::Participant p(ctx.participant_config(g.ts));
     trajectory_node::TrajectoryNode node(p, lib, g, std::move(script), c, std::move(setpoints),
                                         ctx.dispatch);
-    std::cerr << "digitus-trajectory: up (ts " << g.ts << " s, window " << g.window << ", "
-              << (script_path.empty() ? "no script" : script_path)
-              << (setpoints_path.empty() ? "" : ", set points " + setpoints_path) << ", domain "
-              << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")" << std::endl;
+    std::ostringstream up;  // the ready line, on the node's log like every other line
+    up << "digitus-trajectory: up (ts " << g.ts << " s, window " << g.window << ", "
+       << (script_path.empty() ? "no script" : script_path)
+       << (setpoints_path.empty() ? "" : ", set points " + setpoints_path) << ", domain "
+       << p.domain_id() << ", " << bus::to_string(p.vendor()) << ")\n";
+    node::log_sink().write(up.str());
     return node.run(ctx.stop);
   });
 }

@@ -69,9 +69,9 @@ bool TrajectoryNode::ready() noexcept {
       last_tick_ = -1;
       have_clock_ = false;
       generator_.emplace(initial_generator_);
-      std::fprintf(stderr, "[%s] the plant restarted (session %u -> %u): timeline from tick 0\n",
-                   config_.node_name.c_str(), static_cast<unsigned>(epoch_),
-                   static_cast<unsigned>(clk.epoch));
+      node::logf("[%s] the plant restarted (session %u -> %u): timeline from tick 0\n",
+                 config_.node_name.c_str(), static_cast<unsigned>(epoch_),
+                 static_cast<unsigned>(clk.epoch));
     }
     epoch_ = clk.epoch;
     have_epoch_ = true;
@@ -165,9 +165,9 @@ void TrajectoryNode::publish_status() { exec_->publish_status(); }
 int TrajectoryNode::run(const node::StopFlag& stop) {
   (void)exec_->run(stop);
   const bus::NodeStatus st = make_status();
-  std::fprintf(stderr, "%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us; %s\n",
-               config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
-               st.text.c_str());
+  node::logf("%s: stopped; step median %.1f us, p99 %.1f us, max %.1f us; %s\n",
+             config_.node_name.c_str(), st.step_median_us, st.step_p99_us, st.step_max_us,
+             st.text.c_str());
   return 0;
 }
 

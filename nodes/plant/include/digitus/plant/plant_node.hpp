@@ -127,8 +127,11 @@ class PlantNode {
   bus::Reader<bus::TrajectoryWindow> windows_;
   bus::Writer<bus::EncoderSample> encoder_;
   bus::Writer<bus::SimClock> clock_;
+  // The CSV log: rows go through stdio into a ring that a writer thread empties into the
+  // file (node::LogSink, kWait: no row is lost), so the loop never waits for the disk.
+  int log_fd_ = -1;
+  std::unique_ptr<node::LogSink> log_sink_;
   std::FILE* log_ = nullptr;
-  std::unique_ptr<char[]> log_buf_;
   std::uint64_t seq_ = 0;
   std::uint64_t tick_start_ns_ = 0;    // wall: when the current tick was published
   std::uint64_t last_publish_ns_ = 0;

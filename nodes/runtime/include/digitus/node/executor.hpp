@@ -128,14 +128,14 @@ class Executor {
   /// The node's flight recorder (use it from the step: the step lock serialises it).
   [[nodiscard]] FlightRecorder& recorder() { return recorder_; }
   /// End of the node's work for tick k: samples rusage into the recorder (one getrusage) and
-  /// writes a dump that is due (to stderr, the node's log). From the step; a repeat for the
+  /// queues a dump that is due on the node's log (log_sink()). From the step; a repeat for the
   /// same tick does nothing, so the rusage sample is taken once per tick.
   void end_tick(std::uint64_t tick) noexcept {
     if (ended_any_ && tick == ended_tick_) return;
     ended_any_ = true;
     ended_tick_ = tick;
     recorder_.sample_rusage(tick);
-    recorder_.poll(tick, stderr);
+    recorder_.poll(tick, &log_sink());
   }
 
   [[nodiscard]] StepStats& step_stats() { return step_stats_; }

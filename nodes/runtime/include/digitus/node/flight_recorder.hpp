@@ -16,9 +16,10 @@
 // thread (stamp a receive time in a DDS callback if you want it, and mark it from the loop).
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <string_view>
 #include <vector>
+
+#include "digitus/node/log_sink.hpp"
 
 namespace digitus::node {
 
@@ -69,7 +70,8 @@ struct FlightRecorderOptions {
   std::size_t max_dumps = 20;  ///< dumps per run; later incidents are only counted
 };
 
-/// The recorder of one node process. Dumps on the node's log (stderr), one line each.
+/// The recorder of one node process. Dumps on the node's log (a LogSink: the loop never waits
+/// for the log's reader), one line each.
 class FlightRecorder {
  public:
   /// Longest node name kept (NodeStatus.node's limit); longer names are cut.
@@ -107,11 +109,11 @@ class FlightRecorder {
   void incident(std::uint64_t tick, const char* cause, std::uint64_t t_ns) noexcept;
   /// Writes the armed dump once `after` ticks have passed since its incident. Call once per
   /// tick; without an armed incident it is a single comparison. A dump formats ~100 ticks
-  /// (~100 us) and makes one write.
-  void poll(std::uint64_t current_tick, std::FILE* out) noexcept;
+  /// (~100 us) and queues one line on `out` (nullptr: counted, not written).
+  void poll(std::uint64_t current_tick, LogSink* out) noexcept;
   /// Writes the armed dump now (up to the newest tick seen), and a line counting suppressed
   /// incidents if any. Call at shutdown.
-  void flush(std::FILE* out) noexcept;
+  void flush(LogSink* out) noexcept;
 
   bool armed() const noexcept { return armed_.on; }
   std::size_t dumps() const noexcept { return dumps_; }
@@ -148,7 +150,7 @@ class FlightRecorder {
 
   Slot* slot_for(std::uint64_t tick) noexcept;
   bool format_dump(const Pending& inc, std::uint64_t from, std::uint64_t to) noexcept;
-  void dump(std::uint64_t to_tick, std::FILE* out) noexcept;
+  void dump(std::uint64_t to_tick, LogSink* out) noexcept;
 
   FlightRecorderOptions options_;
   char name_[kMaxName + 1] = {};

@@ -33,6 +33,7 @@
 #include "digitus/bus/messages.hpp"
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
+#include "digitus/node/log_sink.hpp"
 #include "digitus/node/realtime.hpp"
 
 namespace digitus::node {
