@@ -260,13 +260,6 @@ class FastWriter final : public WriterBackend {
     dds::DataWriterQos qos = pub->get_default_datawriter_qos();
     apply_common(spec.qos, qos);
     qos.ownership_strength().value = static_cast<std::uint32_t>(spec.qos.ownership_strength);
-    // A reliable writer's periodic HEARTBEAT every 100 ms (Cyclone DDS's default
-    // HeartbeatInterval), not Fast DDS 2.9's 3 s (WriterTimes::heartbeatPeriod). A reader that
-    // got the writer's initial heartbeat before it had discovered the writer ignores it and
-    // then waits for the next one before it delivers (Fast-DDS PR #532 describes the race);
-    // under load, in launch_hand-emg-fastdds, the fingers went active only at tick 302, 3 s
-    // after the plant's clock started (docs/realtime.md "Start order and late joiners").
-    qos.reliable_writer_qos().times.heartbeatPeriod = duration(100 * kMs);
     writer_ = pub->create_datawriter(topic, qos, listener_.get(), dds::StatusMask::all());
     if (writer_ == nullptr)
       throw ConfigError("Fast DDS: cannot create writer of '" + spec.topic + "' with QoS " +
