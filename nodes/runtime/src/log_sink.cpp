@@ -12,16 +12,10 @@
 #include <unistd.h>
 
 #include "digitus/common/error.hpp"
+#include "digitus/node/runtime.hpp"
 
 namespace digitus::node {
 namespace {
-
-std::uint64_t mono_ns() noexcept {
-  timespec t{};
-  ::clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<std::uint64_t>(t.tv_sec) * 1'000'000'000ULL +
-         static_cast<std::uint64_t>(t.tv_nsec);
-}
 
 // sem_timedwait takes CLOCK_REALTIME: now + ms.
 timespec realtime_in(int ms) noexcept {
@@ -188,9 +182,9 @@ void LogSink::drain_loop() noexcept {
     const std::size_t n = static_cast<std::size_t>(head - tail);
     const std::size_t first = std::min(n, capacity_ - at);
     iovec v[2] = {{ring_.get() + at, first}, {ring_.get(), n - first}};
-    const std::uint64_t t0 = mono_ns();
+    const std::uint64_t t0 = now_ns();
     const ssize_t w = ::writev(fd_, v, n > first ? 2 : 1);
-    const std::uint64_t took = mono_ns() - t0;
+    const std::uint64_t took = now_ns() - t0;
     if (took > max_write_ns_.load(std::memory_order_relaxed))
       max_write_ns_.store(took, std::memory_order_relaxed);
     std::size_t done = 0;
