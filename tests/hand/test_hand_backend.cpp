@@ -23,9 +23,18 @@ using hand_emulator::HandEmulator;
 namespace ah = gateway::ahand;
 
 namespace {
-// Generous periods: the exchanges must not time out on a loaded shared machine (the reply
-// timeout is 0.8 Ts); the late reply (50 ms) still comes after it.
-constexpr double kTs = 0.03;
+// Generous periods: an exchange must not time out on a loaded shared machine, where this
+// test's thread and the emulator's run at SCHED_OTHER beside real-time integration tests and a
+// virtual CPU can stop for 100 ms (the launcher's stall watch saw 101 ms). At Ts = 30 ms (a
+// 24 ms reply timeout) one reply in 20 timed out once with the integration tests beside it.
+// The reply timeout is 0.8 Ts = 200 ms here; the late reply (kLateS) comes after it, and the
+// test waits kLateWaitMs more before the next exchange so that its bytes are there to discard.
+constexpr double kTs = 0.25;
+constexpr double kLateS = 0.3;
+constexpr int kLateWaitMs = 300;
+// The link-loss test needs its sleep of 3 Ts plus one reply timeout to stay inside the hand's
+// 300 ms API watchdog (the backstop it checks last): 0.8 Ts + 3 Ts < 300 ms, so Ts < 79 ms.
+constexpr double kLinkTs = 0.06;
 constexpr double kStackTs = 0.02;
 constexpr int kStackLinkTicks = 5;
 
@@ -41,7 +50,7 @@ struct EmulatedHand {
   static hand_emulator::EmulatorOptions options(bool stuffing) {
     hand_emulator::EmulatorOptions o;
     o.stuffing = stuffing;
-    o.late_s = 0.05;
+    o.late_s = kLateS;
     return o;
   }
   gateway::PtyPair pty;
@@ -148,8 +157,8 @@ TEST_CASE("hand backend: bad frames are counted, dropped and the reader resynchr
     }
     SECTION("a late reply is discarded, never taken for the next command's") {
       hand.emu.inject(Fault::kLateReply, 1);
-      CHECK_FALSE(b.exchange_once().ok);  // 50 ms > the 24 ms reply timeout
-      sleep_ms(40);
+      CHECK_FALSE(b.exchange_once().ok);  // 300 ms > the 200 ms reply timeout
+      sleep_ms(kLateWaitMs);
       CHECK(b.exchange_once().ok);
       CHECK(b.stats().late_bytes > 0);
       CHECK(b.stats().missing_replies == 1);
@@ -205,7 +214,7 @@ TEST_CASE("hand backend: a missing reply is a hold - no sample, the duty stays")
 TEST_CASE("hand backend: the link is lost after link_timeout missing replies in a row, counted "
           "in exchanges, not in wall time") {
   EmulatedHand hand(true);
-  AbilityHandBackend b(link(hand.pty.slave_path(), 2, true), kTs);
+  AbilityHandBackend b(link(hand.pty.slave_path(), 2, true), kLinkTs);
   REQUIRE(b.link_timeout_ticks() == 2);
   REQUIRE(b.exchange_once().ok);
   // One missing reply, then the next tick starts 3 Ts late (this thread stands in for the I/O
@@ -214,7 +223,7 @@ TEST_CASE("hand backend: the link is lost after link_timeout missing replies in 
   // backend's own late tick counted as a second missing reply and the link was lost here.)
   hand.emu.inject(Fault::kDropReply, 1);
   CHECK_FALSE(b.exchange_once().ok);
-  sleep_ms(static_cast<int>(3 * kTs * 1000));
+  sleep_ms(static_cast<int>(3 * kLinkTs * 1000));
   CHECK(b.link_ok(gateway::monotonic_ns()));
   REQUIRE(b.exchange_once().ok);
   CHECK(b.link_ok(gateway::monotonic_ns()));
@@ -229,7 +238,7 @@ TEST_CASE("hand backend: the link is lost after link_timeout missing replies in 
   CHECK_FALSE(b.exchange_once().ok);
   const std::uint64_t after = gateway::monotonic_ns();
   const std::uint64_t lost_at = b.link_lost_at_ns();
-  CHECK(lost_at >= before + static_cast<std::uint64_t>(0.8 * kTs * 1e9));
+  CHECK(lost_at >= before + static_cast<std::uint64_t>(0.8 * kLinkTs * 1e9));
   CHECK(lost_at <= after);
   CHECK(b.link_ok(lost_at - 1));
   CHECK_FALSE(b.link_ok(lost_at));
