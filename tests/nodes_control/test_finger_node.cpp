@@ -218,6 +218,40 @@ TEST_CASE("a state superseded while it waits for its window is a deadline miss",
   CHECK(node.make_status().deadline_misses == 1);
 }
 
+TEST_CASE("wall mode waits only for a window on its way: none yet or a stale one, no wait",
+          "[finger_node]") {
+  Harness h;
+  auto cfg = config({3});
+  cfg.window_wait_s = 1.0;  // longer than every spin below: a wait would show as 0 steps
+  finger::FingerNode node(h.p, model(), cfg);
+  // No window has come (the trajectory not matched yet): the hold steps at once.
+  h.send_state(3, 1, 0.0);
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(100)) == 1);
+  CHECK(h.drain().size() == 1);
+  // Windows flow (tick 2's came): the state of tick 3 waits for its own.
+  h.send_window(3, 2, 0.0);
+  h.send_state(3, 2, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(100)) == 1);
+  REQUIRE(h.drain().size() == 1);
+  h.send_state(3, 3, 0.0);
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(30)) == 0);
+  h.send_window(3, 3, 0.0);
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(100)) == 1);
+  CHECK(h.drain().size() == 1);
+  // The windows stop: once the newest is older than max_window_age ticks, no wait.
+  const auto stale = static_cast<std::uint64_t>(3 + cfg.channel.max_window_age + 1);
+  h.send_state(3, stale - 1, 0.0);  // still within max_window_age: it waits
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(30)) == 0);
+  const std::uint64_t misses = node.deadline_misses();  // ticks 4.. never sent count too
+  h.send_state(3, stale, 0.0);  // supersedes it (a miss) and steps at once
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(100)) == 1);
+  const auto cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].tick == stale);
+  CHECK(cmds[0].duty_pct == 0.0);  // stale window: a hold
+  CHECK(node.deadline_misses() == misses + 1);
+}
+
 TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_node]") {
   Harness h;
   auto cfg = config({1});
