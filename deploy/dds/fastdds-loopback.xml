@@ -25,6 +25,12 @@
           <transport_id>digitus_udp_loopback</transport_id>
         </userTransports>
         <builtin>
+          <!-- SPDP every 250 ms, not 3 s: a late joiner can otherwise wait for this participant's
+               next periodic announcement (up to 3 s; docs/realtime.md "Start order and late
+               joiners"). The built-in settings of nodes/bus do the same. -->
+          <discovery_config>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+          </discovery_config>
           <initialPeersList>
             <locator>
               <udpv4>

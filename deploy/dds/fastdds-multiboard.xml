@@ -27,6 +27,12 @@
           <locator><udpv4><address>10.200.0.1</address></udpv4></locator>
         </defaultUnicastLocatorList>
         <builtin>
+          <!-- SPDP every 250 ms, not 3 s: a late joiner can otherwise wait for this participant's
+               next periodic announcement (up to 3 s; docs/realtime.md "Start order and late
+               joiners"). The built-in settings of nodes/bus do the same. -->
+          <discovery_config>
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+          </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator><udpv4><address>10.200.0.1</address></udpv4></locator>
           </metatrafficUnicastLocatorList>

@@ -13,6 +13,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
 
 extern char** environ;
@@ -368,6 +369,11 @@ std::string fastdds_board_xml(const std::string& self, const std::vector<std::st
     << "          <locator><udpv4><address>" << self << "</address></udpv4></locator>\n"
     << "        </defaultUnicastLocatorList>\n"
     << "        <builtin>\n"
+    << "          <discovery_config>\n"  // bus::kFastDdsAnnouncementPeriodNs (participant.hpp)
+    << "            <leaseAnnouncement><sec>" << bus::kFastDdsAnnouncementPeriodNs / 1'000'000'000
+    << "</sec><nanosec>" << bus::kFastDdsAnnouncementPeriodNs % 1'000'000'000
+    << "</nanosec></leaseAnnouncement>\n"
+    << "          </discovery_config>\n"
     << "          <metatrafficUnicastLocatorList>\n"
     << "            <locator><udpv4><address>" << self << "</address></udpv4></locator>\n"
     << "          </metatrafficUnicastLocatorList>\n"

@@ -32,6 +32,10 @@ Vendor default_vendor();
 inline constexpr int kMaxDomainId = 232;
 /// Highest domain id DDS Security documents may name (Cyclone 0.10's parser stops at 230).
 inline constexpr int kMaxSecureDomainId = 230;
+/// Fast DDS's participant announcement (SPDP) period: the built-in settings, the shipped XML
+/// profiles (deploy/dds/fastdds-*.xml) and the board profiles digitus-launch writes. Fast DDS
+/// 2.9's own 3 s made a late joiner wait up to 3 s for its first sample (fastdds_backend.cpp).
+inline constexpr std::int64_t kFastDdsAnnouncementPeriodNs = 250 * kMs;
 
 /// How to join the bus. Defaults are loopback-only: nothing leaves the host unless a profile
 /// file says so.
