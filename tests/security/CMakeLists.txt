@@ -57,8 +57,4 @@ if(TARGET digitus-launch AND TARGET digitus-finger AND TARGET digitus-trajectory
   digitus_security_test(security_stack_fastdds 229 stack fastdds)
   digitus_security_test(security_stack_cyclonedds 230 stack cyclonedds)
   set_tests_properties(security_stack_fastdds security_stack_cyclonedds PROPERTIES RUN_SERIAL TRUE)
-  # Label `unstable` (out of the default preset, docs/testing.md): quiet, about one run in 15
-  # one command comes 10 ms late at tick 88-91, ~0.9 s after the plant's clock starts (old and
-  # new code alike, 2026-12-23); not analysed yet (issue 10).
-  set_tests_properties(security_stack_fastdds PROPERTIES LABELS "security;integration;unstable")
 endif()
