@@ -10,7 +10,7 @@ AlignStatus align_window(const double* window, int window_len, std::int64_t k0, 
     st.set(AlignFlag::kInvalidArgument);
     return st;
   }
-  if (st.age > max_age) {
+  if (window_stale(k0, k, max_age)) {
     st.set(AlignFlag::kStale);
   }
   if (st.age < 0) {

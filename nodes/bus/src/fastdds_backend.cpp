@@ -429,13 +429,10 @@ dds::DomainParticipantQos loopback_qos(const ParticipantConfig& config) {
   eprosima::fastrtps::rtps::Locator_t peer;
   eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
   qos.wire_protocol().builtin.initialPeersList.push_back(peer);
-  // SPDP every kFastDdsAnnouncementPeriodNs (250 ms), not Fast DDS 2.9's 3 s: in about 1 join in 5 a new participant learns
-  // of a running one only from that one's next periodic announcement (its own initial
-  // announcements are heard, the answer is not), so a late joiner waited up to 3 s for its
-  // first sample. Measured (`digitus-topic echo --count 1` joining `digitus-topic pub --rate
-  // 100`, 30 times, in a private network namespace; docs/realtime.md "Start order and late
-  // joiners"): with 3 s, 24 of 30 first samples after 143-155 ms, 6 after 1.5-2.8 s; with
-  // 250 ms, all within 455 ms. The shipped XML profiles (deploy/dds/fastdds-*.xml) set it too.
+  // SPDP every kFastDdsAnnouncementPeriodNs (250 ms), not Fast DDS 2.9's 3 s: in about one
+  // join in five a new participant learns of a running one only from that one's next
+  // periodic announcement, so a late joiner waited up to 3 s for its first sample
+  // (bench/bus/bench_join.sh; docs/realtime.md "Start order and late joiners").
   qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
       duration(kFastDdsAnnouncementPeriodNs);
   return qos;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "digitus/common/error.hpp"
+#include "digitus/trajectory/window_align.hpp"
 
 namespace digitus::finger {
 namespace {
@@ -494,16 +495,14 @@ void FingerNode::collect() noexcept {
 bool FingerNode::ready(const Slot& s, std::uint64_t now) const noexcept {
   if (!s.have_pending) return false;
   if (s.have_window && s.window.tick >= s.pending.tick) return true;
-  // In wall mode the wait is for a window that is on its way: while none has come yet, or
-  // the newest is stale (older than max_window_age ticks: the trajectory is not running),
-  // the step holds whatever it waits, so it steps at once. Waiting Ts/2 per tick for windows
-  // that were not coming made a secured Fast DDS stack late: its trajectory's window writer
-  // matched ~0.9 s after the plant's clock started, and at every tick until then the
-  // controllers stepped 5-6 ms after the state, one step of them (3.5 ms, the machine busy
-  // with the late matches) past the 10 ms deadline (security_stack_fastdds, 1 run in 15).
+  // In wall mode the wait is for a window on its way: while none has come yet, or the newest
+  // is stale (the trajectory is not running), the step holds whatever it waits, so it steps
+  // at once. Waiting Ts/2 every tick for windows that were not coming made the secured Fast
+  // DDS stack late at start-up (docs/finger-node.md "Window wait").
   if (!config_.lockstep &&
-      (!s.have_window ||
-       s.pending.tick > s.window.tick + static_cast<std::uint64_t>(config_.channel.max_window_age)))
+      (!s.have_window || trajectory::window_stale(static_cast<std::int64_t>(s.window.tick),
+                                                  static_cast<std::int64_t>(s.pending.tick),
+                                                  config_.channel.max_window_age)))
     return true;
   return now - s.pending_since_ns >= seconds_to_ns(config_.effective_window_wait());
 }

@@ -28,6 +28,12 @@ struct [[nodiscard]] AlignStatus {
   }
 };
 
+/// A window computed for tick k0 is stale at tick k when it is more than max_age ticks old.
+[[nodiscard]] constexpr bool window_stale(std::int64_t k0, std::int64_t k,
+                                          std::int64_t max_age) noexcept {
+  return k - k0 > max_age;
+}
+
 /// out[i] = window[clamp(i + k - k0, 0, window_len - 1)], i = 0..out_len-1.
 AlignStatus align_window(const double* window, int window_len, std::int64_t k0, std::int64_t k,
                          double* out, int out_len, std::int64_t max_age) noexcept;
