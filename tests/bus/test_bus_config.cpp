@@ -1,7 +1,13 @@
 // Bad configuration fails loudly, before any DDS entity exists.
 #include <catch2/catch.hpp>
 
+#include <cstdint>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <sstream>
+#include <string>
 
 #include "digitus/bus/participant.hpp"
 #include "digitus/common/error.hpp"
@@ -26,6 +32,28 @@ TEST_CASE("domain ids outside 0..232 are refused", "[bus][config]") {
   CHECK_THROWS_WITH(c.validate(), Contains("233") && Contains("0..232"));
   c.domain_id = -1;
   CHECK_THROWS_AS(c.validate(), digitus::ConfigError);
+}
+
+// The shipped Fast DDS profiles (static files users copy) write the participant announcement
+// period as a literal; it must stay the one the built-in settings and the board profiles take
+// from bus::kFastDdsAnnouncementPeriodNs (docs/realtime.md "Start order and late joiners").
+TEST_CASE("the shipped Fast DDS profiles announce at kFastDdsAnnouncementPeriodNs",
+          "[bus][config]") {
+  for (const char* name : {"fastdds-loopback.xml", "fastdds-multiboard.xml"}) {
+    INFO(name);
+    std::ifstream in(std::string(DIGITUS_SOURCE_DIR) + "/deploy/dds/" + name);
+    REQUIRE(in.good());
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string xml = text.str();
+    const std::regex period(
+        R"(<leaseAnnouncement>\s*<sec>(\d+)</sec>\s*<nanosec>(\d+)</nanosec>\s*</leaseAnnouncement>)");
+    auto it = std::sregex_iterator(xml.begin(), xml.end(), period);
+    REQUIRE(it != std::sregex_iterator());
+    const std::int64_t ns = std::stoll((*it)[1]) * 1'000'000'000 + std::stoll((*it)[2]);
+    CHECK(ns == kFastDdsAnnouncementPeriodNs);
+    CHECK(std::next(it) == std::sregex_iterator());  // one participant profile, one period
+  }
 }
 
 TEST_CASE("a missing profile file is a FileError naming the file", "[bus][config]") {
