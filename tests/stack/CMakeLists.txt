@@ -68,12 +68,15 @@ set_tests_properties(stack_gw_deadline stack_gw_deadline_cyclonedds stack_gw_sta
 # Lockstep equivalence: the seed ramp on one finger, distributed (plant, gateway, trajectory
 # replaying the reference, finger controller; real processes) == digitus-sim offline, every
 # tick's set point, position and duty to 1e-9. One vendor, and mixed (hand on Fast DDS,
-# control on Cyclone DDS).
+# control on Cyclone DDS). `_freeze_`: the same through a 0.3 s SIGSTOP of the controller, the
+# trajectory and the gateway in turn (past the command lease: lockstep keeps no wall time).
 if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
   set(_eq_env "${_env};SIM=$<TARGET_FILE:digitus-sim>;FINGER=$<TARGET_FILE:digitus-finger>;TRAJECTORY=$<TARGET_FILE:digitus-trajectory>")
   foreach(_eq "stack_equivalence_cyclonedds 106 cyclonedds cyclonedds gpc_preview"
               "stack_equivalence_mixed 107 fastdds cyclonedds gpc_preview"
-              "stack_equivalence_pid_fastdds 108 fastdds fastdds pid")
+              "stack_equivalence_pid_fastdds 108 fastdds fastdds pid"
+              "stack_equivalence_freeze_fastdds 111 fastdds fastdds gpc_preview freeze"
+              "stack_equivalence_freeze_cyclonedds 112 cyclonedds cyclonedds gpc_preview freeze")
     separate_arguments(_a UNIX_COMMAND "${_eq}")
     list(GET _a 0 _name)
     list(SUBLIST _a 1 -1 _args)

@@ -247,6 +247,41 @@ TEST_CASE("lockstep - an ACTIVE finger waits lockstep_deadline_s of wall time, n
   CHECK_THROWS_WITH(bad.validate(), Catch::Contains("lockstep_deadline_s"));
 }
 
+TEST_CASE("lockstep - a lost liveliness is counted; the lockstep deadline decides") {
+  GatewayConfig c = lockstep_cfg();
+  c.lockstep_deadline_s = 0.5;
+  c.active = {false, true, false, false, false, false};
+  Rig r(c);
+  r.encoder(0);
+  REQUIRE(r.cmd(1, 0, 10.0) == Verdict::kAccepted);
+  r.now += kTsNs;
+  r.encoder(1);
+  // The controller stopped past its lease (a loaded machine): it owns index, which stays
+  // ACTIVE with its duty; the loss is counted.
+  CHECK(r.core.on_liveliness_lost(7) == 1);
+  CHECK(r.core.mode(1) == FingerMode::kActive);
+  CHECK(r.core.counters(1).liveliness_losses == 1);
+  CHECK(r.act(1) == 10.0);
+  // It answers tick 1 late in wall time: the run goes on as if nothing happened.
+  r.now += 300'000'000;
+  CHECK(r.cmd(1, 1, 12.0) == Verdict::kAccepted);
+  CHECK(r.core.ready(r.now));
+  CHECK(r.act(1) == 12.0);
+  CHECK(r.core.counters(1).safe_transitions == 0);
+  // Dead for real: the lockstep deadline takes it, 0.5 s after the tick's sample.
+  r.now += kTsNs;
+  r.encoder(2);
+  CHECK(r.core.check_deadlines(r.now + 500'000'001) == 1);
+  CHECK(r.core.safe_cause(1) == gateway::SafeCause::kDeadline);
+  // The same loss in wall mode is SAFE at once.
+  Rig w;
+  w.encoder(0);
+  REQUIRE(w.cmd(1, 0, 10.0) == Verdict::kAccepted);
+  CHECK(w.core.on_liveliness_lost(7) == 1);
+  CHECK(w.core.mode(1) == FingerMode::kSafe);
+  CHECK(w.core.safe_cause(1) == gateway::SafeCause::kLiveliness);
+}
+
 TEST_CASE("start-up grace - a finger without a controller goes SAFE after the grace") {
   GatewayConfig c = lockstep_cfg();
   c.startup_grace_s = 1.0;

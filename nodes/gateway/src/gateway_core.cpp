@@ -243,13 +243,17 @@ void GatewayCore::go_safe(FingerSlot& s, SafeCause cause, bool from_off) noexcep
 
 int GatewayCore::on_liveliness_lost(std::uint64_t writer) noexcept {
   if (writer == 0) return 0;
+  // A lease is wall time, which a lockstep run does not keep: there a loaded machine that
+  // stops a controller past its lease (10 Ts) must not change the run, and the lockstep
+  // deadline (lockstep_deadline_s) alone takes a silent controller as dead.
+  const bool acts = config_.mode == ClockMode::kWall;
   int owned = 0;
   for (std::size_t f = 0; f < kFingers; ++f) {
     FingerSlot& s = fingers_[f];
     if (!config_.active[f] || !s.own.has_owner() || s.own.owner_writer() != writer) continue;
     ++owned;
     ++s.n.liveliness_losses;
-    go_safe(s, SafeCause::kLiveliness);
+    if (acts) go_safe(s, SafeCause::kLiveliness);
   }
   return owned;
 }

@@ -418,11 +418,15 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   while (liveliness_lost_.pop(lost_writer)) {
     // A writer that owns no finger (a controller that never got one, or the old writer of
     // a finger taken over since) changes nothing; counted in the status text.
-    if (core_.on_liveliness_lost(lost_writer) == 0) {
+    if (const int owned = core_.on_liveliness_lost(lost_writer); owned == 0) {
       ++liveliness_unowned_;
       if (options_.verbose)
         node::logf("[%s] a command writer that owns no finger lost liveliness (%llu so far)\n",
                    options_.name.c_str(), static_cast<unsigned long long>(liveliness_unowned_));
+    } else if (lockstep && options_.verbose) {
+      node::logf("[%s] the command writer of %d finger(s) lost liveliness: counted; lockstep "
+                 "keeps no wall time, its deadline (%g s) decides\n",
+                 options_.name.c_str(), owned, core_.config().lockstep_deadline_s);
     }
     changed = true;
   }

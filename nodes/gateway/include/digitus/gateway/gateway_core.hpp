@@ -78,8 +78,10 @@ class GatewayCore {
   /// Validates one command received at now_ns from DDS writer `writer` (SampleInfo::writer).
   Verdict on_command(const bus::MotorCommand& c, std::uint64_t now_ns,
                      std::uint64_t writer = 0) noexcept;
-  /// DDS writer `writer` lost liveliness: every ACTIVE finger it owns goes SAFE at once.
-  /// Returns how many fingers it owned (0: not an owner's writer, or writer 0 = unknown).
+  /// DDS writer `writer` lost liveliness: in wall mode every ACTIVE finger it owns goes SAFE
+  /// at once; in lockstep the loss is counted and the lockstep deadline decides (a lease is
+  /// wall time, which lockstep does not keep). Returns how many fingers it owned (0: not an
+  /// owner's writer, or writer 0 = unknown).
   int on_liveliness_lost(std::uint64_t writer) noexcept;
   /// The plant link is lost (a hardware backend saw no valid reply within its timeout, or a
   /// hang-up): every ACTIVE finger SAFE at once. It recovers like any SAFE finger, over
