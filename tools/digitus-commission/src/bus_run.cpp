@@ -1,5 +1,6 @@
 #include "digitus/commission/bus_run.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -111,6 +112,7 @@ PostureRun run_posture(bus::Participant& p, const std::vector<std::size_t>& fing
 
   const Clock::time_point start = Clock::now();
   for (auto& c : ch) c.last_state = start;
+  Clock::time_point loop_at = start;
   const auto all_done = [&] {
     for (const auto& c : ch)
       if (!c.exp->done()) return false;
@@ -122,6 +124,15 @@ PostureRun run_posture(bus::Participant& p, const std::vector<std::size_t>& fing
     (void)trigger.wait_until(Clock::now() + std::chrono::milliseconds(50), [&] {
       return states.received() + gateway.received() + estop_reader.received() != seen;
     });
+    // Time this process did not run (stopped, or the machine stalled) is not time the hand
+    // was silent: after such a gap (the loop wakes at least every 50 ms) the state watchdog
+    // runs from now, and the readers get their round to deliver what came meanwhile (in
+    // lockstep a stopped commissioner is SAFE only after the gateway's 2 s lockstep deadline,
+    // and its own lost_state_s would otherwise fire first on waking).
+    const Clock::time_point woke = Clock::now();
+    if (std::chrono::duration<double>(woke - loop_at).count() > ro.lost_state_s / 4)
+      for (auto& c : ch) c.last_state = std::max(c.last_state, woke);
+    loop_at = woke;
     // Safety first: e-stop and gateway modes.
     bus::GatewayStatus g{};
     bool hg = false;
