@@ -247,7 +247,7 @@ TEST_CASE("lockstep - an ACTIVE finger waits lockstep_deadline_s of wall time, n
   CHECK_THROWS_WITH(bad.validate(), Catch::Contains("lockstep_deadline_s"));
 }
 
-TEST_CASE("lockstep - a lost liveliness is counted; the lockstep deadline decides") {
+TEST_CASE("lockstep - a lost liveliness is counted, the lockstep deadline decides") {
   GatewayConfig c = lockstep_cfg();
   c.lockstep_deadline_s = 0.5;
   c.active = {false, true, false, false, false, false};
