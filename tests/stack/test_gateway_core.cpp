@@ -75,6 +75,22 @@ GatewayConfig lockstep_cfg() {
   c.mode = gateway::ClockMode::kLockstep;
   return c;
 }
+
+// Lockstep, the index finger only, lockstep_deadline_s 0.5.
+GatewayConfig lockstep_index_cfg() {
+  GatewayConfig c = lockstep_cfg();
+  c.lockstep_deadline_s = 0.5;
+  c.active = {false, true, false, false, false, false};
+  return c;
+}
+
+// Index owned by controller 7 (duty 10 for tick 0), then tick 1's sample: its answer is due.
+void index_owned_tick1_due(Rig& r) {
+  r.encoder(0);
+  REQUIRE(r.cmd(1, 0, 10.0) == Verdict::kAccepted);
+  r.now += kTsNs;
+  r.encoder(1);
+}
 }  // namespace
 
 TEST_CASE("encoder counts are calibrated to degrees (360/250 per count) and velocity") {
@@ -225,14 +241,8 @@ TEST_CASE("a late command from another writer answers nothing") {
 }
 
 TEST_CASE("lockstep - an ACTIVE finger waits lockstep_deadline_s of wall time, not 2 Ts") {
-  GatewayConfig c = lockstep_cfg();
-  c.lockstep_deadline_s = 0.5;
-  c.active = {false, true, false, false, false, false};
-  Rig r(c);
-  r.encoder(0);
-  REQUIRE(r.cmd(1, 0, 10.0) == Verdict::kAccepted);
-  r.now += kTsNs;
-  r.encoder(1);  // tick 1 due
+  Rig r(lockstep_index_cfg());
+  index_owned_tick1_due(r);
   const std::uint64_t t1 = r.now;
   // A loaded machine: 200 ms (20 Ts) without the answer is no miss in lockstep.
   CHECK(r.core.check_deadlines(t1 + 20 * kTsNs) == 0);
@@ -248,14 +258,8 @@ TEST_CASE("lockstep - an ACTIVE finger waits lockstep_deadline_s of wall time, n
 }
 
 TEST_CASE("lockstep - a lost liveliness is counted, the lockstep deadline decides") {
-  GatewayConfig c = lockstep_cfg();
-  c.lockstep_deadline_s = 0.5;
-  c.active = {false, true, false, false, false, false};
-  Rig r(c);
-  r.encoder(0);
-  REQUIRE(r.cmd(1, 0, 10.0) == Verdict::kAccepted);
-  r.now += kTsNs;
-  r.encoder(1);
+  Rig r(lockstep_index_cfg());
+  index_owned_tick1_due(r);
   // The controller stopped past its lease (a loaded machine): it owns index, which stays
   // ACTIVE with its duty; the loss is counted.
   CHECK(r.core.on_liveliness_lost(7) == 1);
