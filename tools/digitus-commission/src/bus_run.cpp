@@ -1,6 +1,5 @@
 #include "digitus/commission/bus_run.hpp"
 
-#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -131,7 +130,7 @@ PostureRun run_posture(bus::Participant& p, const std::vector<std::size_t>& fing
     // and its own lost_state_s would otherwise fire first on waking).
     const Clock::time_point woke = Clock::now();
     if (std::chrono::duration<double>(woke - loop_at).count() > ro.lost_state_s / 4)
-      for (auto& c : ch) c.last_state = std::max(c.last_state, woke);
+      for (auto& c : ch) c.last_state = woke;  // (no state can be newer than the wake-up)
     loop_at = woke;
     // Safety first: e-stop and gateway modes.
     bus::GatewayStatus g{};
