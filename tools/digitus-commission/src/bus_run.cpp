@@ -127,11 +127,12 @@ PostureRun run_posture(bus::Participant& p, const std::vector<std::size_t>& fing
     // was silent: after such a gap (the loop wakes at least every 50 ms) the state watchdog
     // runs from now, and the readers get their round to deliver what came meanwhile (in
     // lockstep a stopped commissioner is SAFE only after the gateway's 2 s lockstep deadline,
-    // and its own lost_state_s would otherwise fire first on waking).
-    const Clock::time_point woke = Clock::now();
-    if (std::chrono::duration<double>(woke - loop_at).count() > ro.lost_state_s / 4)
-      for (auto& c : ch) c.last_state = woke;  // (no state can be newer than the wake-up)
-    loop_at = woke;
+    // and its own lost_state_s would otherwise fire first on waking). The watchdogs below
+    // judge at this one instant: a stop later in this round is the next round's gap.
+    const Clock::time_point now = Clock::now();
+    if (std::chrono::duration<double>(now - loop_at).count() > ro.lost_state_s / 4)
+      for (auto& c : ch) c.last_state = now;  // (no state can be newer than the wake-up)
+    loop_at = now;
     // Safety first: e-stop and gateway modes.
     bus::GatewayStatus g{};
     bool hg = false;
@@ -231,7 +232,6 @@ PostureRun run_posture(bus::Participant& p, const std::vector<std::size_t>& fing
       send(c, s.tick, duty);  // duty 0 while taking over
     }
     if (run.aborted) break;
-    const Clock::time_point now = Clock::now();
     for (auto& c : ch) {
       const double since = std::chrono::duration<double>(now - c.last_state).count();
       if (!c.have_tick && since > ro.state_timeout_s)
