@@ -90,16 +90,13 @@ endif()
 if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
   add_test(NAME stack_restart_bumpless
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_restart.sh 109 cyclonedds fastdds)
-  # Label `unstable` (out of the default preset, docs/testing.md) until the late joiner's
-  # cost is fixed (issue 10): 1 of 10 quiet runs, then 1 of 20 with the manifests' role
-  # priorities, failed "middle went SAFE". The restarted controller's participant joining
-  # made every process of the loop busy at once (gateway 10 ms and middle 3.7-10.5 ms of CPU
-  # in 10 ms ticks, two plant samples late by 30 ms): the other finger missed its 2 Ts
-  # deadline. A second kind, 0.5 s after the kill and before the restart: plant<->gateway
-  # samples held about 100 ms in both directions, the other finger SAFE by liveliness; the
-  # same gap once failed stack_gw_deadline (2026-12-23, an ASan build beside it), cause not
-  # found. 15 of 15 passed quiet on 2026-12-23. The test is right; the stack does not hold
-  # yet (docs/realtime.md "Start order and late joiners").
+  # Labelled `unstable` (out of the default preset) from 2026-12-18 to 2026-12-24: 1 of 10
+  # quiet runs, then 1 of 20, failed "middle went SAFE" (the restarted participant's join
+  # making every process of the loop busy at once; once, with an ASan build beside it,
+  # plant<->gateway samples held ~100 ms both ways). Neither cause was proven
+  # (docs/realtime.md "Start order and late joiners"); after Fast DDS announced itself every
+  # 250 ms it passed 100 runs in a row, quiet and with two busy loops (2026-12-22..24), and is
+  # back in the preset.
   set_tests_properties(stack_restart_bumpless PROPERTIES
-    LABELS "integration;unstable" TIMEOUT 90 ENVIRONMENT "${_eq_env}" RUN_SERIAL TRUE)
+    LABELS "integration" TIMEOUT 90 ENVIRONMENT "${_eq_env}" RUN_SERIAL TRUE)
 endif()
