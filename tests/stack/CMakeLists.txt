@@ -90,13 +90,7 @@ endif()
 if(TARGET digitus-sim AND TARGET digitus-finger AND TARGET digitus-trajectory)
   add_test(NAME stack_restart_bumpless
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_restart.sh 109 cyclonedds fastdds)
-  # Labelled `unstable` (out of the default preset) from 2026-12-18 to 2026-12-24: 1 of 10
-  # quiet runs, then 1 of 20, failed "middle went SAFE" (the restarted participant's join
-  # making every process of the loop busy at once; once, with an ASan build beside it,
-  # plant<->gateway samples held ~100 ms both ways). Neither cause was proven
-  # (docs/realtime.md "Start order and late joiners"); after Fast DDS announced itself every
-  # 250 ms it passed 100 runs in a row, quiet and with two busy loops (2026-12-22..24), and is
-  # back in the preset.
+  # Labelled `unstable` until 2026-12-24; its history: docs/testing.md, docs/realtime.md.
   set_tests_properties(stack_restart_bumpless PROPERTIES
     LABELS "integration" TIMEOUT 90 ENVIRONMENT "${_eq_env}" RUN_SERIAL TRUE)
 endif()
