@@ -18,12 +18,20 @@ digitus_add_catch_test(test_stack_plant
 # A stand-in controller (square wave or rogue bursts) for the multi-process tests.
 add_executable(digitus-stack-commander commander.cpp)
 target_link_libraries(digitus-stack-commander PRIVATE digitus::node_runtime digitus::warnings)
+# The launcher's machine-stall watch for the wall-clock scenarios of run_stack.sh, which start
+# their processes without the launcher: which gaps and SAFE ticks a machine stall explains.
+add_executable(digitus-stack-stall-watch stall_watch.cpp)
+target_link_libraries(digitus-stack-stall-watch PRIVATE digitus::launch digitus::warnings)
+add_test(NAME stack_stall_explain
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stall_explain_test.sh
+                 $<TARGET_FILE:digitus-stack-stall-watch>)
+set_tests_properties(stack_stall_explain PROPERTIES LABELS "unit" TIMEOUT 30)
 
 if(NOT (DIGITUS_WITH_FASTDDS AND DIGITUS_WITH_CYCLONEDDS))
   message(STATUS "stack: multi-process tests need both vendors; only unit tests added")
   return()
 endif()
-set(_env "PLANT=$<TARGET_FILE:digitus-plant>;GATEWAY=$<TARGET_FILE:digitus-gateway>;COMMANDER=$<TARGET_FILE:digitus-stack-commander>;TOPIC_TOOL=$<TARGET_FILE:digitus-topic>")
+set(_env "PLANT=$<TARGET_FILE:digitus-plant>;GATEWAY=$<TARGET_FILE:digitus-gateway>;COMMANDER=$<TARGET_FILE:digitus-stack-commander>;TOPIC_TOOL=$<TARGET_FILE:digitus-topic>;STALL_WATCH=$<TARGET_FILE:digitus-stack-stall-watch>")
 # digitus_stack_test(<name> <domain id 100..129> <scenario> <vendor of plant+gateway> <vendor of commanders>)
 function(digitus_stack_test name domain scenario va vb)
   add_test(NAME ${name}

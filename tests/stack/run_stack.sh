@@ -17,6 +17,9 @@ fail() { echo "FAIL: $*"; exit 1; }
 # The timed scenarios' set-up: plant + gateway (wall, index and middle) on VA, controller A
 # (index, pid in $A) and B (middle) on VB, all real time; the plant's pid in $PL.
 start_two_controllers() {
+  start stalls.log "$STALL_WATCH" watch --ts 0.01 --out stalls.txt  # machine stalls (below)
+  SW=$LAST
+  wait_for_line stalls.log "watching" 10 || exit 1
   start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
   PL=$LAST
   start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
@@ -26,6 +29,28 @@ start_two_controllers() {
 }
 # Rows of one finger in the plant log: tick duty (tick = t / Ts).
 rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 / ts + 0.5, $5 }' "$1"; }
+# The finger the scenario leaves alone (middle, +-5 % from its controller B) is judged as the
+# launcher's tests judge every finger: from its first command + 10 ticks (the start-up, as
+# launch::kStartupTicks) to the end, every tick carries its duty (a gap: the plant applied 0
+# because no fresh command came, a deadline miss) and it never goes SAFE, except where a
+# machine stall (a CPU that did not run at all; digitus-stack-stall-watch, the launcher's
+# watch and rules) explains it. Stops the stall watch. untouched_finger FINGER
+untouched_finger() {
+  local f=$1 m0 t0
+  kill -TERM "$SW"; wait "$SW" || fail "the stall watch failed"
+  m0=$(rows plant.csv "$f" 0.01 | awk '$2 ~ /^-?5$/ { print $1; exit }')
+  [[ -n $m0 ]] || fail "$f never got a command"
+  t0=$(sed -n 's/.*wall clock: tick 0 due at \([0-9]*\) ns.*/\1/p' plant.log)
+  [[ -n $t0 ]] || fail "the plant did not log its tick grid"
+  { rows plant.csv "$f" 0.01 | awk -v m="$m0" '$1 >= m + 10 && $2 !~ /^-?5$/ { print "gap", $1 }'
+    sed -n "s/.*finger $f: mode 1 -> 2 .* at tick \([0-9]*\)$/safe \1/p" gw.log
+  } > judged.txt
+  "$STALL_WATCH" explain --stalls stalls.txt --t0-ns "$t0" --ts 0.01 < judged.txt > explained.txt ||
+    fail "stall explain failed"
+  grep -v ': explained' explained.txt
+  echo "$f: commanded from tick $m0, $(grep -c '^gap' judged.txt) gaps, $(grep -c '^safe' judged.txt) SAFE since tick $((m0 + 10)); $(grep -c ': explained' explained.txt) of them a machine stall explains"
+  ! grep -q 'NOT explained' explained.txt || fail "$f was affected: a gap or SAFE no machine stall explains"
+}
 
 case $SCENARIO in
 rogue)
@@ -72,15 +97,7 @@ deadline)
   echo "index: last command for tick $L, first zero-duty tick $Z (deadline at tick $((L + 3)))"
   grep "finger index: mode" gw.log
   (( Z <= L + 4 )) || fail "SAFE later than 2 Ts after the deadline"
-  # Middle: +-5 on every tick from its first command to the end (unaffected).
-  M0=$(rows plant.csv middle 0.01 | awk '$2 ~ /^-?5$/ { print $1; exit }')
-  gaps=$(rows plant.csv middle 0.01 | awk -v m="$M0" '$1 >= m && $2 !~ /^-?5$/' | wc -l)
-  total=$(rows plant.csv middle 0.01 | awk -v m="$M0" '$1 >= m' | wc -l)
-  echo "middle: commanded from tick $M0, ticks without its duty since: $gaps of $total"
-  # The other finger never goes SAFE; a tick without a fresh duty can happen when this shared
-  # 2-core machine delays a process past 2 Ts (the plant then drops to 0): at most 2 % here.
-  ! grep -q "finger middle: mode 1 -> 2" gw.log || fail "the other finger went SAFE"
-  (( gaps * 50 <= total )) || fail "the other finger was affected ($gaps of $total ticks)"
+  untouched_finger middle
   echo "ok: SAFE within 2 Ts of the deadline, other finger unaffected" ;;
 stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hysteresis)
   start_two_controllers
@@ -101,6 +118,7 @@ stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hyste
   R=$(rows plant.csv index 0.01 | awk -v z="$Z" '$1 > z && $2 ~ /^-?5$/ { print $1; exit }')
   [[ -n "$R" ]] || fail "no duty on index after the recovery"
   echo "index: last command before SIGSTOP tick $L, SAFE (zero duty) from tick $Z, duty again from tick $R"
+  untouched_finger middle
   echo "ok: SIGSTOP -> SAFE, SIGCONT -> recovered" ;;
 liveliness)  # only liveliness can fire: the plant is stopped (no tick, so no tick deadline),
   # then one controller is killed: its writer's lease runs out, the gateway puts exactly the

@@ -393,6 +393,11 @@ bool PlantNode::step(const node::StepContext& ctx) noexcept {
                       static_cast<double>(ctx.timer_lateness_ns) * 1e-6);
         fr.incident(core_.tick(), cause, ctx.now_ns);
       }
+      if (!started_)  // the grid of every later tick k: this + k Ts (the stack tests use it)
+        node::logf("[%s] wall clock: tick 0 due at %llu ns (CLOCK_MONOTONIC), Ts %g s\n",
+                   config_.name.c_str(),
+                   static_cast<unsigned long long>(ctx.now_ns - ctx.timer_lateness_ns),
+                   config_.ts_s);
       started_ = true;
       tick_start_ns_ = ctx.now_ns;
       publish_tick(ctx.now_ns);

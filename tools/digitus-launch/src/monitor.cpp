@@ -361,14 +361,9 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
           continue;
         }
         ++misses;
-        // Explained by a machine stall of at least Ts/2 (or stalls of one CPU adding up to Ts/2
-        // within Ts) during [state, state + Ts] (the command delayed), or up to 2 Ts before the
-        // state (after the stall the late tick and the next arrive together: the controller
-        // acts on the newest, skipping one). The state's time is the gateway's stamp.
+        // Explained by a machine stall (miss_in_stall); the state's time is the gateway's stamp.
         const std::uint64_t state_t = event_time(row.state_stamp, row.state_rx);
-        const bool in_stall =
-            stalls != nullptr && overlaps_stall(*stalls, state_t, state_t + ts_ns, ts_ns,
-                                                2 * ts_ns, ts_ns / 2, ts_ns);
+        const bool in_stall = stalls != nullptr && miss_in_stall(*stalls, state_t, ts_ns);
         if (in_stall) ++misses_in_stalls;
         // The first 20 of each kind, in tick order.
         if ((in_stall ? listed_in_stalls : listed_outside)++ < 20)
@@ -410,15 +405,11 @@ json Monitor::report(const std::vector<NodeReport>& nodes,
     f["deadline_misses_in_stalls"] = misses_in_stalls;
     f["deadline_misses_at_start"] = misses_at_start;
     f["deadline_miss_ticks"] = miss_ticks;
-    // A SAFE transition (its GatewayStatus stamp: the gateway publishes one at once) within
-    // 3 Ts after a machine stall of at least Ts, or stalls of one CPU that add up to Ts within
-    // 2 Ts: the gateway's 2 Ts deadline expired while the machine did not run.
+    // SAFE transitions a machine stall explains (safe_in_stall).
     std::uint64_t safe_in_stalls = 0;
     if (stalls != nullptr)
       for (std::uint64_t t : fs.safe_rx)
-        if (t > startup_end && t <= s.last_state_rx &&
-            overlaps_stall(*stalls, t - std::min<std::uint64_t>(t, 3 * ts_ns), t, 0, 0, ts_ns,
-                           2 * ts_ns))
+        if (t > startup_end && t <= s.last_state_rx && safe_in_stall(*stalls, t, ts_ns))
           ++safe_in_stalls;
     f["safe_transitions_in_stalls"] = safe_in_stalls;
     // The last GatewayStatus's own figures: `safe_episodes` is its whole count (start-up and

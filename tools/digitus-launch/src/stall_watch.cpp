@@ -149,4 +149,15 @@ bool overlaps_stall(const std::vector<Stall>& stalls, std::uint64_t from_ns, std
   return false;
 }
 
+bool miss_in_stall(const std::vector<Stall>& stalls, std::uint64_t state_ns,
+                   std::uint64_t ts_ns) {
+  return overlaps_stall(stalls, state_ns, state_ns + ts_ns, ts_ns, 2 * ts_ns, ts_ns / 2, ts_ns);
+}
+
+bool safe_in_stall(const std::vector<Stall>& stalls, std::uint64_t safe_ns,
+                   std::uint64_t ts_ns) {
+  return overlaps_stall(stalls, safe_ns - std::min<std::uint64_t>(safe_ns, 3 * ts_ns), safe_ns,
+                        0, 0, ts_ns, 2 * ts_ns);
+}
+
 }  // namespace digitus::launch

@@ -80,4 +80,16 @@ bool overlaps_stall(const std::vector<Stall>& stalls, std::uint64_t from_ns, std
                     std::uint64_t before_ns, std::uint64_t after_ns, std::uint64_t min_ns,
                     std::uint64_t window_ns = 0);
 
+/// The one rule by which a machine stall explains a deadline miss (the launcher's monitor, the
+/// stack tests' digitus-stack-stall-watch): a stall of at least Ts/2 (or stalls of one CPU
+/// adding up to Ts/2 within Ts) during [state, state + Ts] (the command delayed), or up to
+/// 2 Ts before the state (after the stall the late tick and the next arrive together: the
+/// controller acts on the newest, skipping one). `state_ns`: when the tick's state was written.
+bool miss_in_stall(const std::vector<Stall>& stalls, std::uint64_t state_ns, std::uint64_t ts_ns);
+
+/// ... and a SAFE transition at `safe_ns` (its GatewayStatus stamp: the gateway publishes one
+/// at once): within 3 Ts after a stall of at least Ts, or stalls of one CPU that add up to Ts
+/// within 2 Ts: the gateway's 2 Ts deadline expired while the machine did not run.
+bool safe_in_stall(const std::vector<Stall>& stalls, std::uint64_t safe_ns, std::uint64_t ts_ns);
+
 }  // namespace digitus::launch
