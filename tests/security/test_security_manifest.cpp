@@ -46,9 +46,9 @@ TEST_CASE("security manifest: the block turns it on, each bus node gets its own 
 }
 
 TEST_CASE("security manifest: off, or no block, passes no --security") {
-  for (const std::string head : {std::string("security:\n  enabled: \"${SECURITY:-off}\"\n"
-                                             "  dir: out/pki\n"),
-                                 std::string()}) {
+  for (const std::string& head : {std::string("security:\n  enabled: \"${SECURITY:-off}\"\n"
+                                              "  dir: out/pki\n"),
+                                  std::string()}) {
     const auto m = parse_manifest(with(head), "m.yaml", {});
     CHECK_FALSE(m.security.enabled);
     digitus::launch::Supervisor sup(m, {});
