@@ -32,9 +32,9 @@ rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 
 # The finger the scenario leaves alone (middle, +-5 % from its controller B) is judged as the
 # launcher's tests judge every finger: from its first command + 10 ticks (the start-up, as
 # launch::kStartupTicks) to the end, every tick carries its duty (a gap: the plant applied 0
-# because no fresh command came, a deadline miss) and it never goes SAFE, except where a
-# machine stall (a CPU that did not run at all; digitus-stack-stall-watch, the launcher's
-# watch and rules) explains it. Stops the stall watch. untouched_finger FINGER
+# because no fresh command came, a deadline miss), and it never goes SAFE (start-up included),
+# except where a machine stall (a CPU that did not run at all; digitus-stack-stall-watch, the
+# launcher's watch and rules) explains it. Stops the stall watch. untouched_finger FINGER
 untouched_finger() {
   local f=$1 m0 t0
   kill -TERM "$SW"; wait "$SW" || fail "the stall watch failed"
@@ -43,12 +43,16 @@ untouched_finger() {
   t0=$(sed -n 's/.*wall clock: tick 0 due at \([0-9]*\) ns.*/\1/p' plant.log)
   [[ -n $t0 ]] || fail "the plant did not log its tick grid"
   { rows plant.csv "$f" 0.01 | awk -v m="$m0" '$1 >= m + 10 && $2 !~ /^-?5$/ { print "gap", $1 }'
-    sed -n "s/.*finger $f: mode 1 -> 2 .* at tick \([0-9]*\)$/safe \1/p" gw.log
+    sed -n "s/.*finger $f: mode [01] -> 2 .* at tick \([0-9]*\)$/safe \1/p" gw.log
   } > judged.txt
+  # Every SAFE line of the finger was read (a changed log format must fail here, not pass).
+  [[ $(grep -c "finger $f: mode [01] -> 2" gw.log) -eq \
+     $(sed -n "s/.*finger $f: mode [01] -> 2 .* at tick \([0-9]*\)$/\1/p" gw.log | wc -l) ]] ||
+    fail "a SAFE line of $f in gw.log without its tick"
   "$STALL_WATCH" explain --stalls stalls.txt --t0-ns "$t0" --ts 0.01 < judged.txt > explained.txt ||
     fail "stall explain failed"
   grep -v ': explained' explained.txt
-  echo "$f: commanded from tick $m0, $(grep -c '^gap' judged.txt) gaps, $(grep -c '^safe' judged.txt) SAFE since tick $((m0 + 10)); $(grep -c ': explained' explained.txt) of them a machine stall explains"
+  echo "$f: commanded from tick $m0, $(grep -c '^gap' judged.txt) gaps, $(grep -c '^safe' judged.txt) SAFE; $(grep -c ': explained' explained.txt) of them a machine stall explains"
   ! grep -q 'NOT explained' explained.txt || fail "$f was affected: a gap or SAFE no machine stall explains"
 }
 
