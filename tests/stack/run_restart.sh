@@ -5,11 +5,13 @@
 # process per finger. kill -9 the index controller: index SAFE (zero duty), middle never SAFE
 # and still tracking; start a new index controller: the gateway lets it take over (its
 # sequence starts again), and it resumes without a jump: its first duties are small and the
-# finger never moved more than two encoder counts through the whole kill and restart.
+# finger never moved more than two encoder counts through the whole kill and restart. A SAFE
+# middle is excused only by a machine stall (the launcher's rules, stall_rules.sh).
 # Hermetic like the other stack scripts. Needs PLANT, GATEWAY, TRAJECTORY, FINGER, SIM.
 set -uo pipefail
 source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
+source "$(dirname "$0")/../support/stall_rules.sh"
 DOMAIN=$1 VA=$2 VB=$3
 ISOLATION_GRACE_S=0.3
 isolation_enter "$DOMAIN" restart
@@ -23,6 +25,7 @@ rows() { awk -F, -v f="$1" 'NR > 1 && $2 == f { printf "%d %s %s\n", $1 / 0.01 +
 "$SIM" --scenario seed-ramp --controllers gpc --model linear --model-out model.json > sim.log 2>&1 ||
   { cat sim.log; fail "digitus-sim"; }
 printf 'time_s,index,middle\n0,0,0\n0.5,0,0\n1.5,40,60\n' > setpoints.csv
+stall_watch_start 0.01  # machine stalls: the only excuse for a SAFE middle (stall_rules.sh)
 start plant.log "$PLANT" "${RT_ROLE[@]}" 24 --dds "$VA" --mode wall --initial-deg 0 --log plant.csv
 PL=$LAST
 start gw.log "$GATEWAY" "${RT_ROLE[@]}" 23 --dds "$VA" --mode wall --fingers index,middle
@@ -41,7 +44,8 @@ wait_for_line gw.log "finger index: mode 2 -> 1" 10 || fail "the restarted contr
 sleep 2
 kill -TERM "$PL"; wait "$PL"
 grep "finger .*: mode" gw.log
-! grep -q "finger middle: mode 1 -> 2" gw.log || fail "middle went SAFE: it was affected"
+safe_lines middle > judged.txt || exit 1
+stall_judge middle judged.txt  # middle never SAFE but where a machine stall explains it
 
 SAFE_TICK=$(grep "finger index: mode 1 -> 2" gw.log | head -1 | grep -o 'at tick [0-9]*' | grep -o '[0-9]*$')
 BACK_TICK=$(grep "finger index: mode 2 -> 1" gw.log | head -1 | grep -o 'at tick [0-9]*' | grep -o '[0-9]*$')

@@ -6,6 +6,7 @@
 set -uo pipefail
 source "$(dirname "$0")/../support/dds_isolation.sh" "$@"
 shift
+source "$(dirname "$0")/../support/stall_rules.sh"
 DOMAIN=$1 SCENARIO=$2 VA=$3 VB=$4
 ISOLATION_GRACE_S=0.3
 isolation_enter "$DOMAIN" stack
@@ -17,9 +18,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 # The timed scenarios' set-up: plant + gateway (wall, index and middle) on VA, controller A
 # (index, pid in $A) and B (middle) on VB, all real time; the plant's pid in $PL.
 start_two_controllers() {
-  start stalls.log "$STALL_WATCH" watch --ts 0.01 --out stalls.txt  # machine stalls (below)
-  SW=$LAST
-  wait_for_line stalls.log "watching" 10 || exit 1
+  stall_watch_start 0.01  # machine stalls (untouched_finger)
   start plant.log "$PLANT" "${RT[@]}" --dds "$VA" --mode wall --initial-deg 50 --log plant.csv
   PL=$LAST
   start gw.log "$GATEWAY" "${RT[@]}" --dds "$VA" --fingers index,middle
@@ -33,27 +32,16 @@ rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 
 # launcher's tests judge every finger: from its first command + 10 ticks (the start-up, as
 # launch::kStartupTicks) to the end, every tick carries its duty (a gap: the plant applied 0
 # because no fresh command came, a deadline miss), and it never goes SAFE (start-up included),
-# except where a machine stall (a CPU that did not run at all; digitus-stack-stall-watch, the
-# launcher's watch and rules) explains it. Stops the stall watch. untouched_finger FINGER
+# except where a machine stall explains it (stall_rules.sh). untouched_finger FINGER
 untouched_finger() {
-  local f=$1 m0 t0
-  kill -TERM "$SW"; wait "$SW" || fail "the stall watch failed"
+  local f=$1 m0
   m0=$(rows plant.csv "$f" 0.01 | awk '$2 ~ /^-?5$/ { print $1; exit }')
   [[ -n $m0 ]] || fail "$f never got a command"
-  t0=$(sed -n 's/.*wall clock: tick 0 due at \([0-9]*\) ns.*/\1/p' plant.log)
-  [[ -n $t0 ]] || fail "the plant did not log its tick grid"
+  echo "$f: commanded from tick $m0"
   { rows plant.csv "$f" 0.01 | awk -v m="$m0" '$1 >= m + 10 && $2 !~ /^-?5$/ { print "gap", $1 }'
-    sed -n "s/.*finger $f: mode [01] -> 2 .* at tick \([0-9]*\)$/safe \1/p" gw.log
-  } > judged.txt
-  # Every SAFE line of the finger was read (a changed log format must fail here, not pass).
-  [[ $(grep -c "finger $f: mode [01] -> 2" gw.log) -eq \
-     $(sed -n "s/.*finger $f: mode [01] -> 2 .* at tick \([0-9]*\)$/\1/p" gw.log | wc -l) ]] ||
-    fail "a SAFE line of $f in gw.log without its tick"
-  "$STALL_WATCH" explain --stalls stalls.txt --t0-ns "$t0" --ts 0.01 < judged.txt > explained.txt ||
-    fail "stall explain failed"
-  grep -v ': explained' explained.txt
-  echo "$f: commanded from tick $m0, $(grep -c '^gap' judged.txt) gaps, $(grep -c '^safe' judged.txt) SAFE; $(grep -c ': explained' explained.txt) of them a machine stall explains"
-  ! grep -q 'NOT explained' explained.txt || fail "$f was affected: a gap or SAFE no machine stall explains"
+    safe_lines "$f"
+  } > judged.txt || exit 1
+  stall_judge "$f" judged.txt
 }
 
 case $SCENARIO in
