@@ -36,15 +36,20 @@ start b.log "$FINGER" "${RT_ROLE[@]}" 22 --dds "$VB" --finger middle --model mod
 wait_for_line gw.log "finger index: mode 0 -> 1" 20 || exit 1
 wait_for_line gw.log "finger middle: mode 0 -> 1" 20 || exit 1
 sleep 3  # ramps done (1.5 s), holding
+KILL_UP=$(cut -d' ' -f1 /proc/uptime)  # CLOCK_BOOTTIME: CLOCK_MONOTONIC on a machine that never slept
 kill -9 "$A"
 wait_for_line gw.log "finger index: mode 1 -> 2" 5 || fail "index did not go SAFE after its controller died"
 sleep 1
+START_UP=$(cut -d' ' -f1 /proc/uptime)
 start a2.log "$FINGER" "${RT_ROLE[@]}" 22 --dds "$VB" --finger index --model model.json --controller gpc_preview
 wait_for_line gw.log "finger index: mode 2 -> 1" 10 || fail "the restarted controller never took over"
 sleep 2
 kill -TERM "$PL"; wait "$PL"
 grep "finger .*: mode" gw.log
 safe_lines middle > judged.txt || exit 1
+# When the kill and the restart were, on the plant's tick grid (to read the stalls by).
+awk -v t0="$(sed -n 's/.*wall clock: tick 0 due at \([0-9]*\) ns.*/\1/p' plant.log)" -v k="$KILL_UP" -v s="$START_UP" \
+  'BEGIN { printf "kill -9 at tick %d, restart at tick %d (+-1)\n", (k * 1e9 - t0) / 1e7, (s * 1e9 - t0) / 1e7 }'
 stall_judge middle judged.txt  # middle never SAFE but where a machine stall explains it
 
 SAFE_TICK=$(grep "finger index: mode 1 -> 2" gw.log | head -1 | grep -o 'at tick [0-9]*' | grep -o '[0-9]*$')

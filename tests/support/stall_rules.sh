@@ -32,6 +32,8 @@ stall_judge() {
   "$STALL_WATCH" explain --stalls stalls.txt --t0-ns "$t0" --ts "$STALL_TS" < "$judged" > explained.txt ||
     { echo "FAIL: stall explain failed"; exit 1; }
   grep -v ': explained' explained.txt
+  # Each stall: its CPU, when (s from the plant's tick 0, and that tick) and how long.
+  awk -v t0="$t0" -v ts="$STALL_TS" 'NR > 1 { printf "stall: cpu %d at %.3f s (tick %d), %.1f ms\n", $1, ($2 - t0) * 1e-9, ($2 - t0) * 1e-9 / ts, ($3 - $2) * 1e-6 }' stalls.txt
   echo "$f: $(grep -c '^gap' "$judged") gaps, $(grep -c '^safe' "$judged") SAFE; $(grep -c ': explained' explained.txt) of them a machine stall explains"
   ! grep -q 'NOT explained' explained.txt ||
     { echo "FAIL: $f was affected: a gap or SAFE no machine stall explains"; exit 1; }
