@@ -26,6 +26,7 @@ add_test(NAME stack_stall_explain
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stall_explain_test.sh
                  $<TARGET_FILE:digitus-stack-stall-watch>)
 set_tests_properties(stack_stall_explain PROPERTIES LABELS "unit" TIMEOUT 30)
+digitus_label_needs(unit digitus-stack-stall-watch)
 
 if(NOT (DIGITUS_WITH_FASTDDS AND DIGITUS_WITH_CYCLONEDDS))
   message(STATUS "stack: multi-process tests need both vendors; only unit tests added")
