@@ -48,7 +48,8 @@ kill -TERM "$PL"; wait "$PL"
 grep "finger .*: mode" gw.log
 safe_lines middle > judged.txt || exit 1
 # When the kill and the restart were, on the plant's tick grid (to read the stalls by).
-awk -v t0="$(sed -n 's/.*wall clock: tick 0 due at \([0-9]*\) ns.*/\1/p' plant.log)" -v k="$KILL_UP" -v s="$START_UP" \
+T0=$(plant_t0) || exit 1
+awk -v t0="$T0" -v k="$KILL_UP" -v s="$START_UP" \
   'BEGIN { printf "kill -9 at tick %d, restart at tick %d (+-1)\n", (k * 1e9 - t0) / 1e7, (s * 1e9 - t0) / 1e7 }'
 stall_judge middle judged.txt  # middle never SAFE but where a machine stall explains it
 

@@ -4,6 +4,7 @@
 # log is plant.log (it logs when its tick 0 was due: the grid of every later tick).
 #
 #   stall_watch_start TS        the watch (SCHED_FIFO 99 per CPU when root) for the run
+#   plant_t0                    CLOCK_MONOTONIC ns at which the plant's tick 0 was due
 #   safe_lines FINGER           "safe K" for every SAFE transition of FINGER in gw.log
 #   stall_judge FINGER FILE     stops the watch; every "gap K" / "safe K" line of FILE must be
 #                               explained by a machine stall (launch::miss_in_stall,
@@ -13,6 +14,13 @@ stall_watch_start() {
   start stalls.log "$STALL_WATCH" watch --ts "$STALL_TS" --out stalls.txt
   SW=$LAST
   wait_for_line stalls.log "watching" 10 || exit 1
+}
+
+plant_t0() {
+  local t0
+  t0=$(sed -n 's/.*wall clock: tick 0 due at \([0-9]*\) ns.*/\1/p' plant.log)
+  [[ -n $t0 ]] || { echo "FAIL: the plant did not log its tick grid" >&2; exit 1; }
+  echo "$t0"
 }
 
 safe_lines() {
@@ -27,8 +35,7 @@ safe_lines() {
 stall_judge() {
   local f=$1 judged=$2 t0
   kill -TERM "$SW"; wait "$SW" || { echo "FAIL: the stall watch failed"; exit 1; }
-  t0=$(sed -n 's/.*wall clock: tick 0 due at \([0-9]*\) ns.*/\1/p' plant.log)
-  [[ -n $t0 ]] || { echo "FAIL: the plant did not log its tick grid"; exit 1; }
+  t0=$(plant_t0) || exit 1
   "$STALL_WATCH" explain --stalls stalls.txt --t0-ns "$t0" --ts "$STALL_TS" < "$judged" > explained.txt ||
     { echo "FAIL: stall explain failed"; exit 1; }
   grep -v ': explained' explained.txt
