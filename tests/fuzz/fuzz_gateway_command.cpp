@@ -227,6 +227,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       default: {  // time passes; deadline supervision and the lockstep question
         const std::uint8_t b = in.u8();
         now += (b < 128) ? ts_ns * b / 16 : static_cast<std::uint64_t>(b) * ts_ns;
+        (void)core.watching(now);
         (void)core.check_deadlines(now);
         (void)core.ready(now);
         check.invariants(check.snapshot());

@@ -232,6 +232,56 @@ TEST_CASE("a late command answers its tick - the deadline moves to the next tick
   }
 }
 
+TEST_CASE("a gateway that did not run (a machine stall) does not count that time") {
+  // The loop steps every Ts/4; then nothing runs for 5 Ts (the whole machine stopped, the
+  // controller with it). Times worked by hand: tick 1's sample at t1, the stall from t1 to
+  // t1 + 5 Ts; the watchdog counts only Ts/2 of it, so the 2 Ts deadline ends at t1 + 6.5 Ts.
+  Rig r;
+  const std::uint64_t q = kTsNs / 4;
+  auto watch_to = [&](std::uint64_t until) {  // the executor's steps, every Ts/4
+    int n = 0;
+    for (std::uint64_t t = r.now + q; t <= until; t += q) {
+      CHECK(r.core.watching(t) == 0);
+      n += r.core.check_deadlines(t);
+    }
+    r.now = until;
+    return n;
+  };
+  CHECK(r.core.watching(r.now) == 0);  // the first call: nothing to compare with
+  r.encoder(0);
+  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
+  CHECK(watch_to(r.now + kTsNs) == 0);
+  const std::uint64_t t1 = r.now;
+  r.encoder(1);  // tick 1 due; then the stall
+  r.now = t1 + 5 * kTsNs;
+  CHECK(r.core.watching(r.now) == 45'000'000);  // 5 Ts - Ts/2
+  CHECK(r.core.check_deadlines(r.now) == 0);    // 0.5 Ts counted of the 2 Ts
+  CHECK(r.core.mode(3) == FingerMode::kActive);
+  CHECK(r.core.blind_gaps() == 1);
+  CHECK(r.core.blind_ns() == 45'000'000);
+  SECTION("the controller answers once it runs again: no miss") {
+    r.now += kTsNs / 10;
+    CHECK(r.core.watching(r.now) == 0);
+    CHECK(r.cmd(3, 1, 41.0) == Verdict::kAccepted);
+    CHECK(watch_to(t1 + 20 * kTsNs) == 0);
+    CHECK(r.core.counters(3).deadline_misses == 0);
+    CHECK(r.act(3) == 41.0);
+  }
+  SECTION("a controller that died is SAFE at t1 + 6.5 Ts, not later") {
+    CHECK(watch_to(t1 + 6 * kTsNs + kTsNs / 2) == 0);
+    CHECK(r.core.mode(3) == FingerMode::kActive);
+    CHECK(r.core.watching(r.now + 1) == 0);
+    CHECK(r.core.check_deadlines(r.now + 1) == 1);
+    CHECK(r.core.safe_cause(3) == gateway::SafeCause::kDeadline);
+  }
+  SECTION("a gap of Ts/2 is the promised cadence: nothing credited") {
+    CHECK(r.core.watching(r.now + kTsNs / 2) == 0);
+    CHECK(r.core.watching(r.now + kTsNs / 2 + kTsNs / 2 + 1) == 1);  // 1 ns beyond it
+    CHECK(r.core.watching(r.now) == 0);  // time never runs back
+    CHECK(r.core.blind_gaps() == 2);
+  }
+}
+
 TEST_CASE("a late command from another writer answers nothing") {
   Rig r;
   const std::uint64_t t0 = behind_by_two_ticks(r);  // owner: id 7

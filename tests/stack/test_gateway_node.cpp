@@ -184,6 +184,42 @@ TEST_CASE("gateway node - wall mode - a silent controller is SAFE at the first c
   CHECK(first_safe_status_ns == first_zero_ns);
 }
 
+TEST_CASE("gateway node - wall mode - a step that comes 4 Ts late is no deadline miss") {
+  // The node steps every Ts/4, then not for 40 ms after tick 5's sample (a machine stall:
+  // the controller's command for tick 5 comes with the next step). Without the blind-time
+  // rule (GatewayCore::watching) tick 5 would be 4 Ts old: SAFE.
+  bus::Participant p = fake(203);
+  gateway::GatewayConfig cfg;
+  cfg.active = {false, true, false, false, false, false};
+  gateway::GatewayNodeOptions opt;
+  opt.verbose = false;
+  gateway::GatewayNode node(p, cfg, opt);
+  bus::Writer<bus::EncoderSample> enc(p);
+  bus::Writer<bus::MotorCommand> cmd(p);
+  std::uint64_t now = 1'000'000'000;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    bus::EncoderSample e;
+    e.tick = k;
+    REQUIRE(enc.write(e) == bus::WriteStatus::kOk);
+    node.spin_once(now);
+    if (k == 5) now += 40'000'000;  // the stall: no step, no command
+    bus::MotorCommand c;
+    c.tick = k;
+    c.duty_pct = 10.0;
+    c.finger = 1;
+    c.seq = k + 1;
+    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    node.spin_once(now + 100'000);
+    for (int q = 1; q < 4; ++q) node.spin_once(now + q * 2'500'000);
+    now += 10'000'000;
+  }
+  CHECK(node.core().counters(1).deadline_misses == 0);
+  CHECK(node.core().counters(1).safe_transitions == 0);
+  CHECK(node.core().mode(1) == gateway::FingerMode::kActive);
+  CHECK(node.core().blind_gaps() == 1);
+  CHECK(node.core().blind_ns() == 40'100'000 - 5'000'000);  // the gap less Ts/2
+}
+
 TEST_CASE("gateway config file - values applied - errors name file - line and key") {
   const std::string path = std::string(DIGITUS_BINARY_DIR) + "/test_gateway_cfg.yaml";
   {

@@ -281,6 +281,25 @@ void GatewayCore::on_estop(bool engaged) noexcept {
   }
 }
 
+std::uint64_t GatewayCore::watching(std::uint64_t now_ns) noexcept {
+  const auto period = static_cast<std::uint64_t>(std::llround(config_.ts_s * 0.5e9));  // Ts/2
+  std::uint64_t blind = 0;
+  if (watched_ns_ != 0 && now_ns > watched_ns_ + period) blind = now_ns - watched_ns_ - period;
+  if (now_ns > watched_ns_) watched_ns_ = now_ns;
+  if (blind == 0) return 0;
+  ++blind_gaps_;
+  blind_ns_ += blind;
+  if (blind > blind_max_ns_) blind_max_ns_ = blind;
+  // Every time a deadline or a wait runs from moves later by the blind time.
+  for (FingerSlot& s : fingers_)
+    if (s.pending) s.pending_since_ns += blind;
+  for (Sample& m : samples_)
+    if (m.set) m.ns += blind;
+  tick_start_ns_ += blind;
+  start_ns_ += blind;
+  return blind;
+}
+
 int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {
   if (!started_) return 0;
   const double deadline_s = config_.mode == ClockMode::kLockstep

@@ -339,6 +339,16 @@ void GatewayNode::send_actuation(std::uint64_t now_ns) noexcept {
 void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   const bool lockstep = core_.config().mode == ClockMode::kLockstep;
   bool changed = false;
+  // First: a gap since the last step (the executor steps at least every Ts/4) is time this
+  // gateway did not run; no deadline counts it (GatewayCore::watching, docs/gateway.md).
+  const GatewayConfig& cfg = core_.config();
+  const double half_ts_ns = cfg.ts_s * 0.5e9;
+  if (const std::uint64_t blind = core_.watching(now_ns);
+      options_.verbose && static_cast<double>(blind) > cfg.deadline_ts * cfg.ts_s * 1e9)
+    node::logf("[%s] did not run for %.1f ms before tick %llu's step (off the CPU or a machine "
+               "stall): the deadlines do not count it\n",
+               options_.name.c_str(), (static_cast<double>(blind) + half_ts_ns) / 1e6,
+               static_cast<unsigned long long>(core_.tick()));
   bus::EmergencyStop es;
   if (estop_.take_new(es)) {
     core_.on_estop(es.engaged);
@@ -527,10 +537,17 @@ int GatewayNode::run(const node::StopFlag& stop) {
   const node::StepStats::Summary st = exec_.step_stats().summary();
   node::logf(
       "[%s] stopped at tick %llu: actuations %llu, state->actuation p50 %.1f us p99 %.1f "
-      "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us\n",
+      "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us; not running "
+      "(a gap > Ts/2 between steps) %llu times, longest gap %.1f ms, %.1f ms not counted by "
+      "the deadlines\n",
       options_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
       static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
-      static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us, st.p99_us);
+      static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us, st.p99_us,
+      static_cast<unsigned long long>(core_.blind_gaps()),
+      core_.blind_gaps() > 0
+          ? (static_cast<double>(core_.blind_max_ns()) + core_.config().ts_s * 0.5e9) / 1e6
+          : 0.0,
+      static_cast<double>(core_.blind_ns()) / 1e6);
   return 0;
 }
 

@@ -97,6 +97,19 @@ class GatewayCore {
   /// then runs from the sample of the first tick after k. Returns how many fingers
   /// went SAFE now. Call on every encoder sample and on a timer of at most Ts / 2.
   int check_deadlines(std::uint64_t now_ns) noexcept;
+  /// The caller (the gateway's loop) runs at now_ns, at least every Ts / 2 by the contract
+  /// of check_deadlines. A longer gap since the last call is time the gateway was not
+  /// running (off the CPU, or the whole machine stopped: a hypervisor, an SMI): no deadline
+  /// counts that blind time beyond Ts / 2, since the supervisor could neither see nor act
+  /// and, in a machine stall, the controllers it watches were stopped with it. A controller
+  /// that died then goes SAFE deadline_ts * Ts after the gateway runs again, at most. Call
+  /// first thing on every wake-up, before the samples and commands it brings. Returns the
+  /// blind time credited now (0: no gap).
+  std::uint64_t watching(std::uint64_t now_ns) noexcept;
+  /// Gaps watching() credited, and their total and largest length.
+  [[nodiscard]] std::uint64_t blind_gaps() const { return blind_gaps_; }
+  [[nodiscard]] std::uint64_t blind_ns() const { return blind_ns_; }
+  [[nodiscard]] std::uint64_t blind_max_ns() const { return blind_max_ns_; }
   /// Lockstep: true when every active finger has its command for the current tick, or is
   /// SAFE and was waited for one deadline since the tick's encoder sample. An ACTIVE finger
   /// blocks until its command or its deadline (check_deadlines); a finger that never sent a
@@ -167,6 +180,8 @@ class GatewayCore {
   std::uint32_t epoch_ = 0;
   std::uint64_t epoch_changes_ = 0;
   std::uint64_t invalid_unknown_finger_ = 0;
+  std::uint64_t watched_ns_ = 0;  ///< the last watching() call (0: none yet)
+  std::uint64_t blind_gaps_ = 0, blind_ns_ = 0, blind_max_ns_ = 0;
 };
 
 }  // namespace digitus::gateway
