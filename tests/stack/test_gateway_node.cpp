@@ -19,6 +19,43 @@ bus::ReaderOptions<bus::Actuation> all_actuations() {
   o.queue_depth = 1024;
   return o;
 }
+// A wall-mode gateway over the fake bus, stepped as run() steps it at 100 Hz.
+struct WallRig {
+  WallRig(int domain, std::array<bool, 6> active)
+      : p(fake(domain)), node(p, config(active), quiet()), enc(p), cmd(p) {}
+  static gateway::GatewayConfig config(std::array<bool, 6> active) {
+    gateway::GatewayConfig c;
+    c.active = active;
+    return c;
+  }
+  static gateway::GatewayNodeOptions quiet() {
+    gateway::GatewayNodeOptions o;
+    o.verbose = false;
+    return o;
+  }
+  void encoder(std::uint64_t k) {
+    bus::EncoderSample e;
+    e.tick = k;
+    REQUIRE(enc.write(e) == bus::WriteStatus::kOk);
+  }
+  void command(std::uint8_t finger, std::uint64_t k, std::uint64_t seq) {
+    bus::MotorCommand c;
+    c.tick = k;
+    c.duty_pct = 10.0;
+    c.finger = finger;
+    c.seq = seq;
+    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+  }
+  /// The step that takes the commands (100 us after the tick's), then the checks every Ts/4.
+  void rest_of_tick(std::uint64_t tick_ns) {
+    node.spin_once(tick_ns + 100'000);
+    for (int q = 1; q < 4; ++q) node.spin_once(tick_ns + q * 2'500'000);
+  }
+  bus::Participant p;
+  gateway::GatewayNode node;
+  bus::Writer<bus::EncoderSample> enc;
+  bus::Writer<bus::MotorCommand> cmd;
+};
 bus::ReaderOptions<bus::FingerState> all_states() {
   bus::ReaderOptions<bus::FingerState> o;
   o.queue_depth = 1024;
@@ -118,40 +155,24 @@ TEST_CASE("gateway node - states out - validated actuation out - rogue values ne
 }
 
 TEST_CASE("gateway node - wall mode - a silent controller is SAFE at the first check past 2 Ts") {
-  bus::Participant p = fake(202);
-  gateway::GatewayConfig cfg;
-  cfg.active = {true, true, false, false, false, false};
-  gateway::GatewayNodeOptions opt;
-  opt.verbose = false;
-  gateway::GatewayNode node(p, cfg, opt);
-  bus::Writer<bus::EncoderSample> enc(p);
-  bus::Writer<bus::MotorCommand> cmd(p);
-  bus::Reader<bus::Actuation> act(p, all_actuations());
+  WallRig r(202, {true, true, false, false, false, false});
+  gateway::GatewayNode& node = r.node;
+  bus::Reader<bus::Actuation> act(r.p, all_actuations());
   bus::ReaderOptions<bus::GatewayStatus> so;
   so.queue_depth = 1024;
-  bus::Reader<bus::GatewayStatus> status(p, so);
+  bus::Reader<bus::GatewayStatus> status(r.p, so);
   std::uint64_t now = 1'000'000'000;
   std::uint64_t seq = 0;
   std::uint64_t last_thumb_ns = 0;
   for (std::uint64_t k = 0; k < 10; ++k) {
-    bus::EncoderSample e;
-    e.tick = k;
-    REQUIRE(enc.write(e) == bus::WriteStatus::kOk);
+    r.encoder(k);
     node.spin_once(now);
-    bus::MotorCommand c;
-    c.tick = k;
-    c.duty_pct = 10.0;
-    c.finger = 1;  // index: every tick
-    c.seq = ++seq;
-    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
-    if (k < 4) {  // thumb's controller dies after tick 3
-      c.finger = 0;
-      REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
+    r.command(1, k, ++seq);  // index: every tick
+    if (k < 4) {             // thumb's controller dies after tick 3
+      r.command(0, k, seq);
       last_thumb_ns = now;
     }
-    node.spin_once(now + 100'000);
-    // Checks every Ts/4 between ticks, as run() does.
-    for (int q = 1; q < 4; ++q) node.spin_once(now + q * 2'500'000);
+    r.rest_of_tick(now);  // checks every Ts/4 between ticks, as run() does
     now += 10'000'000;
   }
   bus::Actuation a;
@@ -188,36 +209,22 @@ TEST_CASE("gateway node - wall mode - a step that comes 4 Ts late is no deadline
   // The node steps every Ts/4, then not for 40 ms after tick 5's sample (a machine stall:
   // the controller's command for tick 5 comes with the next step). Without the blind-time
   // rule (GatewayCore::watching) tick 5 would be 4 Ts old: SAFE.
-  bus::Participant p = fake(203);
-  gateway::GatewayConfig cfg;
-  cfg.active = {false, true, false, false, false, false};
-  gateway::GatewayNodeOptions opt;
-  opt.verbose = false;
-  gateway::GatewayNode node(p, cfg, opt);
-  bus::Writer<bus::EncoderSample> enc(p);
-  bus::Writer<bus::MotorCommand> cmd(p);
+  WallRig r(203, {false, true, false, false, false, false});
   std::uint64_t now = 1'000'000'000;
   for (std::uint64_t k = 0; k < 10; ++k) {
-    bus::EncoderSample e;
-    e.tick = k;
-    REQUIRE(enc.write(e) == bus::WriteStatus::kOk);
-    node.spin_once(now);
+    r.encoder(k);
+    r.node.spin_once(now);
     if (k == 5) now += 40'000'000;  // the stall: no step, no command
-    bus::MotorCommand c;
-    c.tick = k;
-    c.duty_pct = 10.0;
-    c.finger = 1;
-    c.seq = k + 1;
-    REQUIRE(cmd.write(c) == bus::WriteStatus::kOk);
-    node.spin_once(now + 100'000);
-    for (int q = 1; q < 4; ++q) node.spin_once(now + q * 2'500'000);
+    r.command(1, k, k + 1);
+    r.rest_of_tick(now);
     now += 10'000'000;
   }
-  CHECK(node.core().counters(1).deadline_misses == 0);
-  CHECK(node.core().counters(1).safe_transitions == 0);
-  CHECK(node.core().mode(1) == gateway::FingerMode::kActive);
-  CHECK(node.core().blind_gaps() == 1);
-  CHECK(node.core().blind_ns() == 40'100'000 - 5'000'000);  // the gap less Ts/2
+  const gateway::GatewayCore& core = r.node.core();
+  CHECK(core.counters(1).deadline_misses == 0);
+  CHECK(core.counters(1).safe_transitions == 0);
+  CHECK(core.mode(1) == gateway::FingerMode::kActive);
+  CHECK(core.blind_gaps() == 1);
+  CHECK(core.blind_ns() == 40'100'000 - 5'000'000);  // the gap less Ts/2
 }
 
 TEST_CASE("gateway config file - values applied - errors name file - line and key") {
