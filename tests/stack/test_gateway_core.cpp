@@ -254,11 +254,12 @@ TEST_CASE("a gateway that did not run (a machine stall) does not count that time
   const std::uint64_t t1 = r.now;
   r.encoder(1);  // tick 1 due; then the stall
   r.now = t1 + 5 * kTsNs;
-  CHECK(r.core.watching(r.now) == 45'000'000);  // 5 Ts - Ts/2
+  CHECK(r.core.watching(r.now) == 50'000'000);  // the gap: 5 Ts
   CHECK(r.core.check_deadlines(r.now) == 0);    // 0.5 Ts counted of the 2 Ts
   CHECK(r.core.mode(3) == FingerMode::kActive);
   CHECK(r.core.blind_gaps() == 1);
-  CHECK(r.core.blind_ns() == 45'000'000);
+  CHECK(r.core.blind_ns() == 45'000'000);  // credited: 5 Ts - Ts/2
+  CHECK(r.core.longest_gap_ns() == 50'000'000);
   SECTION("the controller answers once it runs again: no miss") {
     r.now += kTsNs / 10;
     CHECK(r.core.watching(r.now) == 0);
@@ -276,9 +277,11 @@ TEST_CASE("a gateway that did not run (a machine stall) does not count that time
   }
   SECTION("a gap of Ts/2 is the promised cadence: nothing credited") {
     CHECK(r.core.watching(r.now + kTsNs / 2) == 0);
-    CHECK(r.core.watching(r.now + kTsNs / 2 + kTsNs / 2 + 1) == 1);  // 1 ns beyond it
+    CHECK(r.core.watching(r.now + kTsNs / 2 + kTsNs / 2 + 1) == kTsNs / 2 + 1);  // 1 ns beyond
     CHECK(r.core.watching(r.now) == 0);  // time never runs back
     CHECK(r.core.blind_gaps() == 2);
+    CHECK(r.core.blind_ns() == 45'000'001);  // 1 ns credited
+    CHECK(r.core.longest_gap_ns() == 50'000'000);
   }
 }
 

@@ -225,6 +225,7 @@ TEST_CASE("gateway node - wall mode - a step that comes 4 Ts late is no deadline
   CHECK(core.mode(1) == gateway::FingerMode::kActive);
   CHECK(core.blind_gaps() == 1);
   CHECK(core.blind_ns() == 40'100'000 - 5'000'000);  // the gap less Ts/2
+  CHECK(core.longest_gap_ns() == 40'100'000);
 }
 
 TEST_CASE("gateway config file - values applied - errors name file - line and key") {

@@ -283,13 +283,13 @@ void GatewayCore::on_estop(bool engaged) noexcept {
 
 std::uint64_t GatewayCore::watching(std::uint64_t now_ns) noexcept {
   const auto period = static_cast<std::uint64_t>(std::llround(config_.ts_s * 0.5e9));  // Ts/2
-  std::uint64_t blind = 0;
-  if (watched_ns_ != 0 && now_ns > watched_ns_ + period) blind = now_ns - watched_ns_ - period;
+  const std::uint64_t gap = watched_ns_ != 0 && now_ns > watched_ns_ ? now_ns - watched_ns_ : 0;
   if (now_ns > watched_ns_) watched_ns_ = now_ns;
-  if (blind == 0) return 0;
+  if (gap <= period) return 0;
+  const std::uint64_t blind = gap - period;
   ++blind_gaps_;
   blind_ns_ += blind;
-  if (blind > blind_max_ns_) blind_max_ns_ = blind;
+  if (gap > longest_gap_ns_) longest_gap_ns_ = gap;
   // Every time a deadline or a wait runs from moves later by the blind time.
   for (FingerSlot& s : fingers_)
     if (s.pending) s.pending_since_ns += blind;
@@ -297,7 +297,7 @@ std::uint64_t GatewayCore::watching(std::uint64_t now_ns) noexcept {
     if (m.set) m.ns += blind;
   tick_start_ns_ += blind;
   start_ns_ += blind;
-  return blind;
+  return gap;
 }
 
 int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {

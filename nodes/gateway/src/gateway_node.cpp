@@ -341,13 +341,12 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   bool changed = false;
   // First: a gap since the last step (the executor steps at least every Ts/4) is time this
   // gateway did not run; no deadline counts it (GatewayCore::watching, docs/gateway.md).
-  const GatewayConfig& cfg = core_.config();
-  const double half_ts_ns = cfg.ts_s * 0.5e9;
-  if (const std::uint64_t blind = core_.watching(now_ns);
-      options_.verbose && static_cast<double>(blind) > cfg.deadline_ts * cfg.ts_s * 1e9)
+  if (const std::uint64_t gap = core_.watching(now_ns);
+      options_.verbose &&
+      static_cast<double>(gap) > core_.config().deadline_ts * core_.config().ts_s * 1e9)
     node::logf("[%s] did not run for %.1f ms before tick %llu's step (off the CPU or a machine "
                "stall): the deadlines do not count it\n",
-               options_.name.c_str(), (static_cast<double>(blind) + half_ts_ns) / 1e6,
+               options_.name.c_str(), static_cast<double>(gap) / 1e6,
                static_cast<unsigned long long>(core_.tick()));
   bus::EmergencyStop es;
   if (estop_.take_new(es)) {
@@ -544,10 +543,7 @@ int GatewayNode::run(const node::StopFlag& stop) {
       static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
       static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us, st.p99_us,
       static_cast<unsigned long long>(core_.blind_gaps()),
-      core_.blind_gaps() > 0
-          ? (static_cast<double>(core_.blind_max_ns()) + core_.config().ts_s * 0.5e9) / 1e6
-          : 0.0,
-      static_cast<double>(core_.blind_ns()) / 1e6);
+      static_cast<double>(core_.longest_gap_ns()) / 1e6, static_cast<double>(core_.blind_ns()) / 1e6);
   return 0;
 }
 

@@ -104,12 +104,13 @@ class GatewayCore {
   /// and, in a machine stall, the controllers it watches were stopped with it. A controller
   /// that died then goes SAFE deadline_ts * Ts after the gateway runs again, at most. Call
   /// first thing on every wake-up, before the samples and commands it brings. Returns the
-  /// blind time credited now (0: no gap).
+  /// gap since the last call when it was longer than Ts / 2 (0: none).
   std::uint64_t watching(std::uint64_t now_ns) noexcept;
-  /// Gaps watching() credited, and their total and largest length.
+  /// Gaps longer than Ts / 2 watching() saw, the time it credited for them in all (each gap
+  /// less Ts / 2), and the longest gap.
   [[nodiscard]] std::uint64_t blind_gaps() const { return blind_gaps_; }
   [[nodiscard]] std::uint64_t blind_ns() const { return blind_ns_; }
-  [[nodiscard]] std::uint64_t blind_max_ns() const { return blind_max_ns_; }
+  [[nodiscard]] std::uint64_t longest_gap_ns() const { return longest_gap_ns_; }
   /// Lockstep: true when every active finger has its command for the current tick, or is
   /// SAFE and was waited for one deadline since the tick's encoder sample. An ACTIVE finger
   /// blocks until its command or its deadline (check_deadlines); a finger that never sent a
@@ -181,7 +182,7 @@ class GatewayCore {
   std::uint64_t epoch_changes_ = 0;
   std::uint64_t invalid_unknown_finger_ = 0;
   std::uint64_t watched_ns_ = 0;  ///< the last watching() call (0: none yet)
-  std::uint64_t blind_gaps_ = 0, blind_ns_ = 0, blind_max_ns_ = 0;
+  std::uint64_t blind_gaps_ = 0, blind_ns_ = 0, longest_gap_ns_ = 0;
 };
 
 }  // namespace digitus::gateway
