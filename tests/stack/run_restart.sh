@@ -49,8 +49,8 @@ grep "finger .*: mode" gw.log
 safe_lines middle > judged.txt || exit 1
 # When the kill and the restart were, on the plant's tick grid (to read the stalls by).
 T0=$(plant_t0) || exit 1
-awk -v t0="$T0" -v k="$KILL_UP" -v s="$START_UP" \
-  'BEGIN { printf "kill -9 at tick %d, restart at tick %d (+-1)\n", (k * 1e9 - t0) / 1e7, (s * 1e9 - t0) / 1e7 }'
+awk -v t0="$T0" -v k="$KILL_UP" -v s="$START_UP" -v ts="$STALL_TS" \
+  'BEGIN { printf "kill -9 at tick %d, restart at tick %d (+-1)\n", (k * 1e9 - t0) / (ts * 1e9), (s * 1e9 - t0) / (ts * 1e9) }'
 stall_judge middle judged.txt  # middle never SAFE but where a machine stall explains it
 
 SAFE_TICK=$(grep "finger index: mode 1 -> 2" gw.log | head -1 | grep -o 'at tick [0-9]*' | grep -o '[0-9]*$')
