@@ -246,6 +246,7 @@ TEST_CASE("a storm is capped at max_dumps, the rest counted", "[flight]") {
   o.capacity = 32;
   o.after = 2;
   o.max_dumps = 3;
+  o.refill_ticks = 0;  // no refill: max_dumps per run
   FlightRecorder r("finger", o);
   for (std::uint64_t k = 0; k < 100; ++k) {
     r.mark(k, Hop::kStepEnd, k);
@@ -262,6 +263,59 @@ TEST_CASE("a storm is capped at max_dumps, the rest counted", "[flight]") {
   CHECK(s["suppressed"] == 7);
   CHECK(s["node"] == "finger");
   CHECK_FALSE(s.contains("ticks"));
+}
+
+TEST_CASE("the dump budget refills one dump per refill_ticks, and does not save up", "[flight]") {
+  Capture cap;
+  FlightRecorderOptions o;
+  o.capacity = 32;
+  o.after = 2;
+  o.max_dumps = 2;
+  o.refill_ticks = 50;
+  FlightRecorder r("controllers", o);
+  // An incident every 10 ticks for 300 ticks, then quiet, then three more at 1000, 1010, 1020.
+  for (std::uint64_t k = 0; k <= 1100; ++k) {
+    r.mark(k, Hop::kStepEnd, k);
+    if ((k < 300 && k % 10 == 0) || k == 1000 || k == 1010 || k == 1020) r.incident(k, "late", k);
+    r.poll(k, &cap.sink);
+  }
+  r.flush(&cap.sink);
+  // Two in a row (0, 10), then one each time 50 more ticks have passed (50, 100, ... 250);
+  // the 700 quiet ticks refill the bucket to its size, 2, not more: 1000 and 1010, not 1020.
+  const std::vector<int> want = {0, 10, 50, 100, 150, 200, 250, 1000, 1010};
+  const auto lines = cap.lines();
+  REQUIRE(lines.size() == want.size() + 1);
+  for (std::size_t i = 0; i < want.size(); ++i)
+    CHECK(parse_dump(lines[i])["incident"]["tick"] == want[i]);
+  CHECK(r.dumps() == want.size());
+  CHECK(r.suppressed() == 33 - want.size());
+  CHECK(parse_dump(lines.back())["suppressed"] == 33 - want.size());
+}
+
+TEST_CASE("ticks that restart from 0 restart the dump budget's refill count", "[flight]") {
+  Capture cap;
+  FlightRecorderOptions o;
+  o.capacity = 32;
+  o.after = 2;
+  o.max_dumps = 1;
+  o.refill_ticks = 100;
+  FlightRecorder r("gateway", o);
+  for (std::uint64_t k = 5000; k < 5010; ++k) r.mark(k, Hop::kStepEnd, k);
+  r.incident(5000, "late", 5000);  // uses the one dump
+  r.poll(5009, &cap.sink);
+  // The plant restarts: ticks count from 0 again. Tick 50 is not 100 ticks after anything.
+  for (std::uint64_t k = 0; k <= 200; ++k) {
+    r.mark(k, Hop::kStepEnd, k);
+    if (k == 50 || k == 120 || k == 160) r.incident(k, "late", k);
+    r.poll(k, &cap.sink);
+  }
+  // 50 restarts the count and is suppressed; 120 is 70 ticks after it (suppressed); 160 is
+  // 110 after it: a refill, dumped.
+  const auto lines = cap.lines();
+  REQUIRE(lines.size() == 2);
+  CHECK(parse_dump(lines[0])["incident"]["tick"] == 5000);
+  CHECK(parse_dump(lines[1])["incident"]["tick"] == 160);
+  CHECK(r.suppressed() == 2);
 }
 
 TEST_CASE("the dump is one JSON line with exactly the recorded ticks and figures", "[flight]") {

@@ -117,6 +117,7 @@ FlightRecorder::FlightRecorder(std::string_view node, const FlightRecorderOption
   ring_.resize(options_.capacity);
   line_.resize(kLineBytes);
   prev_rusage_ = read_rusage();
+  tokens_ = options_.max_dumps;
 }
 
 FlightRecorder::Slot* FlightRecorder::slot_for(std::uint64_t tick) noexcept {
@@ -211,6 +212,24 @@ void FlightRecorder::Pending::merge(std::uint64_t k, const char* cause) noexcept
   }
 }
 
+void FlightRecorder::refill(std::uint64_t tick) noexcept {
+  // Ticks that went backwards (a restarted plant counts from 0 again) restart the count.
+  if (!have_refill_ || tick < refill_from_) {
+    have_refill_ = true;
+    refill_from_ = tick;
+    return;
+  }
+  if (options_.refill_ticks == 0 || tokens_ >= options_.max_dumps) {
+    refill_from_ = tick;  // a full bucket does not save up
+    return;
+  }
+  const std::uint64_t n = (tick - refill_from_) / options_.refill_ticks;
+  if (n == 0) return;
+  const std::uint64_t room = options_.max_dumps - tokens_;
+  tokens_ += static_cast<std::size_t>(std::min(n, room));
+  refill_from_ += n * options_.refill_ticks;
+}
+
 void FlightRecorder::incident(std::uint64_t tick, const char* cause, std::uint64_t t_ns) noexcept {
   char text[kMaxCause + 1];
   copy_json_safe(text, sizeof text, cause ? std::string_view(cause) : std::string_view("?"));
@@ -221,11 +240,12 @@ void FlightRecorder::incident(std::uint64_t tick, const char* cause, std::uint64
       return;
     }
   }
-  const std::size_t pending = (armed_.on ? 1 : 0) + (next_.on ? 1 : 0);
-  if (dumps_ + pending >= options_.max_dumps || next_.on) {
+  refill(tick);
+  if (tokens_ == 0 || next_.on) {
     ++suppressed_;  // a storm: the dump budget (or the queue) is used up
     return;
   }
+  --tokens_;
   (armed_.on ? next_ : armed_).start(tick, text, t_ns);
 }
 

@@ -67,7 +67,12 @@ struct FlightRecorderOptions {
   /// Ticks before the incident in a dump (at most capacity - after - 1 are still in the ring
   /// when the dump is written). Keeps a dump line well below 64 KiB.
   std::size_t before = 64;
-  std::size_t max_dumps = 20;  ///< dumps per run; later incidents are only counted
+  /// The dump budget, a token bucket: up to max_dumps dumps in a row, and one more for every
+  /// refill_ticks ticks since (0: never, max_dumps per run). Incidents with the budget used up
+  /// are only counted. 1000 ticks is 1 s at 1 kHz: a storm writes at most one dump line
+  /// (< 64 KiB) per second per node, and an incident late in a long run still gets its dump.
+  std::size_t max_dumps = 20;
+  std::uint64_t refill_ticks = 1000;
 };
 
 /// The recorder of one node process. Dumps on the node's log (a LogSink: the loop never waits
@@ -104,8 +109,8 @@ class FlightRecorder {
   void record_rusage(std::uint64_t tick, const RusageDelta& delta, std::uint64_t t_ns) noexcept;
   /// Arms a dump of the window around `tick`. Incidents within `after` ticks of an armed
   /// one merge into its dump (counted, distinct causes listed); one later than that is queued
-  /// and armed once the first dump is written. Past max_dumps (or with a dump armed and one
-  /// queued), incidents are only counted (suppressed()).
+  /// and armed once the first dump is written. With the dump budget used up (max_dumps,
+  /// refill_ticks) or a dump armed and one queued, incidents are only counted (suppressed()).
   void incident(std::uint64_t tick, const char* cause, std::uint64_t t_ns) noexcept;
   /// Writes the armed dump once `after` ticks have passed since its incident. Call once per
   /// tick; without an armed incident it is a single comparison. A dump formats ~100 ticks
@@ -149,6 +154,7 @@ class FlightRecorder {
   };
 
   Slot* slot_for(std::uint64_t tick) noexcept;
+  void refill(std::uint64_t tick) noexcept;  // the dump budget at tick `tick`
   bool format_dump(const Pending& inc, std::uint64_t from, std::uint64_t to) noexcept;
   void dump(std::uint64_t to_tick, LogSink* out) noexcept;
 
@@ -167,6 +173,10 @@ class FlightRecorder {
   Pending next_;   // one that came after armed_'s window before that dump was written
   std::size_t dumps_ = 0;
   std::uint64_t suppressed_ = 0;
+  // The dump budget: tokens left, and the tick from which the next refill counts.
+  std::size_t tokens_ = 0;
+  bool have_refill_ = false;
+  std::uint64_t refill_from_ = 0;
 };
 
 }  // namespace digitus::node
