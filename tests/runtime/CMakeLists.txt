@@ -8,7 +8,7 @@ digitus_add_catch_test(test_realtime
 
 digitus_add_catch_test(test_flight_recorder
   SOURCES test_flight_recorder.cpp
-  LIBS digitus::node_runtime nlohmann_json::nlohmann_json
+  LIBS digitus::node_runtime nlohmann_json::nlohmann_json digitus_test_support
   LABELS unit)
 
 # Its own executable: it replaces malloc to count allocations.

@@ -1,5 +1,5 @@
 // The flight recorder (nodes/runtime/flight_recorder.hpp): ring wrap, last value and count per
-// hop, the dump `after` ticks after an incident, merging, the dump cap, and the dump line as
+// hop, the dump `after` ticks after an incident, merging, the dump budget, and the dump line as
 // JSON holding exactly the ticks and figures the test recorded.
 #include <algorithm>
 #include <cstdio>
@@ -11,6 +11,7 @@
 
 #include "digitus/common/error.hpp"
 #include "digitus/node/flight_recorder.hpp"
+#include "log_capture.hpp"
 
 using digitus::node::FlightRecorder;
 using digitus::node::FlightRecorderOptions;
@@ -19,36 +20,7 @@ using nlohmann::json;
 
 namespace {
 
-// A temporary file the recorder's dumps go to through a LogSink, as a node's log does;
-// lines() waits for the sink's writer thread and reads back what the file holds.
-struct Capture {
-  struct File {
-    std::FILE* f = std::tmpfile();
-    ~File() {
-      if (f) std::fclose(f);
-    }
-  } file;  // declared first: the sink is destroyed (and flushed) before the file closes
-  digitus::node::LogSink sink{fileno(file.f), std::size_t{1} << 20,
-                              digitus::node::LogSink::WhenFull::kDrop, "test-log"};
-  std::vector<std::string> lines() {
-    std::vector<std::string> out;
-    REQUIRE(sink.flush());
-    std::FILE* f = file.f;
-    std::rewind(f);
-    std::string cur;
-    for (int c; (c = std::fgetc(f)) != EOF;) {
-      if (c == '\n') {
-        out.push_back(cur);
-        cur.clear();
-      } else {
-        cur.push_back(static_cast<char>(c));
-      }
-    }
-    if (!cur.empty()) out.push_back(cur);
-    std::fseek(f, 0, SEEK_END);
-    return out;
-  }
-};
+using Capture = digitus::test::LogCapture;
 
 const std::string kPrefix = "flight: ";
 

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "fake_bus.hpp"
+#include "log_capture.hpp"
 #include "digitus/common/error.hpp"
 #include "digitus/gateway/gateway_node.hpp"
 
@@ -226,6 +227,37 @@ TEST_CASE("gateway node - wall mode - a step that comes 4 Ts late is no deadline
   CHECK(core.blind_gaps() == 1);
   CHECK(core.blind_ns() == 40'100'000 - 5'000'000);  // the gap less Ts/2
   CHECK(core.longest_gap_ns() == 40'100'000);
+}
+
+TEST_CASE("gateway node - wall mode - a late command and an uncommanded tick are incidents") {
+  // The gateway's side of a deadline miss goes to its flight recorder, so its dump joins the
+  // late node's: tick 4 never commanded, tick 7's command after tick 8's sample.
+  for (const bool miss : {false, true}) {
+    WallRig r(miss ? 205 : 204, {false, true, false, false, false, false});
+    std::uint64_t now = 1'000'000'000;
+    std::uint64_t seq = 0;
+    for (std::uint64_t k = 0; k < 12; ++k) {
+      r.encoder(k);
+      r.node.spin_once(now);
+      if (miss && k == 8) r.command(1, 7, ++seq);  // tick 7's, after tick 8's sample
+      if (!miss || (k != 4 && k != 7)) r.command(1, k, ++seq);
+      r.rest_of_tick(now);
+      now += 10'000'000;
+    }
+    INFO("miss " << miss);
+    CHECK(r.node.core().counters(1).accepted == (miss ? 11u : 12u));
+    CHECK(r.node.core().mode(1) == gateway::FingerMode::kActive);  // 1 Ts late: no SAFE
+    CHECK(r.node.recorder().armed() == miss);
+    test::LogCapture cap;
+    r.node.recorder().flush(&cap.sink);
+    const auto lines = cap.lines();
+    REQUIRE(lines.size() == (miss ? 1u : 0u));
+    if (!miss) continue;
+    const std::string& d = lines[0];
+    CHECK(d.find("\"incident\":{\"tick\":4,\"last_tick\":7,") != std::string::npos);
+    CHECK(d.find("{\"cause\":\"no command index x1\",\"count\":1}") != std::string::npos);
+    CHECK(d.find("{\"cause\":\"late index\",\"count\":1}") != std::string::npos);
+  }
 }
 
 TEST_CASE("gateway config file - values applied - errors name file - line and key") {

@@ -322,6 +322,26 @@ std::uint64_t GatewayNode::inputs_received() const noexcept {
   return backend_->received() + commands_.received() + estop_.received();
 }
 
+void GatewayNode::note_miss(const bus::MotorCommand& c, Verdict v, bool had_tick,
+                            std::uint64_t prev_tick, std::uint64_t now_ns) noexcept {
+  // The gateway's side of a deadline miss (a tick not commanded within Ts, the launcher's
+  // measure: docs/realtime.md), so that its dump joins the late node's in the incident: a
+  // command that came after the next tick's sample (late, or too late to apply), and ticks
+  // the owner never commanded (a gap between its admitted commands).
+  const std::string_view finger = bus::finger_name(c.finger);
+  char cause[48];
+  if ((accepted(v) && c.tick < core_.tick()) ||
+      (v == Verdict::kStale && !(had_tick && c.tick <= prev_tick))) {
+    std::snprintf(cause, sizeof cause, "late %.*s", static_cast<int>(finger.size()), finger.data());
+    exec_.recorder().incident(c.tick, cause, now_ns);
+  }
+  if (accepted(v) && had_tick && c.tick > prev_tick + 1) {
+    std::snprintf(cause, sizeof cause, "no command %.*s x%llu", static_cast<int>(finger.size()),
+                  finger.data(), static_cast<unsigned long long>(c.tick - prev_tick - 1));
+    exec_.recorder().incident(prev_tick + 1, cause, now_ns);
+  }
+}
+
 void GatewayNode::send_actuation(std::uint64_t now_ns) noexcept {
   bus::Actuation a;
   core_.actuation(a);
@@ -414,7 +434,11 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
   while (command_queue_.pop(rc)) {
     const bus::MotorCommand& c = rc.msg;
     fr.mark(c.tick, node::Hop::kCommandReceived, rc.rx_ns);
+    const bool known = c.finger < kFingers;
+    const bool had_tick = known && core_.ownership(c.finger).has_tick();
+    const std::uint64_t prev_tick = had_tick ? core_.ownership(c.finger).last_tick() : 0;
     const Verdict v = core_.on_command(c, now_ns, rc.writer);
+    if (known) note_miss(c, v, had_tick, prev_tick, now_ns);
     if (v == Verdict::kAccepted) changed = true;
     if (!accepted(v) && options_.verbose &&
         (rejections_logged_++ < 10 || rejections_logged_ % 1000 == 0))

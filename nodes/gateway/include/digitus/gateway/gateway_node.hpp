@@ -134,6 +134,8 @@ class GatewayNode {
 
   const GatewayCore& core() const { return core_; }
   const PlantBackend& backend() const { return *backend_; }
+  /// The node's flight recorder (tests: what incidents it armed).
+  node::FlightRecorder& recorder() { return exec_.recorder(); }
   /// State-to-actuation latency summary (us) so far.
   node::StepStats::Summary latency() { return latency_.summary(); }
   std::uint64_t actuations_sent() const { return actuations_sent_; }
@@ -142,6 +144,10 @@ class GatewayNode {
   void publish_gateway_status(std::uint64_t now_ns) noexcept;
   void fill_status(bus::NodeStatus& n) noexcept;
   void send_actuation(std::uint64_t now_ns) noexcept;
+  /// A deadline miss as the gateway sees it (late command, uncommanded ticks): an incident
+  /// for the flight recorder. `prev_tick` is the owner's last admitted tick (if had_tick).
+  void note_miss(const bus::MotorCommand& c, Verdict v, bool had_tick, std::uint64_t prev_tick,
+                 std::uint64_t now_ns) noexcept;
   std::uint64_t inputs_received() const noexcept;
 
   GatewayCore core_;
