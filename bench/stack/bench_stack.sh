@@ -92,7 +92,8 @@ print(f"{sys.argv[2]:9} {sys.argv[3]:>5} Hz, {sys.argv[4]} busy: ticks {worst('s
       f"{worst('safe_transitions')} ({worst('safe_transitions', 'safe_transitions_in_stalls')} "
       f"outside stalls), state->actuation p50 {lat.get('p50') or 0:.0f} us p99 "
       f"{lat.get('p99') or 0:.0f} us, machine stalls {mc.get('count')} "
-      f"(max {mc.get('max_ms') or 0:.1f} ms), gateway stale commands "
+      f"(max {mc.get('max_ms') or 0:.1f} ms; kernel preemption "
+      f"{mc.get('kernel_preemption') or 'unknown'}), gateway stale commands "
       f"{(r.get('gateway') or {}).get('stale_commands')} (all fingers), UDP receive drops "
       f"{sys.argv[5]}"
       + ("" if all(v.get("ever_active") for v in f) else

@@ -12,7 +12,9 @@
 #include "digitus/common/error.hpp"
 #include "digitus/launch/monitor.hpp"
 #include "digitus/launch/plant_log.hpp"
+#include "digitus/node/realtime.hpp"
 #include "digitus/launch/stall_watch.hpp"
+#include "digitus/node/realtime.hpp"
 #include "fake_bus.hpp"
 
 using namespace digitus;
@@ -538,6 +540,11 @@ TEST_CASE("stall watch: runs and stops and reports what it could see") {
   if (!r["conclusive"].get<bool>())  // not permitted SCHED_FIFO 99: it says so
     CHECK(r["watch"].get<std::string>().find("not permitted") != std::string::npos);
   for (const auto& s : r["stalls"]) CHECK(s["ms"].get<double>() > 2.0);
+  // The kernel's preemption model, as node::kernel_preemption() reads this machine.
+  const node::KernelPreemption k = node::kernel_preemption();
+  CHECK(r["kernel_preemption"].get<std::string>() == k.model);
+  CHECK(r["kernel_preemption_source"].get<std::string>() == k.source);
+  CHECK_FALSE(k.source.empty());
 }
 
 TEST_CASE("monitor: touch samples and the largest force per finger, only when hand/touch has "

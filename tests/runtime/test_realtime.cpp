@@ -165,3 +165,51 @@ TEST_CASE("realtime: a setting that is not permitted is reported in the line, no
 TEST_CASE("realtime: the default changes nothing and says nothing") {
   CHECK(apply_realtime(RealtimeConfig{}).empty());
 }
+
+TEST_CASE("realtime: the kernel's preemption model, from debugfs, the boot line or uname") {
+  using digitus::node::parse_kernel_preemption;
+  // debugfs names the current mode in parentheses; it wins over the boot line.
+  auto k = parse_kernel_preemption("none voluntary (full) lazy\n", "quiet preempt=none",
+                                   "#1 SMP PREEMPT_DYNAMIC Tue Jan  1 00:00:00 UTC 1980");
+  CHECK(k.model == "full");
+  CHECK(k.source == "/sys/kernel/debug/sched/preempt");
+  CHECK_FALSE(k.delays_realtime());
+  // A dynamic kernel without debugfs: the boot parameter (this project's CI machine's line).
+  k = parse_kernel_preemption("", "console=ttyS0 quiet preempt=none sched_delay_zero=0",
+                              "#1 SMP PREEMPT_DYNAMIC Tue Jan  1 00:00:00 UTC 1980");
+  CHECK(k.model == "none");
+  CHECK(k.source == "/proc/cmdline preempt=none");
+  CHECK(k.delays_realtime());
+  k = parse_kernel_preemption("", "ro preempt=voluntary", "#1 SMP PREEMPT_DYNAMIC");
+  CHECK(k.model == "voluntary");
+  CHECK(k.delays_realtime());
+  // Unknown value or none given: the build's default, from its config when there is one.
+  CHECK(parse_kernel_preemption("", "ro preempt=fast", "#1 SMP PREEMPT_DYNAMIC").model.empty());
+  CHECK(parse_kernel_preemption("", "ro quiet", "#1 SMP PREEMPT_DYNAMIC").model.empty());
+  // Debian 12's stock kernel: dynamic, built voluntary (/boot/config-6.1.0-*-amd64).
+  const std::string debian =
+      "CONFIG_PREEMPT_BUILD=y\nCONFIG_PREEMPT_VOLUNTARY=y\n# CONFIG_PREEMPT is not set\n"
+      "CONFIG_PREEMPT_COUNT=y\nCONFIG_PREEMPT_DYNAMIC=y\n";
+  k = parse_kernel_preemption("", "ro quiet", "#1 SMP PREEMPT_DYNAMIC Debian 6.1.119-1", debian);
+  CHECK(k.model == "voluntary");
+  CHECK(k.source == "kernel config (the build's default)");
+  CHECK(k.delays_realtime());
+  // ... where the boot parameter still wins, and debugfs over both.
+  CHECK(parse_kernel_preemption("", "ro preempt=full", "#1 SMP PREEMPT_DYNAMIC", debian).model ==
+        "full");
+  CHECK(parse_kernel_preemption("none (voluntary) full", "preempt=full", "#1 SMP PREEMPT_DYNAMIC",
+                                debian)
+            .model == "voluntary");
+  // Fixed models: PREEMPT_RT (by name or config), PREEMPT (full); neither word and no config:
+  // none or voluntary, not told apart.
+  CHECK(parse_kernel_preemption("", "preempt=none", "#1 SMP PREEMPT_RT Mon").model == "rt");
+  CHECK(parse_kernel_preemption("", "", "#1 SMP Mon", "CONFIG_PREEMPT=y\nCONFIG_PREEMPT_RT=y\n")
+            .model == "rt");
+  CHECK(parse_kernel_preemption("", "", "#1 SMP PREEMPT Mon").model == "full");
+  CHECK(parse_kernel_preemption("", "", "#1 SMP Mon", "CONFIG_PREEMPT_NONE=y\n").model == "none");
+  const auto plain = parse_kernel_preemption("", "", "#1 SMP Debian 6.1.0");
+  CHECK(plain.model.empty());
+  CHECK_FALSE(plain.delays_realtime());
+  // A word that only starts like one is not it.
+  CHECK(parse_kernel_preemption("", "", "#1 SMP PREEMPTIVE").model.empty());
+}

@@ -3,10 +3,12 @@
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/utsname.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 
 #include "digitus/common/error.hpp"
@@ -184,6 +186,76 @@ RealtimeConfig realtime_from_yaml(const YAML::Node& n, const std::string& where)
   return c;
 }
 
+KernelPreemption parse_kernel_preemption(const std::string& debugfs_preempt,
+                                         const std::string& cmdline,
+                                         const std::string& uname_version,
+                                         const std::string& kernel_config) {
+  auto words = [](const std::string& text) {
+    std::vector<std::string> w;
+    std::istringstream in(text);
+    for (std::string t; in >> t;) w.push_back(t);
+    return w;
+  };
+  auto has_word = [&](const std::string& text, const std::string& word) {
+    for (const auto& t : words(text))
+      if (t == word) return true;
+    return false;
+  };
+  // The kernel's own report of its current mode (PREEMPT_DYNAMIC kernels, debugfs mounted).
+  for (const auto& t : words(debugfs_preempt))
+    if (t.size() > 2 && t.front() == '(' && t.back() == ')')
+      return {t.substr(1, t.size() - 2), "/sys/kernel/debug/sched/preempt"};
+  // The build's choice (Kconfig "Preemption Model": one of NONE, VOLUNTARY, PREEMPT, LAZY;
+  // PREEMPT_RT on top). Lines are "CONFIG_X=y" exactly.
+  std::string built;
+  {
+    std::istringstream in(kernel_config);
+    for (std::string l; std::getline(in, l);) {
+      if (l == "CONFIG_PREEMPT_RT=y") built = "rt";
+      if (built != "rt") {
+        if (l == "CONFIG_PREEMPT_NONE=y") built = "none";
+        if (l == "CONFIG_PREEMPT_VOLUNTARY=y") built = "voluntary";
+        if (l == "CONFIG_PREEMPT=y") built = "full";
+        if (l == "CONFIG_PREEMPT_LAZY=y") built = "lazy";
+      }
+    }
+  }
+  if (has_word(uname_version, "PREEMPT_RT") || built == "rt") return {"rt", "PREEMPT_RT kernel"};
+  if (has_word(uname_version, "PREEMPT_DYNAMIC")) {
+    // The boot parameter picks the mode of a dynamic kernel (kernel-parameters.txt).
+    for (const auto& t : words(cmdline))
+      if (t.rfind("preempt=", 0) == 0) {
+        const std::string m = t.substr(8);
+        if (m == "none" || m == "voluntary" || m == "full" || m == "lazy")
+          return {m, "/proc/cmdline " + t};
+      }
+  }
+  if (!built.empty()) return {built, "kernel config (the build's default)"};
+  if (!has_word(uname_version, "PREEMPT_DYNAMIC") && has_word(uname_version, "PREEMPT"))
+    return {"full", "uname -v PREEMPT"};
+  return {"", "not readable here (no debugfs, boot parameter or kernel config)"};
+}
+
+KernelPreemption kernel_preemption() noexcept {
+  try {
+    auto slurp = [](const char* path) {
+      std::ifstream in(path);
+      std::ostringstream s;
+      s << in.rdbuf();
+      return in ? s.str() : std::string();
+    };
+    struct utsname u {};
+    const bool have_uname = ::uname(&u) == 0;
+    const std::string version = have_uname ? u.version : "";
+    const std::string config =
+        have_uname ? slurp((std::string("/boot/config-") + u.release).c_str()) : "";
+    return parse_kernel_preemption(slurp("/sys/kernel/debug/sched/preempt"), slurp("/proc/cmdline"),
+                                   version, config);
+  } catch (...) {
+    return {};
+  }
+}
+
 std::string apply_realtime(const RealtimeConfig& c) noexcept {
   if (c.is_default()) return "";
   try {
@@ -202,6 +274,13 @@ std::string apply_realtime(const RealtimeConfig& c) noexcept {
       // 0 = the calling thread; threads it creates later inherit the setting.
       if (::sched_setscheduler(0, pol, &sp) == 0) {
         add(what);
+        // Said once per node, with the setting it weakens: on this kernel a woken real-time
+        // thread waits for whatever task is in the kernel on its CPU.
+        if (const KernelPreemption k = kernel_preemption(); needs_priority(c.policy) &&
+                                                            k.delays_realtime())
+          add("kernel preemption is '" + k.model + "' (" + k.source +
+              "): a woken real-time thread waits until the task on its CPU leaves the kernel; "
+              "boot with preempt=full or a PREEMPT_RT kernel");
       } else {
         const int err = errno;
         add(what + " NOT applied (" + std::strerror(err) + "; " + permission_hint() +

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "digitus/common/error.hpp"
+#include "digitus/node/realtime.hpp"
 
 namespace digitus::launch {
 namespace {
@@ -114,11 +115,16 @@ nlohmann::json StallWatch::report(std::uint64_t run_start_ns) const {
     for (auto d : dropped_) dropped += d;
   }
   const bool c = conclusive();
+  const node::KernelPreemption kp = node::kernel_preemption();
   return {{"watch", c ? "SCHED_FIFO 99, one pinned thread per CPU (" + std::to_string(cpus_) +
                             " CPUs), 1 ms wake-ups"
                       : "SCHED_FIFO 99 not permitted: the launcher's own scheduling (a hint "
                         "only)"},
           {"conclusive", c},
+          // What a stall can also be on this machine: kernel work a woken real-time thread
+          // must wait for when the kernel does not preempt (docs/realtime.md).
+          {"kernel_preemption", kp.model},
+          {"kernel_preemption_source", kp.source},
           {"threshold_ms", options_.threshold_s * 1e3},
           {"count", all.size()},
           {"max_ms", max_ms},

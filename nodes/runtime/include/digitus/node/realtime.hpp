@@ -52,6 +52,30 @@ std::vector<int> parse_cpu_list(const std::string& list, const std::string& wher
 /// applied and what was not permitted and why ("" when c is default).
 std::string apply_realtime(const RealtimeConfig& c) noexcept;
 
+/// The running kernel's preemption model: whether a woken real-time thread preempts a task
+/// that is in the kernel at once ("full", "lazy" for the kernel's own threads only, "rt" a
+/// PREEMPT_RT kernel), or waits until that task returns to user space or yields ("none",
+/// "voluntary"); "" when it cannot be told. docs/realtime.md "Kernel preemption".
+struct KernelPreemption {
+  std::string model;   ///< "rt" | "full" | "lazy" | "voluntary" | "none" | ""
+  std::string source;  ///< where it was read, e.g. "/proc/cmdline preempt=none"
+  /// True for the models in which a woken real-time thread waits for kernel work.
+  [[nodiscard]] bool delays_realtime() const { return model == "none" || model == "voluntary"; }
+};
+/// From the texts of /sys/kernel/debug/sched/preempt (the current mode in parentheses, e.g.
+/// "none voluntary (full) lazy"; "" when unreadable), /proc/cmdline, `uname -v`
+/// (utsname.version: "PREEMPT_RT", "PREEMPT_DYNAMIC", "PREEMPT" or none of these) and the
+/// kernel's build configuration (/boot/config-<release>, Debian's; "" when absent), in that
+/// order of precedence: the current mode, a PREEMPT_RT kernel, the boot parameter of a
+/// dynamic kernel, the build's choice (CONFIG_PREEMPT_NONE / _VOLUNTARY / CONFIG_PREEMPT /
+/// _LAZY / _RT).
+KernelPreemption parse_kernel_preemption(const std::string& debugfs_preempt,
+                                         const std::string& cmdline,
+                                         const std::string& uname_version,
+                                         const std::string& kernel_config = "");
+/// parse_kernel_preemption of this machine's files. Never throws ("" model on failure).
+KernelPreemption kernel_preemption() noexcept;
+
 /// What the launcher does in every child between fork and exec: SCHED_OTHER at nice 0 and
 /// every online CPU, so no child inherits the launcher's own real-time setting unless its
 /// manifest entry asks for one. Async-signal-safe (only system calls).
