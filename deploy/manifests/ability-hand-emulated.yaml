@@ -62,7 +62,10 @@ nodes:
   - name: gateway
     executable: digitus-gateway
     ready_log: "mode, Ts"
-    realtime: {policy: fifo, priority: 24}
+    # cpu_latency_us 0: no CPU halts while the stack runs (PM QoS), so the tick's timer and the
+    # chain's wake-ups do not wait for a halted vCPU to be woken (docs/realtime.md). Costs
+    # power: a battery board sets a larger value or none.
+    realtime: {policy: fifo, priority: 24, cpu_latency_us: 0}
     args: [--mode, wall, --ts, "${TS:-0.01}", --backend, ability-hand,
            --device, "${OUT_DIR}/hand.pty", --reply, "2", --stuffing, "on",
            --config, "${SOURCE_DIR}/tools/digitus-hand-emulator/config/gateway-emulated-link.yaml"]

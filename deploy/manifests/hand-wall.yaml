@@ -28,7 +28,10 @@ nodes:
     # The clock starts last, once every node has joined the bus: a participant that joins
     # a running 100 Hz loop delays it (Fast DDS: commands 10-20 ms late; docs/realtime.md).
     depends_on: [trajectory]
-    realtime: {policy: fifo, priority: 24}
+    # cpu_latency_us 0: no CPU halts while the stack runs (PM QoS), so the tick's timer and the
+    # chain's wake-ups do not wait for a halted vCPU to be woken (docs/realtime.md). Costs
+    # power: a battery board sets a larger value or none.
+    realtime: {policy: fifo, priority: 24, cpu_latency_us: 0}
     args: [--mode, wall, --ts, "${TS:-0.01}", --log, "${OUT_DIR}/plant.csv"]
     restart: never
     critical: true

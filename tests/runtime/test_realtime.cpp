@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -38,6 +39,19 @@ TEST_CASE("realtime: YAML mapping with every field") {
   CHECK(from("other: 1").is_default());
   CHECK(from("realtime: {policy: batch}").to_flags() ==
         std::vector<std::string>{"--rt-policy", "batch"});
+  // The CPU latency request: absent means none (and says nothing), 0 is a request.
+  CHECK(c.cpu_latency_us == -1);
+  CHECK(c.to_yaml() == "{policy: fifo, priority: 20, cpus: [0, 1], lock_memory: true}");
+  const RealtimeConfig q = from("realtime: {cpu_latency_us: 0}");
+  CHECK(q.cpu_latency_us == 0);
+  CHECK_FALSE(q.is_default());
+  CHECK(q.to_flags() == std::vector<std::string>{"--rt-cpu-latency-us", "0"});
+  CHECK(q.to_yaml() ==
+        "{policy: inherit, priority: 0, cpus: [], lock_memory: false, cpu_latency_us: 0}");
+  // to_yaml reads back as the same setting (the emitted node configs rely on it).
+  const RealtimeConfig back = from("realtime: " + q.to_yaml());
+  CHECK(back.cpu_latency_us == 0);
+  CHECK(back.to_flags() == q.to_flags());
 }
 
 TEST_CASE("realtime: bad values name the field, the line and what is allowed") {
@@ -60,6 +74,40 @@ TEST_CASE("realtime: bad values name the field, the line and what is allowed") {
   fails("realtime: {cpus: \"0,x\"}", "not a comma-separated list");
   fails("realtime: {cpus: [-1]}", "cpu -1 out of range");
   fails("realtime: fifo", "must be a mapping");
+  fails("realtime: {cpu_latency_us: -1}", "cpu_latency_us -1 out of range (allowed: 0..1000000");
+  fails("realtime: {cpu_latency_us: 2000000}", "cpu_latency_us 2000000 out of range");
+  fails("realtime: {cpu_latency_us: low}", "'realtime.cpu_latency_us' has the wrong type");
+}
+
+TEST_CASE("realtime: cpu_latency_us holds a PM QoS request while the process runs") {
+  if (!root()) {
+    // /dev/cpu_dma_latency is root's (0600): not permitted is reported, not thrown.
+    RealtimeConfig c;
+    c.cpu_latency_us = 0;
+    const std::string line = apply_realtime(c);
+    INFO(line);
+    CHECK(line.find("CPU idle latency 0 us NOT applied") != std::string::npos);
+    return;
+  }
+  // Reading the device gives the value in force, the lowest request held (binary int32).
+  auto in_force = [] {
+    std::ifstream f("/dev/cpu_dma_latency", std::ios::binary);
+    std::int32_t v = -1;
+    f.read(reinterpret_cast<char*>(&v), sizeof v);
+    REQUIRE(f.gcount() == static_cast<std::streamsize>(sizeof v));
+    return v;
+  };
+  const std::int32_t before = in_force();
+  if (before <= 7) {
+    WARN("SKIPPED: another request of " << before << " us is held: 7 us would not show");
+    return;
+  }
+  RealtimeConfig c;
+  c.cpu_latency_us = 7;
+  const std::string line = apply_realtime(c);
+  INFO(line);
+  CHECK(line.find("CPU idle latency 7 us (/dev/cpu_dma_latency") != std::string::npos);
+  CHECK(in_force() == 7);  // held after apply_realtime returned: the descriptor stays open
 }
 
 TEST_CASE("realtime: NodeCli takes the config's realtime and lets --rt-* flags override it") {

@@ -35,6 +35,8 @@ NodeCli::NodeCli(std::string name, const std::string& description)
   app_.add_option("--rt-cpus", rt_.cpus, "CPU affinity, e.g. 1 or 0,1");
   app_.add_flag("--rt-lock-memory", rt_.lock_memory,
                 "lock all memory (mlockall) and pre-fault the stack");
+  app_.add_option("--rt-cpu-latency-us", rt_.cpu_latency_us,
+                  "hold this CPU idle latency (us, 0..1000000; PM QoS /dev/cpu_dma_latency)");
 }
 
 Dispatch parse_dispatch(const std::string& name, const std::string& where) {
@@ -55,6 +57,13 @@ RealtimeConfig NodeCli::effective_realtime(const YAML::Node& config) const {
   if (rt_.priority >= 0) c.priority = rt_.priority;
   if (!rt_.cpus.empty()) c.cpus = parse_cpu_list(rt_.cpus, "--rt-cpus");
   if (rt_.lock_memory) c.lock_memory = true;
+  if (rt_.cpu_latency_us != -1) {
+    c.cpu_latency_us = rt_.cpu_latency_us;
+    if (c.cpu_latency_us < 0)  // -1 is "no flag"; any other negative is out of range
+      throw ConfigError("--rt-cpu-latency-us " + std::to_string(c.cpu_latency_us) +
+                        " out of range (allowed: 0.." +
+                        std::to_string(RealtimeConfig::kMaxCpuLatencyUs) + " us)");
+  }
   c.validate(rt_.policy.empty() && rt_.priority < 0 ? where : "--rt-policy/--rt-priority");
   return c;
 }

@@ -28,27 +28,35 @@ struct RealtimeConfig {
   int priority = 0;          ///< 1..99 for fifo/rr; 0 for the others
   std::vector<int> cpus;     ///< CPU affinity; empty = leave it
   bool lock_memory = false;  ///< mlockall(current|future) and a pre-faulted stack
+  /// The CPU idle latency the node holds while it runs (PM QoS, /dev/cpu_dma_latency), in
+  /// us: 0 keeps every CPU out of idle states it would wake late from (a halted vCPU, a deep
+  /// C-state), so a timer or a wake-up finds it running; -1 (default): no request. The
+  /// request is system-wide and the lowest one held wins; it costs power (idle CPUs poll).
+  int cpu_latency_us = -1;
+  static constexpr int kMaxCpuLatencyUs = 1000000;
 
   /// ConfigError naming `where`, the field and the allowed range.
   void validate(const std::string& where) const;
   /// True when applying it would change nothing.
   [[nodiscard]] bool is_default() const {
-    return policy == SchedPolicy::kInherit && cpus.empty() && !lock_memory;
+    return policy == SchedPolicy::kInherit && cpus.empty() && !lock_memory && cpu_latency_us < 0;
   }
   /// The command-line flags that give this setting to a node (empty when default).
   [[nodiscard]] std::vector<std::string> to_flags() const;
-  /// One-line YAML flow map: {policy: fifo, priority: 20, cpus: [1], lock_memory: true}.
+  /// One-line YAML flow map: {policy: fifo, priority: 20, cpus: [1], lock_memory: true}, and
+  /// cpu_latency_us when set.
   [[nodiscard]] std::string to_yaml() const;
 };
 
-/// The `realtime:` mapping of a config (keys policy, priority, cpus, lock_memory; unknown
+/// The `realtime:` mapping of a config (keys policy, priority, cpus, lock_memory,
+/// cpu_latency_us; unknown
 /// keys and wrong types: ConfigError naming `where` and the line). A null node: defaults.
 RealtimeConfig realtime_from_yaml(const YAML::Node& n, const std::string& where);
 /// "0,1" or "1" -> {0, 1}; ConfigError on anything else.
 std::vector<int> parse_cpu_list(const std::string& list, const std::string& where);
 
 /// Applies `c` to the calling thread (and so to every thread it creates later) and, for
-/// lock_memory, to the process. Never throws: returns one line for the log saying what was
+/// lock_memory and cpu_latency_us, to the process (the PM QoS request is held until exit). Never throws: returns one line for the log saying what was
 /// applied and what was not permitted and why ("" when c is default).
 std::string apply_realtime(const RealtimeConfig& c) noexcept;
 
@@ -82,8 +90,8 @@ KernelPreemption kernel_preemption() noexcept;
 void reset_to_normal_scheduling() noexcept;
 /// Policy, priority and CPUs of `c` for the calling process, between fork and exec:
 /// async-signal-safe (system calls only; errors ignored: the child cannot report them, and
-/// the launcher logs the setting it asked for). Memory locking is not done (it does not
-/// survive exec).
+/// the launcher logs the setting it asked for). Memory locking and the CPU latency request
+/// are not done (they do not survive exec; the manifest refuses them for such a process).
 void apply_scheduling_in_child(const RealtimeConfig& c) noexcept;
 
 }  // namespace digitus::node
