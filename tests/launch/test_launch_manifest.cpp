@@ -112,6 +112,14 @@ TEST_CASE("manifest: bad input names the line, the field and what is allowed") {
   CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, backoff_s: -1}\n"),
              Catch::Contains("backoff_s") && Catch::Contains(">= 0"));
   CHECK_THAT(error_of("nodes:\n  - {name: a}\n"), Catch::Contains("needs an 'executable'"));
+  // Process-wide settings a plain program would lose at exec: refused, not dropped.
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, bus_args: false,\n"
+                      "     realtime: {lock_memory: true}}\n"),
+             Catch::Contains("m.yaml:3") && Catch::Contains("realtime.lock_memory needs a Digitus"));
+  CHECK_THAT(error_of("nodes:\n  - {name: a, executable: x, bus_args: false,\n"
+                      "     realtime: {cpu_latency_us: 0}}\n"),
+             Catch::Contains("m.yaml:3") &&
+                 Catch::Contains("realtime.cpu_latency_us needs a Digitus node"));
   CHECK_THAT(error_of("nodes: []\n"), Catch::Contains("non-empty 'nodes'"));
   CHECK_THAT(error_of("nodes: [\n"), Catch::Contains("not valid YAML"));
   CHECK_THAT(error_of("nodes:\n  - {name: \"a b\", executable: x}\n"), Catch::Contains("blanks"));
