@@ -40,10 +40,10 @@ TEST_CASE("realtime: YAML mapping with every field") {
   CHECK(from("realtime: {policy: batch}").to_flags() ==
         std::vector<std::string>{"--rt-policy", "batch"});
   // The CPU latency request: absent means none (and says nothing), 0 is a request.
-  CHECK(c.cpu_latency_us == -1);
+  CHECK_FALSE(c.cpu_latency_us.has_value());
   CHECK(c.to_yaml() == "{policy: fifo, priority: 20, cpus: [0, 1], lock_memory: true}");
   const RealtimeConfig q = from("realtime: {cpu_latency_us: 0}");
-  CHECK(q.cpu_latency_us == 0);
+  CHECK(q.cpu_latency_us == 0);  // a request of 0, not "none"
   CHECK_FALSE(q.is_default());
   CHECK(q.to_flags() == std::vector<std::string>{"--rt-cpu-latency-us", "0"});
   CHECK(q.to_yaml() ==
@@ -148,6 +148,13 @@ TEST_CASE("realtime: NodeCli takes the config's realtime and lets --rt-* flags o
   CHECK(flags.cpus == std::vector<int>{0});
   auto [rc3, bad] = run({"--rt-policy", "fifo"});
   CHECK(rc3 == 2);  // fifo without a priority: a usage error, exit code 2
+  // 500 us: above the 7 us the PM QoS test below asks for, so it still sees its own.
+  auto [rc4, latency] = run({"--rt-cpu-latency-us", "500"});
+  CHECK(rc4 == 0);
+  CHECK(latency.cpu_latency_us == 500);
+  CHECK(latency.policy == SchedPolicy::kRr);  // the file's, kept
+  CHECK(run({"--rt-cpu-latency-us", "-3"}).first == 2);
+  CHECK(run({"--rt-cpu-latency-us", "soon"}).first == 2);
   std::remove(path.c_str());
 }
 

@@ -101,8 +101,8 @@ void RealtimeConfig::validate(const std::string& where) const {
                       " given for policy " + to_string(policy) +
                       " (allowed: 0; a priority needs policy fifo or rr)");
   }
-  if (cpu_latency_us < -1 || cpu_latency_us > kMaxCpuLatencyUs)
-    throw ConfigError(where + ": realtime cpu_latency_us " + std::to_string(cpu_latency_us) +
+  if (cpu_latency_us && (*cpu_latency_us < 0 || *cpu_latency_us > kMaxCpuLatencyUs))
+    throw ConfigError(where + ": realtime cpu_latency_us " + std::to_string(*cpu_latency_us) +
                       " out of range (allowed: 0.." + std::to_string(kMaxCpuLatencyUs) +
                       " us, or absent for no request)");
   for (int c : cpus)
@@ -123,7 +123,7 @@ std::vector<std::string> RealtimeConfig::to_flags() const {
     f.insert(f.end(), {"--rt-cpus", l});
   }
   if (lock_memory) f.emplace_back("--rt-lock-memory");
-  if (cpu_latency_us >= 0) f.insert(f.end(), {"--rt-cpu-latency-us", std::to_string(cpu_latency_us)});
+  if (cpu_latency_us) f.insert(f.end(), {"--rt-cpu-latency-us", std::to_string(*cpu_latency_us)});
   return f;
 }
 
@@ -132,7 +132,7 @@ std::string RealtimeConfig::to_yaml() const {
   o << "{policy: " << to_string(policy) << ", priority: " << priority << ", cpus: [";
   for (std::size_t i = 0; i < cpus.size(); ++i) o << (i ? ", " : "") << cpus[i];
   o << "], lock_memory: " << (lock_memory ? "true" : "false");
-  if (cpu_latency_us >= 0) o << ", cpu_latency_us: " << cpu_latency_us;
+  if (cpu_latency_us) o << ", cpu_latency_us: " << *cpu_latency_us;
   o << "}";
   return o.str();
 }
@@ -185,11 +185,7 @@ RealtimeConfig realtime_from_yaml(const YAML::Node& n, const std::string& where)
       } else if (key == "lock_memory") {
         c.lock_memory = kv.second.as<bool>();
       } else if (key == "cpu_latency_us") {
-        c.cpu_latency_us = kv.second.as<int>();
-        if (c.cpu_latency_us < 0)
-          throw ConfigError(at + ": realtime.cpu_latency_us " + std::to_string(c.cpu_latency_us) +
-                            " out of range (allowed: 0.." +
-                            std::to_string(RealtimeConfig::kMaxCpuLatencyUs) + " us)");
+        c.cpu_latency_us = kv.second.as<int>();  // its range: validate(), below
       } else {
         throw ConfigError(at + ": unknown field 'realtime." + key +
                           "' (allowed: policy, priority, cpus, lock_memory, cpu_latency_us)");
@@ -316,12 +312,12 @@ std::string apply_realtime(const RealtimeConfig& c) noexcept {
       else
         add("cpus [" + l + "] NOT applied (" + std::strerror(errno) + ")");
     }
-    if (c.cpu_latency_us >= 0) {
+    if (c.cpu_latency_us) {
       // PM QoS (the kernel's Documentation/power/pm_qos_interface.rst): a 32-bit value written
       // to /dev/cpu_dma_latency is a request held while the file stays open; the descriptor
       // is kept until the process exits (close-on-exec: no child inherits the request).
       const int fd = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
-      const std::int32_t v = c.cpu_latency_us;
+      const std::int32_t v = *c.cpu_latency_us;
       const std::string what = "CPU idle latency " + std::to_string(v) + " us";
       if (fd >= 0 && ::write(fd, &v, sizeof v) == static_cast<ssize_t>(sizeof v)) {
         add(what + " (/dev/cpu_dma_latency, held while the node runs)");

@@ -57,14 +57,10 @@ RealtimeConfig NodeCli::effective_realtime(const YAML::Node& config) const {
   if (rt_.priority >= 0) c.priority = rt_.priority;
   if (!rt_.cpus.empty()) c.cpus = parse_cpu_list(rt_.cpus, "--rt-cpus");
   if (rt_.lock_memory) c.lock_memory = true;
-  if (rt_.cpu_latency_us != -1) {
-    c.cpu_latency_us = rt_.cpu_latency_us;
-    if (c.cpu_latency_us < 0)  // -1 is "no flag"; any other negative is out of range
-      throw ConfigError("--rt-cpu-latency-us " + std::to_string(c.cpu_latency_us) +
-                        " out of range (allowed: 0.." +
-                        std::to_string(RealtimeConfig::kMaxCpuLatencyUs) + " us)");
-  }
-  c.validate(rt_.policy.empty() && rt_.priority < 0 ? where : "--rt-policy/--rt-priority");
+  if (rt_.cpu_latency_us) c.cpu_latency_us = rt_.cpu_latency_us;
+  c.validate(!rt_.policy.empty() || rt_.priority >= 0 ? "--rt-policy/--rt-priority"
+             : rt_.cpu_latency_us                     ? "--rt-cpu-latency-us"
+                                                      : where);
   return c;
 }
 

@@ -181,7 +181,7 @@ NodeSpec parse_node(const Ctx& c, const YAML::Node& n) {
       throw ConfigError(c.at(n["realtime"]) +
                         ": realtime.lock_memory needs a Digitus node (bus_args: true), which "
                         "locks its own memory: memory locks do not survive exec");
-    if (s.realtime.cpu_latency_us >= 0 && !s.bus_args)
+    if (s.realtime.cpu_latency_us && !s.bus_args)
       throw ConfigError(c.at(n["realtime"]) +
                         ": realtime.cpu_latency_us needs a Digitus node (bus_args: true), which "
                         "holds the request itself: it does not survive exec");

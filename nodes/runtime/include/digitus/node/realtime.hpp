@@ -9,6 +9,7 @@
 // setting (both Fast DDS 2.9 and Cyclone DDS 0.10 create theirs when the participant is made).
 // Where it is not permitted (not root, RLIMIT_RTPRIO 0) the node says so in one line and runs
 // on at its inherited setting; it never fails for it.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,16 +31,16 @@ struct RealtimeConfig {
   bool lock_memory = false;  ///< mlockall(current|future) and a pre-faulted stack
   /// The CPU idle latency the node holds while it runs (PM QoS, /dev/cpu_dma_latency), in
   /// us: 0 keeps every CPU out of idle states it would wake late from (a halted vCPU, a deep
-  /// C-state), so a timer or a wake-up finds it running; -1 (default): no request. The
+  /// C-state), so a timer or a wake-up finds it running; none (default): no request. The
   /// request is system-wide and the lowest one held wins; it costs power (idle CPUs poll).
-  int cpu_latency_us = -1;
+  std::optional<int> cpu_latency_us;
   static constexpr int kMaxCpuLatencyUs = 1000000;
 
   /// ConfigError naming `where`, the field and the allowed range.
   void validate(const std::string& where) const;
   /// True when applying it would change nothing.
   [[nodiscard]] bool is_default() const {
-    return policy == SchedPolicy::kInherit && cpus.empty() && !lock_memory && cpu_latency_us < 0;
+    return policy == SchedPolicy::kInherit && cpus.empty() && !lock_memory && !cpu_latency_us;
   }
   /// The command-line flags that give this setting to a node (empty when default).
   [[nodiscard]] std::vector<std::string> to_flags() const;

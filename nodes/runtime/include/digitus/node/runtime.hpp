@@ -89,7 +89,7 @@ class NodeCli {
     std::string policy, cpus;
     int priority = -1;
     bool lock_memory = false;
-    int cpu_latency_us = -1;
+    std::optional<int> cpu_latency_us;
   } rt_;
   RealtimeConfig effective_realtime(const YAML::Node& config) const;
   Dispatch effective_dispatch(const YAML::Node& config) const;
