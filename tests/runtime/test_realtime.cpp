@@ -80,6 +80,10 @@ TEST_CASE("realtime: bad values name the field, the line and what is allowed") {
 }
 
 TEST_CASE("realtime: cpu_latency_us holds a PM QoS request while the process runs") {
+  if (::access("/dev/cpu_dma_latency", F_OK) != 0) {
+    WARN("SKIPPED: no /dev/cpu_dma_latency here (a kernel without PM QoS, or a container)");
+    return;
+  }
   if (!root()) {
     // /dev/cpu_dma_latency is root's (0600): not permitted is reported, not thrown.
     RealtimeConfig c;
