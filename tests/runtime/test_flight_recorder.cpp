@@ -22,6 +22,16 @@ namespace {
 
 using Capture = digitus::test::LogCapture;
 
+// The dump-budget tests' recorder: a small ring, dumps 2 ticks after the incident.
+FlightRecorderOptions budget(std::size_t max_dumps, std::uint64_t refill_ticks) {
+  FlightRecorderOptions o;
+  o.capacity = 32;
+  o.after = 2;
+  o.max_dumps = max_dumps;
+  o.refill_ticks = refill_ticks;  // 0: no refill, max_dumps per run
+  return o;
+}
+
 const std::string kPrefix = "flight: ";
 
 json parse_dump(const std::string& line) {
@@ -214,12 +224,7 @@ TEST_CASE("an incident past the armed window before its dump is queued, not lost
 
 TEST_CASE("a storm is capped at max_dumps, the rest counted", "[flight]") {
   Capture cap;
-  FlightRecorderOptions o;
-  o.capacity = 32;
-  o.after = 2;
-  o.max_dumps = 3;
-  o.refill_ticks = 0;  // no refill: max_dumps per run
-  FlightRecorder r("finger", o);
+  FlightRecorder r("finger", budget(3, 0));
   for (std::uint64_t k = 0; k < 100; ++k) {
     r.mark(k, Hop::kStepEnd, k);
     if (k % 10 == 0) r.incident(k, "late", k);  // 10 incidents, far apart
@@ -239,12 +244,7 @@ TEST_CASE("a storm is capped at max_dumps, the rest counted", "[flight]") {
 
 TEST_CASE("the dump budget refills one dump per refill_ticks, and does not save up", "[flight]") {
   Capture cap;
-  FlightRecorderOptions o;
-  o.capacity = 32;
-  o.after = 2;
-  o.max_dumps = 2;
-  o.refill_ticks = 50;
-  FlightRecorder r("controllers", o);
+  FlightRecorder r("controllers", budget(2, 50));
   // An incident every 10 ticks for 300 ticks, then quiet, then three more at 1000, 1010, 1020.
   for (std::uint64_t k = 0; k <= 1100; ++k) {
     r.mark(k, Hop::kStepEnd, k);
@@ -266,12 +266,7 @@ TEST_CASE("the dump budget refills one dump per refill_ticks, and does not save 
 
 TEST_CASE("ticks that restart from 0 restart the dump budget's refill count", "[flight]") {
   Capture cap;
-  FlightRecorderOptions o;
-  o.capacity = 32;
-  o.after = 2;
-  o.max_dumps = 1;
-  o.refill_ticks = 100;
-  FlightRecorder r("gateway", o);
+  FlightRecorder r("gateway", budget(1, 100));
   for (std::uint64_t k = 5000; k < 5010; ++k) r.mark(k, Hop::kStepEnd, k);
   r.incident(5000, "late", 5000);  // uses the one dump
   r.poll(5009, &cap.sink);

@@ -213,14 +213,10 @@ void FlightRecorder::Pending::merge(std::uint64_t k, const char* cause) noexcept
 }
 
 void FlightRecorder::refill(std::uint64_t tick) noexcept {
-  // Ticks that went backwards (a restarted plant counts from 0 again) restart the count.
-  if (!have_refill_ || tick < refill_from_) {
-    have_refill_ = true;
+  // A full bucket does not save up (the first incident finds it full: the count starts
+  // there); ticks that went backwards (a restarted plant counts from 0 again) restart it.
+  if (options_.refill_ticks == 0 || tokens_ >= options_.max_dumps || tick < refill_from_) {
     refill_from_ = tick;
-    return;
-  }
-  if (options_.refill_ticks == 0 || tokens_ >= options_.max_dumps) {
-    refill_from_ = tick;  // a full bucket does not save up
     return;
   }
   const std::uint64_t n = (tick - refill_from_) / options_.refill_ticks;

@@ -288,11 +288,12 @@ std::string apply_realtime(const RealtimeConfig& c) noexcept {
         add(what);
         // Said once per node, with the setting it weakens: on this kernel a woken real-time
         // thread waits for whatever task is in the kernel on its CPU.
-        if (const KernelPreemption k = kernel_preemption(); needs_priority(c.policy) &&
-                                                            k.delays_realtime())
-          add("kernel preemption is '" + k.model + "' (" + k.source +
-              "): a woken real-time thread waits until the task on its CPU leaves the kernel; "
-              "boot with preempt=full or a PREEMPT_RT kernel");
+        if (needs_priority(c.policy)) {
+          if (const KernelPreemption k = kernel_preemption(); k.delays_realtime())
+            add("kernel preemption is '" + k.model + "' (" + k.source +
+                "): a woken real-time thread waits until the task on its CPU leaves the "
+                "kernel; boot with preempt=full or a PREEMPT_RT kernel");
+        }
       } else {
         const int err = errno;
         add(what + " NOT applied (" + std::strerror(err) + "; " + permission_hint() +

@@ -177,14 +177,15 @@ NodeSpec parse_node(const Ctx& c, const YAML::Node& n) {
   if (n["status_name"]) s.status_name = str(c, n["status_name"], "status_name");
   if (n["realtime"]) {
     s.realtime = node::realtime_from_yaml(n["realtime"], c.origin);
-    if (s.realtime.lock_memory && !s.bus_args)
-      throw ConfigError(c.at(n["realtime"]) +
-                        ": realtime.lock_memory needs a Digitus node (bus_args: true), which "
-                        "locks its own memory: memory locks do not survive exec");
-    if (s.realtime.cpu_latency_us && !s.bus_args)
-      throw ConfigError(c.at(n["realtime"]) +
-                        ": realtime.cpu_latency_us needs a Digitus node (bus_args: true), which "
-                        "holds the request itself: it does not survive exec");
+    // Process-wide settings a Digitus node applies itself: neither survives exec, so the
+    // launcher cannot give them to another program.
+    const char* own = s.realtime.lock_memory ? "lock_memory"
+                      : s.realtime.cpu_latency_us ? "cpu_latency_us"
+                                                  : nullptr;
+    if (own && !s.bus_args)
+      throw ConfigError(c.at(n["realtime"]) + ": realtime." + own +
+                        " needs a Digitus node (bus_args: true), which applies it itself: "
+                        "memory locks and PM QoS requests do not survive exec");
   }
   return s;
 }

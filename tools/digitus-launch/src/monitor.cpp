@@ -604,15 +604,14 @@ std::string format_table(const json& r) {
   }
   if (r.contains("machine") && r["machine"].is_object()) {
     const json& mc = r["machine"];
+    const std::string preemption = mc.value("kernel_preemption", std::string());
     std::snprintf(line, sizeof line,
                   "machine stalls (a CPU not running for > %s ms): %s, max %s ms, total %s ms%s; "
                   "kernel preemption %s\n",
                   field(mc, "threshold_ms").c_str(), field(mc, "count").c_str(),
                   field(mc, "max_ms").c_str(), field(mc, "total_ms").c_str(),
                   mc.value("conclusive", false) ? "" : " (watch not at SCHED_FIFO 99: a hint)",
-                  mc.value("kernel_preemption", std::string()).empty()
-                      ? "unknown"
-                      : mc.value("kernel_preemption", std::string()).c_str());
+                  preemption.empty() ? "unknown" : preemption.c_str());
     out << line;
   }
   out << "nodes\n";

@@ -175,7 +175,6 @@ class FlightRecorder {
   std::uint64_t suppressed_ = 0;
   // The dump budget: tokens left, and the tick from which the next refill counts.
   std::size_t tokens_ = 0;
-  bool have_refill_ = false;
   std::uint64_t refill_from_ = 0;
 };
 

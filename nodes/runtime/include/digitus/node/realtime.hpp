@@ -50,15 +50,16 @@ struct RealtimeConfig {
 };
 
 /// The `realtime:` mapping of a config (keys policy, priority, cpus, lock_memory,
-/// cpu_latency_us; unknown
-/// keys and wrong types: ConfigError naming `where` and the line). A null node: defaults.
+/// cpu_latency_us; unknown keys and wrong types: ConfigError naming `where` and the line). A
+/// null node: defaults.
 RealtimeConfig realtime_from_yaml(const YAML::Node& n, const std::string& where);
 /// "0,1" or "1" -> {0, 1}; ConfigError on anything else.
 std::vector<int> parse_cpu_list(const std::string& list, const std::string& where);
 
 /// Applies `c` to the calling thread (and so to every thread it creates later) and, for
-/// lock_memory and cpu_latency_us, to the process (the PM QoS request is held until exit). Never throws: returns one line for the log saying what was
-/// applied and what was not permitted and why ("" when c is default).
+/// lock_memory and cpu_latency_us, to the process (the PM QoS request is held until exit).
+/// Never throws: returns one line for the log saying what was applied and what was not
+/// permitted and why ("" when c is default).
 std::string apply_realtime(const RealtimeConfig& c) noexcept;
 
 /// The running kernel's preemption model: whether a woken real-time thread preempts a task
