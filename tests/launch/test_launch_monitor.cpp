@@ -534,7 +534,7 @@ TEST_CASE("stall watch: runs and stops and reports what it could see") {
   w.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   w.stop();
-  const auto r = w.report(0);
+  const auto r = launch::stall_report(w, 0);
   CHECK(r["threshold_ms"].get<double>() == Approx(2.0));
   CHECK(r["count"].get<std::size_t>() == r["stalls"].size());
   if (!r["conclusive"].get<bool>())  // not permitted SCHED_FIFO 99: it says so

@@ -27,3 +27,10 @@ digitus_add_catch_test(test_log_sink
   SOURCES test_log_sink.cpp
   LIBS digitus::node_runtime
   LABELS unit)
+
+# The stall watch's live view (the gateway's CPU watch): real threads at SCHED_FIFO 99 on the
+# machine's CPUs; skipped with the reason where that is not permitted or there is one CPU.
+digitus_add_catch_test(test_stall_watch
+  SOURCES test_stall_watch.cpp
+  LIBS digitus::node_runtime
+  LABELS unit)

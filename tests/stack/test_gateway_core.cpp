@@ -285,6 +285,110 @@ TEST_CASE("a gateway that did not run (a machine stall) does not count that time
   }
 }
 
+TEST_CASE("time a CPU did not run moves the deadline, each instant once, up to the cap") {
+  // Ts 10 ms, deadline 2 Ts, cpu_stall_credit_s 15 ms. Tick 1's sample at t1 (due t1 + 2 Ts);
+  // a CPU stops from t1 + 5 ms. The watch reports the stall in progress at every step and the
+  // completed one after: the same instants again and again, counted once. Times worked by
+  // hand below.
+  GatewayConfig c;
+  c.cpu_stall_credit_s = 0.015;
+  Rig r(c);
+  const std::uint64_t ms = 1'000'000;
+  r.encoder(0);
+  REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
+  r.now += kTsNs;
+  const std::uint64_t t1 = r.now;
+  r.encoder(1);
+  const std::uint64_t a = t1 + 5 * ms;  // the stall's start, as the watch reports it
+  CHECK(r.core.credit_stall(a, t1 + 8 * ms) == 3 * ms);   // in progress at t1 + 8 ms
+  CHECK(r.core.credit_stall(a, t1 + 12 * ms) == 4 * ms);  // still: only [8, 12] is new
+  CHECK(r.core.credit_stall(a, t1 + 12 * ms) == 0);       // reported again: nothing new
+  CHECK(r.core.credit_stall(t1, t1 + 6 * ms) == 0);       // inside what is credited
+  CHECK(r.core.cpu_stall_ns() == 7 * ms);
+  CHECK(r.core.cpu_stalls() == 2);
+  // Credited 7 ms: tick 1 is due at t1 + 27 ms.
+  CHECK(r.core.check_deadlines(t1 + 27 * ms) == 0);
+  SECTION("a controller that does not answer goes SAFE when its credit is spent") {
+    CHECK(r.core.check_deadlines(t1 + 27 * ms + 1) == 1);
+    CHECK(r.core.safe_cause(3) == gateway::SafeCause::kDeadline);
+  }
+  SECTION("a stall without end is credited only up to the cap") {
+    // The watch thread never runs again (a CPU held by a task above it: no credit beyond
+    // 15 ms, so a hung controller is SAFE at t1 + 20 + 15 ms at the latest).
+    CHECK(r.core.credit_stall(a, t1 + 100 * ms) == 88 * ms);  // counted, but not all given
+    CHECK(r.core.check_deadlines(t1 + 35 * ms) == 0);
+    CHECK(r.core.check_deadlines(t1 + 35 * ms + 1) == 1);
+  }
+  SECTION("a stall before a tick's sample does not move that tick's deadline") {
+    REQUIRE(r.cmd(3, 1, 41.0) == Verdict::kAccepted);
+    r.now = t1 + 30 * ms;
+    r.encoder(2);  // due t1 + 50 ms; the stall ended at t1 + 12 ms
+    CHECK(r.core.credit_stall(a, t1 + 12 * ms) == 0);
+    CHECK(r.core.credit_stall(t1 + 20 * ms, t1 + 31 * ms) == 11 * ms);  // 1 ms of it after
+    CHECK(r.core.check_deadlines(t1 + 51 * ms) == 0);
+    CHECK(r.core.check_deadlines(t1 + 51 * ms + 1) == 1);
+  }
+  SECTION("the next tick's deadline keeps the credit its sample got") {
+    // The stall goes on; tick 2's sample comes at t1 + 13 ms, in it; the CPU runs again at
+    // t1 + 16 ms and the controller answers tick 1 at t1 + 17 ms: tick 2 is due from its
+    // sample plus the 3 ms of the stall after it, t1 + 13 + 3 + 20 = t1 + 36 ms.
+    r.now = t1 + 13 * ms;
+    r.encoder(2);
+    CHECK(r.core.credit_stall(a, t1 + 16 * ms) == 4 * ms);
+    r.now = t1 + 17 * ms;
+    (void)r.cmd(3, 1, 41.0);
+    CHECK(r.core.check_deadlines(t1 + 36 * ms) == 0);
+    CHECK(r.core.check_deadlines(t1 + 36 * ms + 1) == 1);
+  }
+}
+
+TEST_CASE("time a CPU did not run is no credit with cpu_stall_credit_s 0, in lockstep, or "
+          "inside the gateway's own blind time") {
+  const std::uint64_t ms = 1'000'000;
+  SECTION("cpu_stall_credit_s 0 (the default): no credit") {
+    Rig r;
+    r.encoder(0);
+    REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
+    r.now += kTsNs;
+    const std::uint64_t t1 = r.now;
+    r.encoder(1);
+    CHECK(r.core.credit_stall(t1, t1 + 10 * ms) == 0);
+    CHECK(r.core.check_deadlines(t1 + 20 * ms + 1) == 1);
+  }
+  SECTION("lockstep keeps simulated time: no credit") {
+    GatewayConfig c = lockstep_index_cfg();
+    c.cpu_stall_credit_s = 0.01;
+    Rig r(c);
+    index_owned_tick1_due(r);
+    CHECK(r.core.credit_stall(r.now, r.now + 10 * ms) == 0);
+    CHECK(r.core.cpu_stall_ns() == 0);
+  }
+  SECTION("the gateway's own gap was credited already: not again") {
+    GatewayConfig c;
+    c.cpu_stall_credit_s = 0.015;
+    Rig r(c);
+    CHECK(r.core.watching(r.now) == 0);
+    r.encoder(0);
+    REQUIRE(r.cmd(3, 0, 40.0) == Verdict::kAccepted);
+    const std::uint64_t t0 = r.now;
+    r.now = t0 + 10 * ms;  // the gateway's own gap: 10 ms, 5 ms credited (the gap less Ts/2)
+    CHECK(r.core.watching(r.now) == 10 * ms);
+    r.encoder(1);
+    CHECK(r.core.credit_stall(t0 + 2 * ms, t0 + 9 * ms) == 0);  // both CPUs stopped: seen
+    CHECK(r.core.credit_stall(t0 + 2 * ms, t0 + 11 * ms) == 1 * ms);  // beyond the gap: 1 ms
+    CHECK(r.core.check_deadlines(t0 + 31 * ms) == 0);  // tick 1 due at t0 + 10 + 20 + 1 ms
+    CHECK(r.core.check_deadlines(t0 + 31 * ms + 1) == 1);
+  }
+}
+
+TEST_CASE("cpu_stall_credit_s is refused outside 0..0.1 s, naming the field") {
+  for (const double bad : {-0.001, 0.2, std::nan("")}) {
+    GatewayConfig c;
+    c.cpu_stall_credit_s = bad;
+    CHECK_THROWS_WITH(GatewayCore(c), Catch::Contains("cpu_stall_credit_s"));
+  }
+}
+
 TEST_CASE("a late command from another writer answers nothing") {
   Rig r;
   const std::uint64_t t0 = behind_by_two_ticks(r);  // owner: id 7

@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
       report = empty.report(sup.reports(), have_plant ? &plant : nullptr);
     }
     report.update(incidents.incidents_report());  // incidents, incident_count, flight
-    report["machine"] = stall_watch ? stall_watch->report(run_start_ns) : nlohmann::json();
+    report["machine"] = stall_watch ? digitus::launch::stall_report(*stall_watch, run_start_ns) : nlohmann::json();
     report["manifest"] = manifest.path;
     // A critical finger that never became ACTIVE, or ended SAFE, fails the run (exit 1) even
     // when every process exited cleanly.

@@ -1,5 +1,6 @@
 #include "digitus/gateway/gateway_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "digitus/common/error.hpp"
@@ -72,6 +73,8 @@ void GatewayConfig::validate() const {
            lockstep_deadline_s <= 600,
        "lockstep_deadline_s", "0.001..600 s");
   need(recover_count >= 1 && recover_count <= 10000, "recover_count", "1..10000");
+  need(std::isfinite(cpu_stall_credit_s) && cpu_stall_credit_s >= 0 && cpu_stall_credit_s <= 0.1,
+       "cpu_stall_credit_s", "0..0.1 s (0: no CPU watch)");
   for (std::size_t f = 0; f < kFingers; ++f) {
     const std::string name(bus::finger_name(static_cast<std::uint8_t>(f)));
     need(std::isfinite(deg_per_count[f]) && deg_per_count[f] > 0.0 && deg_per_count[f] <= 360.0,
@@ -116,7 +119,7 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
   has_tick_ = true;
   tick_ = s.tick;
   tick_start_ns_ = now_ns;
-  samples_[s.tick % samples_.size()] = Sample{s.tick, now_ns, true};
+  samples_[s.tick % samples_.size()] = Sample{s.tick, now_ns, 0, true};
   for (std::size_t f = 0; f < kFingers; ++f) {
     FingerSlot& slot = fingers_[f];
     const double pos = static_cast<double>(s.counts[f]) * config_.deg_per_count[f];
@@ -145,6 +148,7 @@ bool GatewayCore::on_encoder(const bus::EncoderSample& s, std::uint64_t now_ns,
       slot.pending = true;
       slot.pending_tick = tick_;
       slot.pending_since_ns = now_ns;
+      slot.stall_credit_ns = 0;
     }
   }
   (void)check_deadlines(now_ns);
@@ -229,10 +233,14 @@ void GatewayCore::answered(FingerSlot& s, std::uint64_t tick) noexcept {
   // current tick's.
   s.pending_tick = tick_;
   s.pending_since_ns = tick_start_ns_;
+  s.stall_credit_ns = 0;
+  bool found = false;
   for (const Sample& m : samples_)
-    if (m.set && m.tick > tick && m.tick < s.pending_tick) {
+    if (m.set && m.tick > tick && m.tick <= tick_ && (!found || m.tick < s.pending_tick)) {
+      found = true;
       s.pending_tick = m.tick;
-      s.pending_since_ns = m.ns;
+      s.pending_since_ns = m.ns;  // with the CPU stall credit its deadline already has
+      s.stall_credit_ns = m.stall_credit_ns;
     }
 }
 
@@ -297,7 +305,34 @@ std::uint64_t GatewayCore::watching(std::uint64_t now_ns) noexcept {
     if (m.set) m.ns += blind;
   tick_start_ns_ += blind;
   start_ns_ += blind;
+  // The CPUs' stalls in this gap are credited now, whole: credit_stall must not add them.
+  credited_until_ns_ = std::max(credited_until_ns_, now_ns);
   return gap;
+}
+
+std::uint64_t GatewayCore::credit_stall(std::uint64_t from_ns, std::uint64_t to_ns) noexcept {
+  if (config_.cpu_stall_credit_s <= 0 || config_.mode != ClockMode::kWall) return 0;
+  from_ns = std::max(from_ns, credited_until_ns_);
+  if (to_ns <= from_ns) return 0;
+  credited_until_ns_ = to_ns;
+  ++cpu_stalls_;
+  cpu_stall_ns_ += to_ns - from_ns;
+  const auto cap = static_cast<std::uint64_t>(std::llround(config_.cpu_stall_credit_s * 1e9));
+  // A deadline that began at t gets the part of [from, to] after t, up to what is left of
+  // its cap. A time already moved by an earlier credit is at most credited_until_ns_, so a
+  // stall in progress credited call after call adds up to its whole length.
+  auto credit = [&](std::uint64_t& since, std::uint64_t& given) {
+    const std::uint64_t begin = std::max(from_ns, since);
+    if (to_ns <= begin || given >= cap) return;
+    const std::uint64_t add = std::min(to_ns - begin, cap - given);
+    since += add;
+    given += add;
+  };
+  for (FingerSlot& s : fingers_)
+    if (s.pending) credit(s.pending_since_ns, s.stall_credit_ns);
+  for (Sample& m : samples_)
+    if (m.set) credit(m.ns, m.stall_credit_ns);
+  return to_ns - from_ns;
 }
 
 int GatewayCore::check_deadlines(std::uint64_t now_ns) noexcept {

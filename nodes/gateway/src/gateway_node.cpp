@@ -97,7 +97,7 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
       root,
       {"mode", "ts", "fingers", "duty_limit_pct", "rate_limit_pct_per_tick", "joint_guard",
        "deadline_ts", "lockstep_deadline_s", "startup_grace_s", "recover_count",
-       "status_period_s", "name", "calibration", "backend", "ability_hand"},
+       "cpu_stall_credit_s", "status_period_s", "name", "calibration", "backend", "ability_hand"},
       path);
   std::array<bool, kFingers> in_file{};
   struct Finish {  // the backend's calibration defaults, once the backend is known
@@ -188,6 +188,7 @@ void load_gateway_config(const std::string& path, GatewayConfig& c, GatewayNodeO
   node::yaml_get(root, "startup_grace_s", c.startup_grace_s, path);
   node::yaml_get(root, "lockstep_deadline_s", c.lockstep_deadline_s, path);
   node::yaml_get(root, "recover_count", c.recover_count, path);
+  node::yaml_get(root, "cpu_stall_credit_s", c.cpu_stall_credit_s, path);
   node::yaml_get(root, "status_period_s", o.status_period_s, path);
   node::yaml_get(root, "name", o.name, path);
   if (const YAML::Node v = root["fingers"]) {
@@ -240,6 +241,7 @@ std::string to_yaml(const GatewayConfig& c, const GatewayNodeOptions& o) {
     << "\njoint_guard: " << (c.joint_guard ? "true" : "false") << "\ndeadline_ts: " << c.deadline_ts
     << "\nlockstep_deadline_s: " << c.lockstep_deadline_s
     << "\nstartup_grace_s: " << c.startup_grace_s << "\nrecover_count: " << c.recover_count
+    << "\ncpu_stall_credit_s: " << c.cpu_stall_credit_s
     << "\nstatus_period_s: " << o.status_period_s << "\nbackend: " << to_string(o.backend);
   if (o.backend == BackendKind::kAbilityHand)
     s << "\nability_hand: {device: '" << o.hand.device << "', baud: " << o.hand.baud
@@ -302,6 +304,22 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
       states_(p),
       gw_status_(p) {
   last_mode_.fill(FingerMode::kOff);
+  if (config.cpu_stall_credit_s > 0 && config.mode == ClockMode::kWall) {
+    cpu_watch_ = std::make_unique<node::StallWatch>(node::StallWatchOptions::for_deadlines(config.ts_s));
+    cpu_watch_->start();
+    const double period_us = cpu_watch_->options().period_s * 1e6;
+    if (cpu_watch_->conclusive()) {
+      node::logf("[%s] CPU watch: a SCHED_FIFO 99 thread on each of %d CPUs every %.0f us; a "
+                 "tick's deadline gets up to %.1f ms more for time a CPU did not run\n",
+                 options_.name.c_str(), cpu_watch_->cpus(), period_us,
+                 config.cpu_stall_credit_s * 1e3);
+    } else {
+      cpu_watch_.reset();
+      node::logf("[%s] CPU watch NOT started: SCHED_FIFO 99 not permitted (root or RLIMIT_RTPRIO "
+                 "99 needed); the deadlines get no credit for time a CPU did not run\n",
+                 options_.name.c_str());
+    }
+  }
   if (backend_->owns_clock()) {
     clock_ = std::make_unique<bus::Writer<bus::SimClock>>(p);
     actuation_mirror_ = std::make_unique<bus::Writer<bus::Actuation>>(p);
@@ -368,6 +386,12 @@ void GatewayNode::spin_once(std::uint64_t now_ns) noexcept {
                "stall): the deadlines do not count it\n",
                options_.name.c_str(), static_cast<double>(gap) / 1e6,
                static_cast<unsigned long long>(core_.tick()));
+  // Then the time a CPU did not run (its SCHED_FIFO 99 watch thread overdue): a controller
+  // on it was stopped too (GatewayCore::credit_stall).
+  if (cpu_watch_)
+    cpu_watch_->not_running(now_ns, [this](int, std::uint64_t from, std::uint64_t to) {
+      (void)core_.credit_stall(from, to);
+    });
   bus::EmergencyStop es;
   if (estop_.take_new(es)) {
     core_.on_estop(es.engaged);
@@ -562,12 +586,14 @@ int GatewayNode::run(const node::StopFlag& stop) {
       "[%s] stopped at tick %llu: actuations %llu, state->actuation p50 %.1f us p99 %.1f "
       "us max %.1f us (last %llu ticks); loop step p50 %.1f us p99 %.1f us; not running "
       "(a gap > Ts/2 between steps) %llu times, longest gap %.1f ms, %.1f ms not counted by "
-      "the deadlines\n",
+      "the deadlines; CPU stalls credited %llu times, %.1f ms\n",
       options_.name.c_str(), static_cast<unsigned long long>(core_.tick()),
       static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
       static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us, st.p99_us,
       static_cast<unsigned long long>(core_.blind_gaps()),
-      static_cast<double>(core_.longest_gap_ns()) / 1e6, static_cast<double>(core_.blind_ns()) / 1e6);
+      static_cast<double>(core_.longest_gap_ns()) / 1e6, static_cast<double>(core_.blind_ns()) / 1e6,
+      static_cast<unsigned long long>(core_.cpu_stalls()),
+      static_cast<double>(core_.cpu_stall_ns()) / 1e6);
   return 0;
 }
 

@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
   cli.app().add_option("--mode", mode, "wall | lockstep (overrides the config)");
   cli.app().add_option("--ts", ts, "sample time in s (overrides the config)");
   cli.app().add_option("--fingers", fingers, "active fingers, comma separated (overrides the config)");
+  std::optional<double> stall_credit;
+  cli.app().add_option("--cpu-stall-credit-s", stall_credit,
+                       "wall mode: up to this much more deadline for time a CPU did not run, "
+                       "seen by a SCHED_FIFO 99 thread per CPU (0: none; overrides the config)");
   // The plant side (docs/hardware.md); the same keys as the config's backend / ability_hand.
   std::string backend, stuffing, address;
   std::optional<std::string> device;
@@ -50,6 +54,8 @@ int main(int argc, char** argv) {
     }
     if (!mode.empty()) c.mode = gateway::parse_clock_mode(mode);
     node::override_field("--ts", ts, c.ts_s, [&] { c.validate(); });
+    node::override_field("--cpu-stall-credit-s", stall_credit, c.cpu_stall_credit_s,
+                         [&] { c.validate(); });
     if (!fingers.empty()) {
       c.active.fill(false);
       std::size_t pos = 0;

@@ -37,6 +37,11 @@ struct GatewayConfig {
   double lockstep_deadline_s = 2.0;
   double startup_grace_s = 10.0;              ///< deadline before a finger's first command
   int recover_count = 5;  ///< valid commands for consecutive ticks to leave SAFE
+  /// Wall mode: the most time a CPU did not run (a stopped vCPU, seen by a SCHED_FIFO 99
+  /// watch thread per CPU: node::StallWatch) may extend one tick's command deadline
+  /// (credit_stall); 0 (default): no watch, no credit. It bounds what the credit can cost: a
+  /// controller that stops answering goes SAFE at most this much later.
+  double cpu_stall_credit_s = 0.0;
 
   GatewayConfig();
   /// Throws ConfigError naming the field and the allowed range.
@@ -106,6 +111,17 @@ class GatewayCore {
   /// first thing on every wake-up, before the samples and commands it brings. Returns the
   /// gap since the last call when it was longer than Ts / 2 (0: none).
   std::uint64_t watching(std::uint64_t now_ns) noexcept;
+  /// A CPU did not run during [from_ns, to_ns] (node::StallWatch::not_running): the
+  /// controller waited for may have been on it, stopped with it. Every pending deadline that
+  /// began before to_ns moves later by the part of the interval after its start that no
+  /// earlier call (nor watching()) credited, each tick's deadline by at most
+  /// cpu_stall_credit_s in all; the deadlines of later ticks' samples move too. A controller
+  /// hung in user space leaves its CPU's watch thread running (it preempts any user-space
+  /// work), so it gets no credit. Call before check_deadlines. Returns the time newly credited.
+  std::uint64_t credit_stall(std::uint64_t from_ns, std::uint64_t to_ns) noexcept;
+  /// CPU stall time credit_stall counted (each instant once) and the calls that counted some.
+  [[nodiscard]] std::uint64_t cpu_stall_ns() const { return cpu_stall_ns_; }
+  [[nodiscard]] std::uint64_t cpu_stalls() const { return cpu_stalls_; }
   /// Gaps longer than Ts / 2 watching() saw, the time it credited for them in all (each gap
   /// less Ts / 2), and the longest gap.
   [[nodiscard]] std::uint64_t blind_gaps() const { return blind_gaps_; }
@@ -148,6 +164,7 @@ class GatewayCore {
     bool pending = false;              ///< a plant tick is waiting for this finger's command
     std::uint64_t pending_tick = 0;    ///< the oldest unanswered tick
     std::uint64_t pending_since_ns = 0;  ///< when its encoder sample arrived
+    std::uint64_t stall_credit_ns = 0;   ///< credit_stall's share of the pending deadline
     double duty = 0.0;             ///< validated duty being applied
     double position_deg = 0.0;     ///< last measured position (joint guard, velocity)
     double velocity_deg_s = 0.0;   ///< last velocity (a repeated tick repeats it)
@@ -174,6 +191,7 @@ class GatewayCore {
   /// deadline of a tick after a late-answered one runs from its own sample).
   struct Sample {
     std::uint64_t tick = 0, ns = 0;
+    std::uint64_t stall_credit_ns = 0;  ///< credit_stall's share of ns
     bool set = false;
   };
   std::array<Sample, 16> samples_{};
@@ -183,6 +201,8 @@ class GatewayCore {
   std::uint64_t invalid_unknown_finger_ = 0;
   std::uint64_t watched_ns_ = 0;  ///< the last watching() call (0: none yet)
   std::uint64_t blind_gaps_ = 0, blind_ns_ = 0, longest_gap_ns_ = 0;
+  std::uint64_t credited_until_ns_ = 0;  ///< no instant before it is credited twice
+  std::uint64_t cpu_stall_ns_ = 0, cpu_stalls_ = 0;
 };
 
 }  // namespace digitus::gateway

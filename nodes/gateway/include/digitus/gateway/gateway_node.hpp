@@ -13,6 +13,7 @@
 #include "digitus/gateway/gateway_core.hpp"
 #include "digitus/node/executor.hpp"
 #include "digitus/node/runtime.hpp"
+#include "digitus/node/stall_watch.hpp"
 
 namespace digitus::gateway {
 
@@ -194,6 +195,9 @@ class GatewayNode {
   std::uint64_t plant_losses_ = 0;
   /// Per finger: ticks whose FingerState the backend marked over_limit (GatewayStatus).
   std::array<std::uint64_t, kFingers> over_limit_ticks_{};
+  /// Wall mode with cpu_stall_credit_s > 0, where SCHED_FIFO 99 is permitted: time a CPU
+  /// did not run is credited to the deadlines (GatewayCore::credit_stall).
+  std::unique_ptr<node::StallWatch> cpu_watch_;
 };
 
 }  // namespace digitus::gateway
