@@ -90,6 +90,18 @@ if(TARGET digitus-gateway AND TARGET digitus-finger AND TARGET digitus-trajector
   endforeach()
 endif()
 
+# The gateway's CPU watch (run_launch.sh cpustop-*): hand-wall.yaml at 1 kHz with CPU 1, the
+# controllers', taken 8 times for 4 ms at SCHED_FIFO 99 (tests/support/stop_cpu.py); without
+# the watch the gateway goes SAFE, with it 0 SAFE transitions, raw. Root only (77: skipped).
+if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
+   TARGET digitus-trajectory AND TARGET digitus-sim AND TARGET digitus-launch)
+  add_test(NAME launch_cpustop-cyclonedds
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh 173 cpustop-cyclonedds)
+  set_tests_properties(launch_cpustop-cyclonedds PROPERTIES LABELS integration TIMEOUT 120
+    RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+    ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()
+
 # deploy/systemd: the unit template, instantiated, passes systemd-analyze verify (the node's
 # real-time setting comes from its args, docs/realtime.md); skipped (77) without systemd.
 add_test(NAME systemd_units_verify

@@ -184,6 +184,59 @@ YAML
   grep -q -- '--rt-policy fifo --rt-priority 21 --rt-cpus 0' out.log logs/plant.log ||
     fail "the node's flags were not passed"
   echo "realtime ok" ;;
+cpustop-*)  # cpustop-VENDOR: the gateway's CPU watch (GatewayCore::credit_stall, docs/realtime.md).
+  # hand-wall.yaml at 1 kHz with the controllers on CPU 1 and every other node on CPU 0, and
+  # CPU 1 taken 8 times for 4 ms by a SCHED_FIFO 99 spin (tests/support/stop_cpu.py: what a
+  # host's vCPU stop looks like from inside) while the fingers are ACTIVE. The controllers
+  # answer 4 ms late, 2 ms past the 2 Ts deadline. Run twice: without the CPU watch
+  # (--cpu-stall-credit-s 0) the gateway takes that for dead controllers (SAFE transitions);
+  # with it (0.01) the time CPU 1 did not run is credited: 0 SAFE transitions, raw (not
+  # excused by the launcher's stall watch).
+  [[ $(id -u) -eq 0 ]] || { echo "SKIP: needs root (SCHED_FIFO 99 for the CPU stops and the CPU watch)"; exit 77; }
+  (( $(nproc) >= 2 )) || { echo "SKIP: needs two CPUs (one stopped, one running the gateway)"; exit 77; }
+  VENDOR=${SCENARIO#cpustop-}
+  sed -e 's/priority: 22}/priority: 22, cpus: [1]}/' \
+      -e 's/priority: \(2[134]\)\(, cpu_latency_us: 0\)\{0,1\}}/priority: \1\2, cpus: [0]}/' \
+      -e 's|args: \[--mode, wall, --ts, "${TS:-0.01}"\]$|args: [--mode, wall, --ts, "${TS:-0.01}", --cpu-stall-credit-s, "${CREDIT}"]|' \
+      "$DIGITUS_SOURCE_DIR/deploy/manifests/hand-wall.yaml" > cpustop.yaml
+  [[ $(grep -c 'cpus: \[1\]' cpustop.yaml) -eq 1 && $(grep -c 'cpus: \[0\]' cpustop.yaml) -eq 3 &&
+     $(grep -c 'cpu-stall-credit-s' cpustop.yaml) -eq 1 ]] ||
+    fail "hand-wall.yaml changed: the test's edits did not apply (cpustop.yaml below)
+$(cat cpustop.yaml)"
+  STOPPER="$(dirname "$CHECK_REPORT")/stop_cpu.py"
+  safe_of() { python3 -c 'import json,sys; print(sum(f.get("safe_transitions") or 0 for f in json.load(open(sys.argv[1]))["fingers"].values()))' "$1"; }
+  for CREDIT in 0 0.01; do
+    rm -rf out logs
+    "$LAUNCH" cpustop.yaml --domain "$DOMAIN" --dds "$VENDOR" --build-dir "$BUILD_DIR" --quiet \
+      --set TS=0.001 --set CREDIT=$CREDIT --duration 12 --critical-fingers none \
+      --report "report-$CREDIT.json" > "out-$CREDIT.log" 2>&1 &
+    LPID=$!
+    # The stops begin once the clock runs (the plant starts last) and every finger is ACTIVE.
+    for _ in $(seq 600); do
+      grep -q 'thumb_abduction: mode 0 -> 1' out/logs/gateway.log 2>/dev/null && break
+      kill -0 "$LPID" 2>/dev/null || break
+      sleep 0.05
+    done
+    python3 "$STOPPER" 1 --start 2 --every 0.5 --for 4 --count 8 > "stop-$CREDIT.out" 2>&1 &
+    SPID=$!
+    PIDS+=("$SPID")
+    wait "$LPID"; rc=$?; LPID=
+    wait "$SPID"; src=$?
+    cat "out-$CREDIT.log" "stop-$CREDIT.out"
+    grep -h 'CPU watch\|CPU stalls credited' out/logs/gateway.log || true
+    [[ $rc -eq 0 ]] || fail "credit $CREDIT: launcher exit $rc"
+    [[ $src -eq 0 ]] && grep -q '^stops 8 ' "stop-$CREDIT.out" || fail "credit $CREDIT: the stops did not all run"
+    SAFE=$(safe_of "report-$CREDIT.json") || fail "credit $CREDIT: no report"
+    echo "credit $CREDIT: $SAFE SAFE transitions (raw)"
+    if [[ $CREDIT == 0 ]]; then
+      ((SAFE >= 1)) || fail "without the CPU watch the stops made no SAFE transition: the test shows nothing"
+      grep -q 'CPU watch' out/logs/gateway.log && fail "credit 0 started a CPU watch"
+    else
+      grep -q 'CPU watch: a SCHED_FIFO 99 thread on each of' out/logs/gateway.log || fail "no CPU watch"
+      ((SAFE == 0)) || { cat "report-$CREDIT.json"; tail -n 40 out/logs/gateway.log; fail "with the CPU watch: $SAFE SAFE transitions, wanted 0"; }
+    fi
+  done
+  echo "cpustop ok" ;;
 hand-*)  # hand-lockstep-fastdds, hand-wall-cyclonedds, two-board ...: the real nodes
   # (BUILD_DIR holds them), six DoF, the manifest's grasp sequence, tolerances in the args.
   read -r _ MODE VENDOR <<<"${SCENARIO//-/ }"
