@@ -66,7 +66,12 @@ nodes:
     # chain's wake-ups do not wait for a halted vCPU to be woken (docs/realtime.md). Costs
     # power: a battery board sets a larger value or none.
     realtime: {policy: fifo, priority: 24, cpu_latency_us: 0}
-    args: [--mode, wall, --ts, "${TS:-0.01}", --backend, ability-hand,
+    # The CPU watch: up to 10 ms more deadline for time a CPU did not run (a host's vCPU stop
+    # under a controller, seen by a SCHED_FIFO 99 thread per CPU; a hung controller gets none),
+    # so such a stop is not taken for a dead controller (docs/realtime.md "Machine stalls").
+    # --set CPU_STALL_CREDIT=0 turns it off; it costs a ~5 us wake-up per min(1 ms, Ts/4) per CPU.
+    args: [--mode, wall, --ts, "${TS:-0.01}", --cpu-stall-credit-s, "${CPU_STALL_CREDIT:-0.01}",
+           --backend, ability-hand,
            --device, "${OUT_DIR}/hand.pty", --reply, "2", --stuffing, "on",
            --config, "${SOURCE_DIR}/tools/digitus-hand-emulator/config/gateway-emulated-link.yaml"]
     depends_on: [trajectory, hand]

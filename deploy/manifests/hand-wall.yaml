@@ -38,8 +38,12 @@ nodes:
   - name: gateway
     executable: digitus-gateway
     ready_log: "mode, Ts"
+    # The CPU watch: up to 10 ms more deadline for time a CPU did not run (a host's vCPU stop
+    # under a controller, seen by a SCHED_FIFO 99 thread per CPU; a hung controller gets none),
+    # so such a stop is not taken for a dead controller (docs/realtime.md "Machine stalls").
+    # --set CPU_STALL_CREDIT=0 turns it off; it costs a ~5 us wake-up per min(1 ms, Ts/4) per CPU.
     realtime: {policy: fifo, priority: 23}
-    args: [--mode, wall, --ts, "${TS:-0.01}"]
+    args: [--mode, wall, --ts, "${TS:-0.01}", --cpu-stall-credit-s, "${CPU_STALL_CREDIT:-0.01}"]
     restart: on-failure
     max_restarts: 3
     critical: true

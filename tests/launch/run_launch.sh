@@ -189,18 +189,17 @@ cpustop-*)  # cpustop-VENDOR: the gateway's CPU watch (GatewayCore::credit_stall
   # CPU 1 taken 8 times for 4 ms by a SCHED_FIFO 99 spin (tests/support/stop_cpu.py: what a
   # host's vCPU stop looks like from inside) while the fingers are ACTIVE. The controllers
   # answer 4 ms late, 2 ms past the 2 Ts deadline. Run twice: without the CPU watch
-  # (--cpu-stall-credit-s 0) the gateway takes that for dead controllers (SAFE transitions);
-  # with it (0.01) the time CPU 1 did not run is credited: 0 SAFE transitions, raw (not
+  # (CPU_STALL_CREDIT=0) the gateway takes that for dead controllers (SAFE transitions); with
+  # it (0.01, the manifest's) the time CPU 1 did not run is credited: 0 SAFE transitions, raw (not
   # excused by the launcher's stall watch).
   [[ $(id -u) -eq 0 ]] || { echo "SKIP: needs root (SCHED_FIFO 99 for the CPU stops and the CPU watch)"; exit 77; }
   (( $(nproc) >= 2 )) || { echo "SKIP: needs two CPUs (one stopped, one running the gateway)"; exit 77; }
   VENDOR=${SCENARIO#cpustop-}
   sed -e 's/priority: 22}/priority: 22, cpus: [1]}/' \
       -e 's/priority: \(2[134]\)\(, cpu_latency_us: 0\)\{0,1\}}/priority: \1\2, cpus: [0]}/' \
-      -e 's|args: \[--mode, wall, --ts, "${TS:-0.01}"\]$|args: [--mode, wall, --ts, "${TS:-0.01}", --cpu-stall-credit-s, "${CREDIT}"]|' \
       "$DIGITUS_SOURCE_DIR/deploy/manifests/hand-wall.yaml" > cpustop.yaml
   [[ $(grep -c 'cpus: \[1\]' cpustop.yaml) -eq 1 && $(grep -c 'cpus: \[0\]' cpustop.yaml) -eq 3 &&
-     $(grep -c 'cpu-stall-credit-s' cpustop.yaml) -eq 1 ]] ||
+     $(grep -c 'cpu-stall-credit-s, "${CPU_STALL_CREDIT' cpustop.yaml) -eq 1 ]] ||
     fail "hand-wall.yaml changed: the test's edits did not apply (cpustop.yaml below)
 $(cat cpustop.yaml)"
   STOPPER="$(dirname "$CHECK_REPORT")/stop_cpu.py"
@@ -208,7 +207,7 @@ $(cat cpustop.yaml)"
   for CREDIT in 0 0.01; do
     rm -rf out logs
     "$LAUNCH" cpustop.yaml --domain "$DOMAIN" --dds "$VENDOR" --build-dir "$BUILD_DIR" --quiet \
-      --set TS=0.001 --set CREDIT=$CREDIT --duration 12 --critical-fingers none \
+      --set TS=0.001 --set CPU_STALL_CREDIT=$CREDIT --duration 12 --critical-fingers none \
       --report "report-$CREDIT.json" > "out-$CREDIT.log" 2>&1 &
     LPID=$!
     # The stops begin once the clock runs (the plant starts last) and every finger is ACTIVE.
