@@ -35,14 +35,16 @@ bool pin_self(int cpu) {
 }
 
 /// Spins on `cpu` for `ms` at SCHED_FIFO 99 (fifo) or SCHED_OTHER; returns [start, end].
+/// (Catch's assertions are for the test's own thread: the helper threads report back.)
 std::pair<std::uint64_t, std::uint64_t> spin_on(int cpu, bool fifo, std::uint64_t ms) {
   std::pair<std::uint64_t, std::uint64_t> span;
+  bool set = true;
   std::thread t([&] {
-    REQUIRE(pin_self(cpu));
+    set = pin_self(cpu);
     if (fifo) {
       sched_param sp{};
       sp.sched_priority = 99;
-      REQUIRE(::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp) == 0);
+      set = set && ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp) == 0;
     }
     span.first = now_ns();
     while (now_ns() < span.first + ms * kMs) {
@@ -50,6 +52,7 @@ std::pair<std::uint64_t, std::uint64_t> spin_on(int cpu, bool fifo, std::uint64_
     span.second = now_ns();
   });
   t.join();
+  REQUIRE(set);
   return span;
 }
 
@@ -66,8 +69,9 @@ Seen seen_while(const StallWatch& w, int cpu, Work&& work) {
   std::atomic<bool> done{false};
   Seen seen;
   const std::uint64_t begin = now_ns();
+  bool pinned = true;
   std::thread poller([&] {
-    REQUIRE(pin_self(cpu == 0 ? 1 : 0));
+    pinned = pin_self(cpu == 0 ? 1 : 0);
     while (!done.load()) {
       const std::uint64_t now = now_ns();
       w.not_running(now, [&](int c, std::uint64_t from, std::uint64_t to) {
@@ -82,6 +86,7 @@ Seen seen_while(const StallWatch& w, int cpu, Work&& work) {
   std::this_thread::sleep_for(std::chrono::milliseconds(5));  // the completed stall too
   done.store(true);
   poller.join();
+  REQUIRE(pinned);
   return seen;
 }
 
