@@ -305,7 +305,8 @@ GatewayNode::GatewayNode(bus::Participant& p, const GatewayConfig& config,
       gw_status_(p) {
   last_mode_.fill(FingerMode::kOff);
   if (config.cpu_stall_credit_s > 0 && config.mode == ClockMode::kWall) {
-    cpu_watch_ = std::make_unique<node::StallWatch>(node::StallWatchOptions::for_deadlines(config.ts_s));
+    cpu_watch_ =
+        std::make_unique<node::StallWatch>(node::StallWatchOptions::for_deadlines(config.ts_s));
     cpu_watch_->start();
     const double period_us = cpu_watch_->options().period_s * 1e6;
     if (cpu_watch_->conclusive()) {
@@ -591,7 +592,8 @@ int GatewayNode::run(const node::StopFlag& stop) {
       static_cast<unsigned long long>(actuations_sent_), l.median_us, l.p99_us, l.max_us,
       static_cast<unsigned long long>(l.count < 65536 ? l.count : 65536), st.median_us, st.p99_us,
       static_cast<unsigned long long>(core_.blind_gaps()),
-      static_cast<double>(core_.longest_gap_ns()) / 1e6, static_cast<double>(core_.blind_ns()) / 1e6,
+      static_cast<double>(core_.longest_gap_ns()) / 1e6,
+      static_cast<double>(core_.blind_ns()) / 1e6,
       static_cast<unsigned long long>(core_.cpu_stalls()),
       static_cast<double>(core_.cpu_stall_ns()) / 1e6);
   return 0;
