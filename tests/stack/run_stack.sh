@@ -26,6 +26,14 @@ start_two_controllers() {
   A=$LAST
   start b.log "$COMMANDER" "${RT[@]}" --dds "$VB" --fingers middle --id 2 --duty 5
 }
+# Until the gateway has taken a command of each finger (mode 0 -> 1): a controller's own
+# "sent" line is not that, since a command written before the gateway's reader matched the
+# writer is lost (in a loaded run no command of a Fast DDS controller had reached a Cyclone
+# gateway 0.9 s after its first "sent" line: the SIGSTOP came before index was ever ACTIVE).
+fingers_active() {
+  local f
+  for f in "$@"; do wait_for_line gw.log "finger $f: mode 0 -> 1" 20 || exit 1; done
+}
 # Rows of one finger in the plant log: tick duty (tick = t / Ts).
 rows() { awk -F, -v f="$2" -v ts="$3" 'NR > 1 && $2 == f { printf "%d %s\n", $1 / ts + 0.5, $5 }' "$1"; }
 # The finger the scenario leaves alone (middle, +-5 % from its controller B) is judged as the
@@ -51,10 +59,8 @@ rogue)
   start gw.log "$GATEWAY" --dds "$VA" --fingers index,middle
   GW=$LAST
   start good.log "$COMMANDER" --dds "$VB" --fingers index --id 1 --duty 5
-  # The good controller owns index once the gateway took one of its commands (the first
-  # writer of a finger owns it): its own "sent" line is not that (a command written before
-  # the gateway's reader matched its writer is lost), and the rogue could own index first.
-  wait_for_line gw.log "finger index: mode 0 -> 1" 20 || exit 1
+  # The first writer of a finger owns it: the good controller first, or the rogue could.
+  fingers_active index
   start rogue.log "$COMMANDER" --dds "$VB" --fingers index,middle --id 9 --rogue
   wait_for_line rogue.log "sent middle" 20 || exit 1
   sleep 1.5
@@ -76,8 +82,7 @@ rogue)
   echo "ok: every rejected command counted, none reached the plant" ;;
 deadline)
   start_two_controllers
-  wait_for_line a.log "sent index" 20 || exit 1
-  wait_for_line b.log "sent middle" 20 || exit 1
+  fingers_active index middle
   sleep 1
   kill -9 "$A"
   sleep 1
@@ -93,8 +98,7 @@ deadline)
   echo "ok: SAFE within 2 Ts of the deadline, other finger unaffected" ;;
 stall)  # SIGSTOP a controller -> its finger SAFE; SIGCONT -> it recovers (hysteresis)
   start_two_controllers
-  wait_for_line a.log "sent index" 20 || exit 1
-  wait_for_line b.log "sent middle" 20 || exit 1
+  fingers_active index middle
   sleep 0.5
   kill -STOP "$A"
   sleep 0.5
@@ -116,8 +120,7 @@ liveliness)  # only liveliness can fire: the plant is stopped (no tick, so no ti
   # then one controller is killed: its writer's lease runs out, the gateway puts exactly the
   # fingers that writer owned SAFE, with cause liveliness; the other finger stays ACTIVE.
   start_two_controllers
-  wait_for_line gw.log "finger index: mode 0 -> 1" 20 || exit 1
-  wait_for_line gw.log "finger middle: mode 0 -> 1" 20 || exit 1
+  fingers_active index middle
   sleep 0.3
   kill -STOP "$PL"
   sleep 0.2  # the last tick's commands are in: nothing is pending any more
@@ -140,7 +143,7 @@ estop)  # system/estop engaged: every finger at zero duty while the controllers 
   PL=$LAST
   start gw.log "$GATEWAY" --dds "$VA" --fingers index,middle
   start a.log "$COMMANDER" --dds "$VB" --fingers index,middle --id 1 --duty 5
-  wait_for_line a.log "sent middle" 20 || exit 1
+  fingers_active index middle
   sleep 0.5
   "$TOPIC_TOOL" --dds "$VB" pub system/estop '{"engaged": true, "seq": 1}' --count 20 --rate 20 > pub.log 2>&1 || fail "pub failed"
   wait_for_line gw.log "emergency stop ENGAGED" 10 || exit 1
