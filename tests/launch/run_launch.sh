@@ -189,9 +189,13 @@ cpustop-*)  # cpustop-VENDOR: the gateway's CPU watch (GatewayCore::credit_stall
   # CPU 1 taken 8 times for 4 ms by a SCHED_FIFO 99 spin (tests/support/stop_cpu.py: what a
   # host's vCPU stop looks like from inside) while the fingers are ACTIVE. The controllers
   # answer 4 ms late, 2 ms past the 2 Ts deadline. Run twice: without the CPU watch
-  # (CPU_STALL_CREDIT=0) the gateway takes that for dead controllers (SAFE transitions); with
-  # it (0.01, the manifest's) the time CPU 1 did not run is credited: 0 SAFE transitions, raw (not
-  # excused by the launcher's stall watch).
+  # (CPU_STALL_CREDIT=0) the gateway takes that for dead controllers (SAFE transitions, cause
+  # deadline); with it (0.01, the manifest's) the time CPU 1 did not run is credited: 0 SAFE
+  # transitions of cause deadline, raw (the launcher's stall watch would excuse the stops'), and
+  # none of another cause outside machine stalls. A stop of the whole machine longer than the
+  # 20 ms liveliness lease at 1 kHz (41 ms once in a loaded run) costs a liveliness SAFE that
+  # no credit covers (docs/realtime.md); the launcher's rule excuses that one, as in every
+  # stack test.
   [[ $(id -u) -eq 0 ]] || { echo "SKIP: needs root (SCHED_FIFO 99 for the CPU stops and the CPU watch)"; exit 77; }
   (( $(nproc) >= 2 )) || { echo "SKIP: needs two CPUs (one stopped, one running the gateway)"; exit 77; }
   VENDOR=${SCENARIO#cpustop-}
@@ -203,7 +207,8 @@ cpustop-*)  # cpustop-VENDOR: the gateway's CPU watch (GatewayCore::credit_stall
     fail "hand-wall.yaml changed: the test's edits did not apply (cpustop.yaml below)
 $(cat cpustop.yaml)"
   STOPPER="$(dirname "$CHECK_REPORT")/stop_cpu.py"
-  safe_of() { python3 -c 'import json,sys; print(sum(f.get("safe_transitions") or 0 for f in json.load(open(sys.argv[1]))["fingers"].values()))' "$1"; }
+  # safe_of REPORT [KEY]: SAFE transitions of all fingers, less KEY's (those in stalls)
+  safe_of() { python3 -c 'import json,sys; k=sys.argv[2:]; print(sum((f.get("safe_transitions") or 0) - (f.get(k[0]) or 0 if k else 0) for f in json.load(open(sys.argv[1]))["fingers"].values()))' "$@"; }
   for CREDIT in 0 0.01; do
     rm -rf out logs
     "$LAUNCH" cpustop.yaml --domain "$DOMAIN" --dds "$VENDOR" --build-dir "$BUILD_DIR" --quiet \
@@ -226,13 +231,16 @@ $(cat cpustop.yaml)"
     [[ $rc -eq 0 ]] || fail "credit $CREDIT: launcher exit $rc"
     [[ $src -eq 0 ]] && grep -q '^stops 8 ' "stop-$CREDIT.out" || fail "credit $CREDIT: the stops did not all run"
     SAFE=$(safe_of "report-$CREDIT.json") || fail "credit $CREDIT: no report"
-    echo "credit $CREDIT: $SAFE SAFE transitions (raw)"
+    OUTSIDE=$(safe_of "report-$CREDIT.json" safe_transitions_in_stalls)
+    DL=$(grep -c 'mode 1 -> 2 (cause deadline)' out/logs/gateway.log)
+    echo "credit $CREDIT: $SAFE SAFE transitions (raw), $DL of cause deadline, $OUTSIDE outside machine stalls"
     if [[ $CREDIT == 0 ]]; then
-      ((SAFE >= 1)) || fail "without the CPU watch the stops made no SAFE transition: the test shows nothing"
+      ((DL >= 1)) || fail "without the CPU watch the stops made no deadline SAFE transition: the test shows nothing"
       grep -q 'CPU watch' out/logs/gateway.log && fail "credit 0 started a CPU watch"
     else
       grep -q 'CPU watch: a SCHED_FIFO 99 thread on each of' out/logs/gateway.log || fail "no CPU watch"
-      ((SAFE == 0)) || { cat "report-$CREDIT.json"; tail -n 40 out/logs/gateway.log; fail "with the CPU watch: $SAFE SAFE transitions, wanted 0"; }
+      ((DL == 0 && OUTSIDE == 0)) || { cat "report-$CREDIT.json"; tail -n 40 out/logs/gateway.log
+        fail "with the CPU watch: $DL deadline SAFE transitions (wanted 0), $OUTSIDE outside stalls (wanted 0)"; }
     fi
   done
   echo "cpustop ok" ;;
