@@ -92,7 +92,8 @@ endif()
 
 # The gateway's CPU watch (run_launch.sh cpustop-*): hand-wall.yaml at 1 kHz with CPU 1, the
 # controllers', taken 8 times for 4 ms at SCHED_FIFO 99 (tests/support/stop_cpu.py); without
-# the watch the gateway goes SAFE, with it 0 SAFE transitions, raw. Root only (77: skipped).
+# the watch the gateway goes SAFE by deadline, with it 0 deadline SAFE transitions but those
+# after a stop longer than the credit covers (the host's). Root only (77: skipped).
 if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
    TARGET digitus-trajectory AND TARGET digitus-sim AND TARGET digitus-launch)
   add_test(NAME launch_cpustop-cyclonedds
