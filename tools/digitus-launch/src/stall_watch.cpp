@@ -23,8 +23,11 @@ nlohmann::json stall_report(const StallWatch& watch, std::uint64_t run_start_ns)
   const std::uint64_t dropped = watch.dropped();
   const bool c = watch.conclusive();
   const node::KernelPreemption kp = node::kernel_preemption();
+  char every[48];
+  std::snprintf(every, sizeof every, " CPUs), wake-ups every %g ms",
+                watch.options().period_s * 1e3);
   return {{"watch", c ? "SCHED_FIFO 99, one pinned thread per CPU (" + std::to_string(watch.cpus()) +
-                            " CPUs), 1 ms wake-ups"
+                            every
                       : "SCHED_FIFO 99 not permitted: the launcher's own scheduling (a hint "
                         "only)"},
           {"conclusive", c},
