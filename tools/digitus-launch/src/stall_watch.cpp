@@ -1,6 +1,7 @@
 #include "digitus/launch/stall_watch.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 #include "digitus/node/realtime.hpp"
