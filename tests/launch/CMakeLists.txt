@@ -94,15 +94,15 @@ endif()
 # controllers', taken 8 times for 4 ms at SCHED_FIFO 99 (tests/support/stop_cpu.py); without
 # the watch the gateway goes SAFE by deadline, with it 0 deadline SAFE transitions but those
 # after a stop longer than the credit covers (the host's). Root only (77: skipped).
-# Labelled `unstable` (out of the default preset, docs/testing.md) since 2026-12-25: the host's
-# own vCPU stops of 10-56 ms, some runs many of them, go SAFE by design, and the test cannot
-# tell them from its own 4 ms stops (with the watch 0, 0, 18 and 72 deadline SAFE in four
-# quiet runs against 54-102 without it).
+# Labelled `unstable` only (out of the default preset and of `-L integration`, docs/testing.md)
+# since 2026-12-25: the host's own vCPU stops of 10-56 ms, some runs many of them, go SAFE by
+# design, and the test cannot tell them from its own 4 ms stops (with the watch 0, 0, 18 and 72
+# deadline SAFE in four quiet runs against 54-102 without it).
 if(TARGET digitus-plant AND TARGET digitus-gateway AND TARGET digitus-finger AND
    TARGET digitus-trajectory AND TARGET digitus-sim AND TARGET digitus-launch)
   add_test(NAME launch_cpustop-cyclonedds
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_launch.sh 173 cpustop-cyclonedds)
-  set_tests_properties(launch_cpustop-cyclonedds PROPERTIES LABELS "integration;unstable" TIMEOUT 120
+  set_tests_properties(launch_cpustop-cyclonedds PROPERTIES LABELS unstable TIMEOUT 120
     RUN_SERIAL TRUE SKIP_RETURN_CODE 77
     ENVIRONMENT "LAUNCH=$<TARGET_FILE:digitus-launch>;BUILD_DIR=${PROJECT_BINARY_DIR};DIGITUS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
