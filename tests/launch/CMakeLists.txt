@@ -92,8 +92,8 @@ endif()
 
 # The gateway's CPU watch (run_launch.sh cpustop-*): hand-wall.yaml at 1 kHz with CPU 1, the
 # controllers', taken 8 times for 4 ms at SCHED_FIFO 99 (tests/support/stop_cpu.py); without
-# the watch the gateway goes SAFE by deadline, with it 0 deadline SAFE transitions but those
-# after a stop longer than the credit covers (the host's). Root only (77: skipped).
+# the watch the gateway goes SAFE by deadline, with it at most a quarter as often and never
+# outside machine stalls (run_launch.sh says why not 0). Root only (77: skipped).
 # Labelled `unstable` only (out of the default preset and of `-L integration`, docs/testing.md)
 # since 2026-12-25: the host's own vCPU stops of 10-56 ms, some runs many of them, go SAFE by
 # design, and the test cannot tell them from its own 4 ms stops (with the watch 0, 0, 18 and 72
