@@ -157,15 +157,78 @@ TEST_CASE("after a hold, or a gap of ticks, the controller restarts bumplessly f
     // 2) a gap of 5 ticks (> max_tick_gap) without any hold
     k += 5;
     check_restart_matches_fresh(k++);
-    // 3) a state timeout reported by the node
-    ch.on_state_timeout();
-    CHECK(ch.hold_reason() == HoldReason::kNoState);
-    check_restart_matches_fresh(k++);
-    // 4) a gap within max_tick_gap does not restart
+    // 3) a gap within max_tick_gap does not restart
     k += 2;
     const auto w = window(k, 21, ramp);
     CHECK_FALSE(ch.on_state(state(k, y), &w).restarted);
   }
+}
+
+TEST_CASE("a restart starts from the duty the plant holds, as the gateway reports it",
+          "[finger_channel]") {
+  // After a gap the gateway rode through (the finger stayed ACTIVE), the plant still holds the
+  // last duty: the law starts from it, not from 0, so u does not drop for a tick.
+  for (auto kind : {controller::ControllerKind::kGpcPreview, controller::ControllerKind::kPid}) {
+    INFO(controller::to_string(kind));
+    FingerChannel ch(1, make(kind), ChannelConfig{});
+    double y = 0.0;
+    std::uint64_t k = 0;
+    for (; k < 30; ++k) {
+      const auto w = window(k, 21, ramp);
+      y += 0.02 * ch.on_state(state(k, y), &w).duty;
+    }
+    k += 5;  // more than max_tick_gap (2) ticks skipped: a restart
+    auto s = state(k, y);
+    s.applied_duty_pct = 37.5;
+    const auto w = window(k, 21, ramp);
+    const auto r = ch.on_state(s, &w);
+    REQUIRE(r.restarted);
+    auto fresh = make(kind);
+    fresh->reset(y, 37.5);
+    std::vector<double> wr(21);
+    for (int i = 0; i < 21; ++i) wr[i] = ramp(static_cast<double>(k + i));
+    double u_ref = 0;
+    (void)fresh->step(y, wr.data(), 21, u_ref);
+    CHECK(r.duty == Approx(u_ref).margin(1e-12));
+    auto from_zero = make(kind);  // the old rule, so that the check can tell them apart
+    from_zero->reset(y, 0.0);
+    double u_zero = 0;
+    (void)from_zero->step(y, wr.data(), 21, u_zero);
+    CHECK(std::abs(u_ref - u_zero) > 1.0);
+  }
+}
+
+TEST_CASE("a state timeout is reported, and a state within max_tick_gap continues the law",
+          "[finger_channel]") {
+  // A machine stall that delays the plant's states past the timeout and skips a tick: the
+  // channel says so (kNoState, counted) but neither commands nor restarts; the next state
+  // steps the same law as a channel that never timed out (bit for bit).
+  ChannelConfig cfg;
+  cfg.max_tick_gap = 2;
+  FingerChannel timed_out(1, make(controller::ControllerKind::kGpcPreview), cfg);
+  FingerChannel steady(1, make(controller::ControllerKind::kGpcPreview), cfg);
+  double y = 0.0;
+  std::uint64_t k = 0;
+  for (; k < 30; ++k) {
+    const auto w = window(k, 21, ramp);
+    const auto a = timed_out.on_state(state(k, y), &w);
+    REQUIRE(steady.on_state(state(k, y), &w).duty == a.duty);
+    y += 0.02 * a.duty;
+  }
+  timed_out.on_state_timeout();
+  CHECK(timed_out.hold_reason() == HoldReason::kNoState);
+  CHECK(timed_out.counters().state_timeouts == 1);
+  CHECK(timed_out.counters().holds == 0);
+  ++k;  // tick 30 skipped by the plant
+  const auto w = window(k, 21, ramp);
+  const auto a = timed_out.on_state(state(k, y), &w);
+  const auto b = steady.on_state(state(k, y), &w);
+  CHECK_FALSE(a.restarted);
+  CHECK(a.hold == HoldReason::kNone);
+  CHECK(timed_out.hold_reason() == HoldReason::kNone);
+  CHECK(a.duty == b.duty);
+  CHECK(a.duty > 1.0);  // the ramp's duty, not a restart from 0
+  CHECK(timed_out.counters().restarts == steady.counters().restarts);
 }
 
 TEST_CASE("the duty the gateway applied is fed back - an unchanged one changes nothing",

@@ -151,8 +151,11 @@ TEST_CASE("no window: a safe hold (duty 0) and NodeStatus says why", "[finger_no
   CHECK(std::string(st.text.view()) == "index: hold, no trajectory window");
 }
 
-TEST_CASE("no fresh state: a hold command for the expected tick, reason in NodeStatus",
+TEST_CASE("no fresh state: no command, a miss, the reason in NodeStatus; the law goes on",
           "[finger_node]") {
+  // A late state is reported, not answered with a guess: a hold for the tick the plant
+  // "should be at" once beat the real command of that tick to the gateway after a machine
+  // stall (docs/finger-node.md). The gateway's deadline takes a silent finger SAFE.
   Harness h;
   auto cfg = config({4});
   cfg.state_timeout_s = 0.02;
@@ -163,34 +166,34 @@ TEST_CASE("no fresh state: a hold command for the expected tick, reason in NodeS
   auto cmds = h.drain();
   REQUIRE(cmds.size() == 1);
   CHECK(cmds[0].duty_pct != 0.0);
-  // No more states: within a few timeouts a hold command appears.
-  cmds.clear();
-  const auto until = Clock::now() + std::chrono::milliseconds(500);
-  while (cmds.empty() && Clock::now() < until) {
-    (void)node.spin_once(Clock::now() + std::chrono::milliseconds(10));
-    cmds = h.drain();
-  }
-  REQUIRE(cmds.size() == 1);
-  CHECK(cmds[0].duty_pct == 0.0);
-  CHECK(cmds[0].tick >= 5);
-  CHECK(cmds[0].seq == 2);
+  // No more states for 10 timeouts: misses counted, the reason shown, nothing commanded.
+  const auto until = Clock::now() + std::chrono::milliseconds(200);
+  while (Clock::now() < until) (void)node.spin_once(until);
+  CHECK(h.drain().empty());
   const auto st = node.make_status();
   CHECK(st.mode == bus::NodeStatus::kDegraded);
   CHECK(std::string(st.text.view()) == "little: hold, no fresh finger state");
-  CHECK(st.deadline_misses >= 1);
-  // States resume: the law restarts bumplessly (reset at y, duty 0) and runs.
-  h.send_window(4, 60, 30.0);
-  h.send_state(4, 60, 12.0);
+  CHECK(st.deadline_misses >= 5);
+  CHECK(node.channel(0).counters().state_timeouts == st.deadline_misses);
+  // States resume one tick later (tick 6 skipped): the law goes on, no restart; its command
+  // equals the same controller stepped on the same two states without the wait.
+  h.send_window(4, 7, 30.0);
+  h.send_state(4, 7, 10.5);
   REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
   cmds = h.drain();
   REQUIRE(cmds.size() == 1);
-  auto fresh = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
-  fresh->reset(12.0, 0.0);
+  CHECK(cmds[0].tick == 7);
+  CHECK(cmds[0].seq == 2);
+  auto ref = controller::make_controller(controller::ControllerKind::kGpcPreview, model());
+  ref->reset(10.0, 0.0);
   std::vector<double> w(21);
-  for (int i = 0; i < 21; ++i) w[i] = 30.0 + 60 + i;
   double u_ref = 0;
-  (void)fresh->step(12.0, w.data(), 21, u_ref);
+  for (int i = 0; i < 21; ++i) w[i] = 30.0 + 5 + i;
+  (void)ref->step(10.0, w.data(), 21, u_ref);
+  for (int i = 0; i < 21; ++i) w[i] = 30.0 + 7 + i;
+  (void)ref->step(10.5, w.data(), 21, u_ref);
   CHECK(cmds[0].duty_pct == Approx(u_ref).margin(1e-12));
+  CHECK(node.channel(0).counters().restarts == 1);  // the first start only
   CHECK(node.make_status().mode == bus::NodeStatus::kRunning);
 }
 

@@ -46,8 +46,11 @@ ChannelStep FingerChannel::hold(HoldReason r) noexcept {
 }
 
 void FingerChannel::on_state_timeout() noexcept {
+  // Reported, not acted on: the law keeps its state, and the tick gap of the next state
+  // decides whether it restarts (max_tick_gap). Late states are a machine stall or a skipped
+  // plant tick far more often than a lost plant, and the gateway, which watches every
+  // finger's deadline with its stall credit, is the one that takes a finger SAFE.
   hold_ = HoldReason::kNoState;
-  running_ = false;
   ++counters_.state_timeouts;
 }
 
@@ -109,10 +112,12 @@ ChannelStep FingerChannel::on_state(const bus::FingerState& state,
   }
   if (s.align.has(trajectory::AlignFlag::kHeldPastEnd)) ++counters_.held_past_end;
 
-  // Bumpless (re)start: from rest at the measured position with the SAFE duty 0, which is what
-  // the gateway applied while we were holding (or before the first command).
+  // Bumpless (re)start: from rest at the measured position and the duty the plant holds (the
+  // gateway's report: 0 before the first command, after a SAFE episode or an accepted hold;
+  // the last duty after a gap the gateway rode through), 0 when the state does not say.
   if (!running_ || gap > config_.max_tick_gap) {
-    ctl_->reset(state.position_deg, 0.0);
+    ctl_->reset(state.position_deg,
+                std::isfinite(state.applied_duty_pct) ? state.applied_duty_pct : 0.0);
     s.restarted = true;
     swapped_ = false;
     ++counters_.restarts;

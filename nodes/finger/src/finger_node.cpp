@@ -601,24 +601,19 @@ void FingerNode::check_timeouts(std::uint64_t now) noexcept {
     if (s.ch->last_tick() < 0 || s.have_pending) continue;  // not started / about to run
     if (s.ch->hold_reason() == HoldReason::kStandingAside) continue;  // another owner's
     if (now - s.last_state_ns < timeout) continue;
-    // No fresh state: command the safe hold for the tick the plant should be at by now, and
-    // restart bumplessly when states resume.
+    // No fresh state: a miss, reported and recorded, but no command. A hold for the tick the
+    // plant "should be at by now" was sent before; after a machine stall that skipped a plant
+    // tick it reached the gateway first, was accepted as that tick's answer (one command per
+    // tick), the real command was refused as a stale duplicate, and the law restarted from 0:
+    // six fingers at 0 % for a tick and a ramp back (launch_hand-ability-cyclonedds, 2026-12-25,
+    // max error 22.6 deg against 14 in other runs). The gateway watches every finger's deadline
+    // with its stall credit and takes the finger SAFE if this channel really stopped answering.
     s.ch->on_state_timeout();
     ++deadline_misses_;
     char cause[48];
     std::snprintf(cause, sizeof cause, "no state %s", bus::finger_name(s.ch->finger()).data());
     exec_->recorder().incident(static_cast<std::uint64_t>(s.ch->last_tick()) + 1, cause, now);
-    bus::MotorCommand cmd;
-    cmd.finger = s.ch->finger();
-    const auto elapsed = static_cast<std::uint64_t>(static_cast<double>(now - s.last_state_ns) *
-                                                    1e-9 / config_.channel.ts);
-    cmd.tick = static_cast<std::uint64_t>(s.ch->last_tick()) + elapsed;
-    cmd.seq = ++s.seq;
-    cmd.duty_pct = 0.0;
-    cmd.controller_id = config_.controller_id;
-    cmd.stamp_ns = now;
-    if (command_writer_.write(cmd) != bus::WriteStatus::kOk) ++write_errors_;
-    s.last_state_ns = now;  // re-arm: one hold command per timeout period
+    s.last_state_ns = now;  // re-arm: one miss per timeout period
   }
 }
 

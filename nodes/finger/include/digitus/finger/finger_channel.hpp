@@ -2,9 +2,12 @@
 // One finger's control channel of the `digitus-finger` node, as plain logic (no bus, no clock):
 // a measured state for tick k and the newest trajectory window in, the duty u(k) out.
 // ARCHITECTURE.md section 3: the window is aligned to the state's tick (shift by its age, hold
-// the last value past its end); with no usable window or no state the channel commands a safe
-// hold (duty 0) and records why; a channel that was holding, or that skipped ticks, restarts
-// its controller bumplessly from the measured position and duty 0 (the gateway's SAFE duty).
+// the last value past its end); with no usable window or an invalid state the channel commands
+// a safe hold (duty 0) and records why; a channel that was holding, or that skipped more than
+// max_tick_gap ticks, restarts its controller bumplessly from the measured position and the
+// duty the plant holds (FingerState.applied_duty_pct; 0, the gateway's SAFE duty, if unknown).
+// A state that does not come in time (on_state_timeout) is reported, not commanded: no hold,
+// no restart unless the next state's tick gap calls for one.
 // The duty the gateway actually applied over the last tick (FingerState.applied_duty_pct: after
 // its clamp, rate limit, joint guard or SAFE) is fed back into the controller before the next
 // step, so that the law's past input is the plant's, not the command's (anti-windup).
@@ -23,7 +26,7 @@ namespace digitus::finger {
 enum class HoldReason : std::uint8_t {
   kNone = 0,       ///< the law is running
   kNotStarted,     ///< nothing received yet
-  kNoState,        ///< no FingerState within the state timeout
+  kNoState,        ///< no FingerState within the state timeout (reported; nothing commanded)
   kNoWindow,       ///< no TrajectoryWindow received yet for this finger
   kStaleWindow,    ///< the newest window is older than max_window_age ticks
   kInvalidWindow,  ///< empty window, wrong dt, or set points not finite
@@ -48,7 +51,7 @@ struct [[nodiscard]] ChannelStep {
                                         ///< law's last finite output, held)
   trajectory::AlignStatus align{};      ///< how the window was aligned (when one was used)
   controller::StepStatus step = controller::StepStatus::kOk;
-  bool restarted = false;  ///< the controller was reset(y, 0) before this step
+  bool restarted = false;  ///< the controller was reset(y, applied duty) before this step
   bool skipped = false;    ///< duplicate or old tick: nothing to publish
 };
 
@@ -72,7 +75,9 @@ class FingerChannel {
 
   /// Tick k = state.tick: aligns `window` (nullptr when none) to k, runs the law, or holds.
   ChannelStep on_state(const bus::FingerState& state, const bus::TrajectoryWindow* window) noexcept;
-  /// No state arrived in time: the next command is a hold; the law restarts on the next state.
+  /// No state arrived in time: reported (hold_reason kNoState, counted) until the next state.
+  /// Nothing is commanded and the law is not stopped: the next state's tick gap decides a
+  /// restart (more than max_tick_gap ticks skipped), as for any gap.
   void on_state_timeout() noexcept;
   /// The plant restarted (a new FingerState epoch): its ticks count from 0 again; the law
   /// restarts bumplessly on the next state.
@@ -84,7 +89,7 @@ class FingerChannel {
   /// off the control thread. No allocation.
   void swap_controller(std::unique_ptr<controller::FingerController>& ctl) noexcept;
   /// Tick k is left to another command owner: nothing is commanded, the law restarts
-  /// bumplessly (from duty 0, the gateway's SAFE duty) when the channel resumes.
+  /// bumplessly (from the duty the plant then holds) when the channel resumes.
   void stand_aside(std::uint64_t tick) noexcept;
 
   [[nodiscard]] std::uint8_t finger() const noexcept { return finger_; }
