@@ -151,7 +151,7 @@ TEST_CASE("no window: a safe hold (duty 0) and NodeStatus says why", "[finger_no
   CHECK(std::string(st.text.view()) == "index: hold, no trajectory window");
 }
 
-TEST_CASE("no fresh state: no command, a miss, the reason in NodeStatus; the law goes on",
+TEST_CASE("no fresh state: no command, a miss, the reason in NodeStatus, and the law goes on",
           "[finger_node]") {
   // A late state is reported, not answered with a guess: a hold for the tick the plant
   // "should be at" once beat the real command of that tick to the gateway after a machine
