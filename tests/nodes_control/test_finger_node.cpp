@@ -197,9 +197,11 @@ TEST_CASE("no fresh state: no command, a miss, the reason in NodeStatus, and the
   CHECK(node.make_status().mode == bus::NodeStatus::kRunning);
 }
 
-TEST_CASE("a state superseded while it waits for its window is a deadline miss", "[finger_node]") {
-  // Wall mode at 1 kHz: the state of tick 6 waits for its window, the state of tick 7 comes
-  // first. Tick 6 is never commanded; that is a miss, not a silent drop.
+TEST_CASE("a state waiting for its window is stepped when the next state comes", "[finger_node]") {
+  // Wall mode: the state of tick 6 waits for its window, the state of tick 7 comes first (states
+  // bunched after a stall). The wait ends: tick 6 is stepped with the newest window there is,
+  // then tick 7; no miss. Before, tick 7 dropped tick 6 (a miss; security_stack_fastdds in CI).
+  // Ticks the node never sees (overwritten in the hand-off) are still misses.
   Harness h;
   auto cfg = config({2});
   cfg.window_wait_s = 1.0;  // longer than the test: only a new state ends the wait
@@ -210,15 +212,40 @@ TEST_CASE("a state superseded while it waits for its window is a deadline miss",
   REQUIRE(h.drain().size() == 1);
   h.send_state(2, 6, 0.0);  // no window of tick 6
   CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(30)) == 0);
-  CHECK(node.deadline_misses() == 0);
-  h.send_window(2, 7, 0.0);
   h.send_state(2, 7, 0.0);
   REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
-  const auto cmds = h.drain();
+  auto cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].tick == 6);
+  CHECK(cmds[0].duty_pct != 0.0);  // the law, on the window of tick 5 aligned to 6
+  h.send_window(2, 7, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  cmds = h.drain();
   REQUIRE(cmds.size() == 1);
   CHECK(cmds[0].tick == 7);
-  CHECK(node.deadline_misses() == 1);  // tick 6
-  CHECK(node.make_status().deadline_misses == 1);
+  // Tick 6's command is late (it waited 30 ms here, more than Ts): a miss, but answered.
+  const std::uint64_t misses = node.deadline_misses();
+  CHECK(misses >= 1);
+  CHECK(node.channel(0).counters().commands == 3);  // ticks 5, 6 and 7
+  CHECK(node.channel(0).counters().restarts == 1);  // one law throughout
+  // Tick 8 waits; 9 and 10 come before the node looks: 9 is never seen (a miss), 8 is stepped
+  // when 10 shows up, then 10.
+  h.send_state(2, 8, 0.0);
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(30)) == 0);
+  h.send_state(2, 9, 0.0);
+  h.send_state(2, 10, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].tick == 8);
+  h.send_window(2, 10, 0.0);
+  REQUIRE(node.spin_once(Clock::now() + std::chrono::milliseconds(200)) == 1);
+  cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].tick == 10);
+  CHECK(node.deadline_misses() >= misses + 2);  // 8 late (it waited 30 ms), 9 never seen
+  CHECK(node.make_status().deadline_misses == node.deadline_misses());
+  CHECK(node.channel(0).counters().commands == 5);  // 5, 6, 7, 8, 10
 }
 
 TEST_CASE("wall mode waits only for a window on its way: none yet or a stale one, no wait",
@@ -246,13 +273,18 @@ TEST_CASE("wall mode waits only for a window on its way: none yet or a stale one
   h.send_state(3, stale - 1, 0.0);  // still within max_window_age: it waits
   CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(30)) == 0);
   const std::uint64_t misses = node.deadline_misses();  // ticks 4.. never sent count too
-  h.send_state(3, stale, 0.0);  // supersedes it (a miss) and steps at once
+  h.send_state(3, stale, 0.0);  // ends the wait of stale - 1; itself steps at once
   CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(100)) == 1);
-  const auto cmds = h.drain();
+  auto cmds = h.drain();
+  REQUIRE(cmds.size() == 1);
+  CHECK(cmds[0].tick == stale - 1);
+  CHECK(cmds[0].duty_pct != 0.0);  // the window of tick 3, aged max_window_age: the law
+  CHECK(node.spin_once(Clock::now() + std::chrono::milliseconds(100)) == 1);
+  cmds = h.drain();
   REQUIRE(cmds.size() == 1);
   CHECK(cmds[0].tick == stale);
   CHECK(cmds[0].duty_pct == 0.0);  // stale window: a hold
-  CHECK(node.deadline_misses() == misses + 1);
+  CHECK(node.deadline_misses() >= misses + 1);  // stale - 1 waited 30 ms (> Ts): late
 }
 
 TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_node]") {

@@ -449,6 +449,7 @@ void FingerNode::collect() noexcept {
       // The plant restarted: ticks from 0 again; a pending state of the old session is void.
       s.ch->new_epoch();
       s.have_pending = false;
+      s.have_next = false;
       s.have_last_cmd = false;
       exec_->recorder().incident(st.tick, "plant restarted", now);
     }
@@ -462,26 +463,50 @@ void FingerNode::collect() noexcept {
     // Answered with the same command, seq included: a controller never steps a tick twice.
     if (got && s.have_last_cmd && st.tick == s.last_cmd.tick && !s.have_pending)
       s.resend = true;
+    const std::uint64_t newest = s.have_next ? s.next.tick : s.pending.tick;
     if (got && static_cast<std::int64_t>(st.tick) > s.ch->last_tick() &&
-        (!s.have_pending || st.tick > s.pending.tick)) {
+        (!s.have_pending || st.tick > newest)) {
       // Ticks this controller will never command, each a deadline miss (the gateway sees a
-      // missing command): the pending state superseded before its step ran (it waited for
-      // its window), and states overwritten in the hand-off before the loop took them.
-      const std::uint64_t first_lost =
-          s.have_pending ? s.pending.tick : static_cast<std::uint64_t>(s.ch->last_tick() + 1);
-      if (s.ch->last_tick() >= 0 && st.tick > first_lost) {
-        const std::uint64_t lost = st.tick - first_lost;
+      // missing command): states overwritten in the hand-off before the loop took them
+      // (skipped), and a state that waited for its window while two later ones came
+      // (superseded). One later state does not supersede it: it ends the wait, the waiting
+      // state is stepped with the newest window there is (ready()), and the later one waits
+      // behind it. Before, that one later state dropped the waiting one: a miss for every
+      // such pair (bunched states after a stall; security_stack_fastdds failed on one in CI,
+      // the secured Fast DDS trajectory publishing its windows 3-4 ms after the clock).
+      std::uint64_t lost = 0;
+      bool superseded = false;
+      if (!s.have_pending) {
+        if (s.ch->last_tick() >= 0)
+          lost = st.tick - static_cast<std::uint64_t>(s.ch->last_tick() + 1);
+      } else if (!s.have_next) {
+        lost = st.tick - s.pending.tick - 1;
+      } else {
+        lost = st.tick - s.pending.tick - 1;  // the waiting one and every tick up to st
+        superseded = true;
+      }
+      if (lost > 0) {
         deadline_misses_ += lost;
+        const std::uint64_t first_lost =
+            superseded ? s.pending.tick : st.tick - lost;
         char cause[48];
-        std::snprintf(cause, sizeof cause, "%s %s x%llu", s.have_pending ? "superseded" : "skipped",
+        std::snprintf(cause, sizeof cause, "%s %s x%llu", superseded ? "superseded" : "skipped",
                       bus::finger_name(f).data(), static_cast<unsigned long long>(lost));
         exec_->recorder().incident(first_lost, cause, now);
       }
-      if (!s.have_pending) s.pending_since_ns = now;
       exec_->recorder().mark(st.tick, node::Hop::kStateReceived, in.rx_ns);
-      s.pending = st;
-      s.pending_rx_ns = in.rx_ns;
-      s.have_pending = true;
+      if (!s.have_pending) {
+        s.pending = st;
+        s.pending_rx_ns = in.rx_ns;
+        s.pending_since_ns = now;
+        s.have_pending = true;
+      } else {
+        if (superseded) promote_next(s);
+        s.next = st;
+        s.next_rx_ns = in.rx_ns;
+        s.next_since_ns = now;
+        s.have_next = true;
+      }
     }
     RxWindow w;
     if (window_in_[f].take_new(w)) {
@@ -494,6 +519,7 @@ void FingerNode::collect() noexcept {
 
 bool FingerNode::ready(const Slot& s, std::uint64_t now) const noexcept {
   if (!s.have_pending) return false;
+  if (s.have_next) return true;  // a later state came: the wait for this one's window is over
   if (s.have_window && s.window.tick >= s.pending.tick) return true;
   // In wall mode the wait is for a window on its way: while none has come yet, or the newest
   // is stale (the trajectory is not running), the step holds whatever it waits, so it steps
@@ -528,10 +554,21 @@ std::uint64_t FingerNode::next_wake() const noexcept {
   return w;
 }
 
+void FingerNode::promote_next(Slot& s) noexcept {
+  s.have_pending = s.have_next;
+  if (!s.have_next) return;
+  s.have_next = false;
+  s.pending = s.next;
+  s.pending_rx_ns = s.next_rx_ns;
+  s.pending_since_ns = s.next_since_ns;  // its wait for its window ran from its arrival
+}
+
 bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
-  s.have_pending = false;
+  const bus::FingerState state = s.pending;  // promote_next reuses the slot
+  s.cmd_rx_ns = s.pending_rx_ns;
+  promote_next(s);
   node::FlightRecorder& fr = exec_->recorder();
-  const std::uint64_t k = s.pending.tick;
+  const std::uint64_t k = state.tick;
   fr.mark(k, node::Hop::kStepStart, now);
   const std::uint64_t foreign = foreign_ns_[s.ch->finger()].load(std::memory_order_acquire);
   if (foreign != 0 && now < foreign + seconds_to_ns(config_.stand_aside_s)) {
@@ -539,7 +576,7 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
     s.last_state_ns = now;
     return false;
   }
-  const ChannelStep r = s.ch->on_state(s.pending, s.have_window ? &s.window : nullptr);
+  const ChannelStep r = s.ch->on_state(state, s.have_window ? &s.window : nullptr);
   if (r.skipped) return false;
   if (r.hold == HoldReason::kInvalidWindow && s.have_window && !s.dt_reported &&
       std::fabs(s.window.dt - config_.channel.ts) > 1e-9 * config_.channel.ts) {
@@ -554,7 +591,7 @@ bool FingerNode::handle(Slot& s, std::uint64_t now) noexcept {
   }
   bus::MotorCommand cmd;
   cmd.finger = s.ch->finger();
-  cmd.tick = s.pending.tick;
+  cmd.tick = state.tick;
   cmd.seq = ++s.seq;
   cmd.duty_pct = r.duty;
   cmd.controller_id = config_.controller_id;
@@ -580,11 +617,11 @@ void FingerNode::sent() noexcept {
     s.unsent = false;
     fr.mark(s.last_cmd.tick, node::Hop::kCommandWritten, done);
     // A miss: the command went out a whole period or more after its state arrived.
-    if (done - s.pending_rx_ns > seconds_to_ns(config_.channel.ts)) {
+    if (done - s.cmd_rx_ns > seconds_to_ns(config_.channel.ts)) {
       ++deadline_misses_;
       char cause[48];
       std::snprintf(cause, sizeof cause, "late %s %.1f ms", bus::finger_name(s.ch->finger()).data(),
-                    static_cast<double>(done - s.pending_rx_ns) * 1e-6);
+                    static_cast<double>(done - s.cmd_rx_ns) * 1e-6);
       fr.incident(s.last_cmd.tick, cause, done);
     }
     s.last_state_ns = done;

@@ -140,10 +140,15 @@ class FingerNode {
   using RxWindow = Received<bus::TrajectoryWindow>;
   struct Slot {
     std::unique_ptr<FingerChannel> ch;
-    bus::FingerState pending{};  // newest state not yet handled
+    bus::FingerState pending{};  // the oldest state not yet handled (it may wait for its window)
     std::uint64_t pending_rx_ns = 0;
     bool have_pending = false;
     std::uint64_t pending_since_ns = 0;  // when we saw it
+    bus::FingerState next{};  // a later state that came while `pending` waited: it ends the wait
+    std::uint64_t next_rx_ns = 0;
+    std::uint64_t next_since_ns = 0;
+    bool have_next = false;
+    std::uint64_t cmd_rx_ns = 0;  // receipt time of the state of last_cmd (the miss measure)
     bus::TrajectoryWindow window{};      // newest window
     bool have_window = false;
     std::uint64_t last_state_ns = 0;  // receipt time of the last handled state
@@ -163,6 +168,7 @@ class FingerNode {
   std::uint64_t next_wake() const noexcept;
   void fill_status(bus::NodeStatus& st);
   bool handle(Slot& s, std::uint64_t now) noexcept;
+  static void promote_next(Slot& s) noexcept;  // next -> pending
   void sent() noexcept;  // flushes the step's commands, marks them written, counts misses
   void check_timeouts(std::uint64_t now) noexcept;
   void swap_staged() noexcept;
