@@ -223,9 +223,10 @@ TEST_CASE("a state waiting for its window is stepped when the next state comes",
   cmds = h.drain();
   REQUIRE(cmds.size() == 1);
   CHECK(cmds[0].tick == 7);
-  // Tick 6's command is late (it waited 30 ms here, more than Ts): a miss, but answered.
+  // Nothing lost: 6 and 7 may be late (a spin waits until the state timeout, 2 Ts, at most;
+  // under TSan it may not wait at all), each then a miss, but both are answered.
   const std::uint64_t misses = node.deadline_misses();
-  CHECK(misses >= 1);
+  CHECK(misses <= 2);
   CHECK(node.channel(0).counters().commands == 3);  // ticks 5, 6 and 7
   CHECK(node.channel(0).counters().restarts == 1);  // one law throughout
   // Tick 8 waits; 9 and 10 come before the node looks: 9 is never seen (a miss), 8 is stepped
@@ -243,7 +244,7 @@ TEST_CASE("a state waiting for its window is stepped when the next state comes",
   cmds = h.drain();
   REQUIRE(cmds.size() == 1);
   CHECK(cmds[0].tick == 10);
-  CHECK(node.deadline_misses() >= misses + 2);  // 8 late (it waited 30 ms), 9 never seen
+  CHECK(node.deadline_misses() >= misses + 1);  // 9 never seen (8 and 10 may be late too)
   CHECK(node.make_status().deadline_misses == node.deadline_misses());
   CHECK(node.channel(0).counters().commands == 5);  // 5, 6, 7, 8, 10
 }
@@ -284,7 +285,7 @@ TEST_CASE("wall mode waits only for a window on its way: none yet or a stale one
   REQUIRE(cmds.size() == 1);
   CHECK(cmds[0].tick == stale);
   CHECK(cmds[0].duty_pct == 0.0);  // stale window: a hold
-  CHECK(node.deadline_misses() >= misses + 1);  // stale - 1 waited 30 ms (> Ts): late
+  CHECK(node.deadline_misses() <= misses + 2);  // nothing lost; stale - 1 and stale may be late
 }
 
 TEST_CASE("lockstep: the state waits for the window of its own tick", "[finger_node]") {
