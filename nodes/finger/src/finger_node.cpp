@@ -479,16 +479,15 @@ void FingerNode::collect() noexcept {
       if (!s.have_pending) {
         if (s.ch->last_tick() >= 0)
           lost = st.tick - static_cast<std::uint64_t>(s.ch->last_tick() + 1);
-      } else if (!s.have_next) {
-        lost = st.tick - s.pending.tick - 1;
       } else {
-        lost = st.tick - s.pending.tick - 1;  // the waiting one and every tick up to st
-        superseded = true;
+        // The ticks between the waiting state and st; with a next kept among them, the
+        // waiting one is lost instead of it: the same count.
+        lost = st.tick - s.pending.tick - 1;
+        superseded = s.have_next;
       }
       if (lost > 0) {
         deadline_misses_ += lost;
-        const std::uint64_t first_lost =
-            superseded ? s.pending.tick : st.tick - lost;
+        const std::uint64_t first_lost = superseded ? s.pending.tick : st.tick - lost;
         char cause[48];
         std::snprintf(cause, sizeof cause, "%s %s x%llu", superseded ? "superseded" : "skipped",
                       bus::finger_name(f).data(), static_cast<unsigned long long>(lost));
